@@ -1,0 +1,14 @@
+# A complete policy, as published (latched) on /policy by the learner.
+uint32 version
+string task
+string distribution           # "gaussian" (continuous) or "categorical" (discrete)
+uint32 observation_size
+uint32 action_size            # action dimensions (gaussian) or number of actions (categorical)
+uint32[] hidden_sizes         # tanh hidden layers; empty means a linear policy
+float64[] theta               # all parameters, layer by layer, then log-std for gaussian
+float64[] obs_mean            # observation normaliser
+float64[] obs_std
+float64 obs_clip
+float64[] action_low          # control range, one per actuator
+float64[] action_high
+string[] joint_names          # joints whose positions and velocities make the observation
