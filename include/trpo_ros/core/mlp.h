@@ -1,0 +1,95 @@
+#pragma once
+/// @file mlp.h
+/// Multilayer perceptron with all parameters in one flat vector (Drake's
+/// MultilayerPerceptron layout), batched forward pass, reverse mode (vjp) and forward
+/// mode (jvp) products. One sample per column.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace trpo_ros {
+
+/// Sizes of a network: tanh hidden layers, linear output layer.
+struct MlpLayout {
+  int input_size = 0;             ///< floats per input column
+  std::vector<int> hidden_sizes;  ///< tanh layers in order; empty = one linear (affine) map
+  int output_size = 0;            ///< floats per output column
+};
+
+/// Buffers of one batch: the forward pass's activations, kept so that vjp and jvp reuse
+/// them, and the scratch those products need. Sized by Mlp::forward for a batch of N
+/// columns; a later call with the same N allocates nothing.
+struct MlpWorkspace {
+  /// layer_inputs[l]: input of affine layer l (in_l x N); [0] is a copy of the batch,
+  /// [l > 0] = tanh of the previous layer's pre-activation.
+  std::vector<Eigen::MatrixXd> layer_inputs;
+  std::vector<Eigen::MatrixXd> cotangents;  ///< backprop scratch, out_l x N per layer
+  std::vector<Eigen::MatrixXd> tangents;    ///< forward-mode scratch, out_l x N per layer
+  int batch_size = 0;                       ///< N of the cached forward pass (0: none yet)
+};
+
+/// y = W_L tanh(... tanh(W_0 x + b_0) ...) + b_L.
+///
+/// Parameter vector layout, layer l = 0..L in order: W_l (out_l x in_l, column-major),
+/// then b_l (out_l). numParameters() = sum_l out_l * (in_l + 1).
+class Mlp {
+ public:
+  /// @throws std::invalid_argument if a size is not positive.
+  explicit Mlp(const MlpLayout& layout);
+
+  int numParameters() const { return num_parameters_; }
+  int inputSize() const { return layout_.input_size; }
+  int outputSize() const { return layout_.output_size; }
+  const MlpLayout& layout() const { return layout_; }
+  /// Number of affine maps (hidden layers + 1).
+  int numLayers() const { return static_cast<int>(offsets_.size()); }
+
+  /// Writes initial parameters: every row of W_l drawn from N(0, I) and scaled to
+  /// Euclidean norm 1 for hidden layers and `output_scale` for the output layer
+  /// ("normc", as modular_rl and Spinning Up do; 0.01 keeps the initial output near 0);
+  /// biases 0. Deterministic given the seed.
+  void initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta) const;
+
+  /// Batch forward pass. inputs: inputSize() x N; outputs: resized to outputSize() x N.
+  /// Fills `workspace` so that vjp/jvp at the same theta can follow.
+  void forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+               const Eigen::Ref<const Eigen::MatrixXd>& inputs, MlpWorkspace* workspace,
+               Eigen::MatrixXd* outputs) const;
+
+  /// Convenience forward pass with its own temporary workspace (allocates).
+  void forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+               const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::MatrixXd* outputs) const;
+
+  /// Vector-Jacobian product (backprop) through the pass cached in `workspace`:
+  /// gradient = sum_n (dy_n/dtheta)^T c_n, c = output_cotangents (outputSize() x N).
+  /// gradient: numParameters(), overwritten. input_gradient (optional): inputSize() x N,
+  /// column n = (dy_n/dx_n)^T c_n. Allocates nothing once the workspace is sized.
+  void vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+           const Eigen::Ref<const Eigen::MatrixXd>& output_cotangents, MlpWorkspace* workspace,
+           Eigen::VectorXd* gradient, Eigen::MatrixXd* input_gradient = nullptr) const;
+
+  /// Jacobian-vector product (forward mode) through the cached pass:
+  /// output_tangents column n = (dy_n/dtheta) tangent, outputSize() x N (resized).
+  /// Allocates nothing once the workspace and output are sized.
+  void jvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+           const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
+           Eigen::MatrixXd* output_tangents) const;
+
+  /// Offset of W_l in theta; b_l follows at weightOffset(l) + out_l * in_l.
+  int weightOffset(int layer) const { return offsets_[layer]; }
+  int layerInputSize(int layer) const { return sizes_[layer]; }
+  int layerOutputSize(int layer) const { return sizes_[layer + 1]; }
+
+ private:
+  void checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) const;
+  void checkCached(const MlpWorkspace& workspace, Eigen::Index columns) const;
+
+  MlpLayout layout_;
+  std::vector<int> sizes_;    ///< input, hidden..., output
+  std::vector<int> offsets_;  ///< start of W_l per layer
+  int num_parameters_ = 0;
+};
+
+}  // namespace trpo_ros

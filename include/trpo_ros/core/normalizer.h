@@ -1,0 +1,58 @@
+#pragma once
+/// @file normalizer.h
+/// Running mean and standard deviation of observations (modular_rl's ZFilter,
+/// baselines' RunningMeanStd): normalized = clip((raw - mean) / (std + 1e-8), -clip, clip).
+
+#include <Eigen/Core>
+
+namespace trpo_ros {
+
+/// Everything a policy file needs to restore a normaliser exactly.
+struct NormalizerState {
+  Eigen::VectorXd mean;  ///< per observation dimension
+  Eigen::VectorXd std;   ///< population standard deviation per dimension (>= 0)
+  double count = 0.0;    ///< observations merged so far (0: identity transform)
+  double clip = 5.0;     ///< bound on |normalized| per dimension
+};
+
+/// Observation normaliser. Before any data (count 0) it is the identity, clipped.
+class ObservationNormalizer {
+ public:
+  /// @throws std::invalid_argument if size < 1 or clip <= 0.
+  explicit ObservationNormalizer(int size, double clip = 5.0);
+
+  int size() const { return static_cast<int>(mean_.size()); }
+  double count() const { return count_; }
+  double clip() const { return clip_; }
+  const Eigen::VectorXd& mean() const { return mean_; }
+  /// Population standard deviation; ones while count is 0.
+  const Eigen::VectorXd& stddev() const { return std_; }
+
+  /// Merges a batch (size() x N) into the running statistics with the parallel
+  /// Welford update (Chan et al.): with delta = mean_b - mean_a, n = n_a + n_b,
+  /// mean = mean_a + delta n_b / n, M2 = M2_a + M2_b + delta^2 n_a n_b / n.
+  /// @throws std::invalid_argument on a size mismatch or a non-finite entry.
+  void update(const Eigen::Ref<const Eigen::MatrixXd>& batch);
+
+  /// One raw observation to its normalised form; out: size(), resized (no allocation
+  /// once sized). `out` may not alias `raw`.
+  void normalize(const Eigen::Ref<const Eigen::VectorXd>& raw, Eigen::VectorXd* out) const;
+  /// A batch (size() x N), column by column; out resized.
+  void normalizeBatch(const Eigen::Ref<const Eigen::MatrixXd>& raw, Eigen::MatrixXd* out) const;
+
+  NormalizerState state() const;
+  /// @throws std::invalid_argument on a size mismatch, negative std or count, clip <= 0.
+  void setState(const NormalizerState& state);
+
+ private:
+  void refreshScale();
+
+  Eigen::VectorXd mean_;
+  Eigen::VectorXd m2_;         ///< sum of squared deviations from the mean
+  Eigen::VectorXd std_;        ///< cached sqrt(m2 / count)
+  Eigen::VectorXd inv_scale_;  ///< cached 1 / (std + 1e-8)
+  double count_ = 0.0;
+  double clip_;
+};
+
+}  // namespace trpo_ros
