@@ -25,7 +25,7 @@ class ObservationNormalizer {
   double count() const { return count_; }
   double clip() const { return clip_; }
   const Eigen::VectorXd& mean() const { return mean_; }
-  /// Population standard deviation; ones while count is 0.
+  /// Population standard deviation; ones before any data (unless set by setState).
   const Eigen::VectorXd& stddev() const { return std_; }
 
   /// Merges a batch (size() x N) into the running statistics with the parallel
@@ -45,11 +45,11 @@ class ObservationNormalizer {
   void setState(const NormalizerState& state);
 
  private:
-  void refreshScale();
+  void refreshScale();  ///< inv_scale_ from std_
 
   Eigen::VectorXd mean_;
   Eigen::VectorXd m2_;         ///< sum of squared deviations from the mean
-  Eigen::VectorXd std_;        ///< cached sqrt(m2 / count)
+  Eigen::VectorXd std_;        ///< sqrt(m2 / count), or as set by setState
   Eigen::VectorXd inv_scale_;  ///< cached 1 / (std + 1e-8)
   double count_ = 0.0;
   double clip_;

@@ -29,6 +29,15 @@ struct PolicyArchitecture {
   double observation_clip = 5.0;          ///< normaliser clip
 };
 
+/// Buffers of one batch for StochasticPolicy's J products: the network's cached forward
+/// pass and the scratch that maps network outputs to distribution parameters. Sized by
+/// the first distributions() call with a workspace; reused without allocation after.
+struct PolicyWorkspace {
+  MlpWorkspace network;
+  Eigen::MatrixXd network_output;    ///< network outputSize() x N
+  Eigen::VectorXd network_gradient;  ///< numNetworkParameters()
+};
+
 /// Network + distribution + normaliser, owning the current theta.
 ///
 /// The batch methods are const and thread-safe. act() and meanAction() use internal
@@ -67,18 +76,20 @@ class StochasticPolicy {
   /// Same, keeping the network's forward pass in `workspace` for the J products below.
   void distributions(const Eigen::Ref<const Eigen::VectorXd>& theta,
                      const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
-                     MlpWorkspace* workspace, Eigen::MatrixXd* params) const;
+                     PolicyWorkspace* workspace, Eigen::MatrixXd* params) const;
 
   /// J v: tangent of the distribution parameters (D x N, resized) along the parameter
-  /// direction `tangent` (numParameters()), at the pass cached in `workspace`.
+  /// direction `tangent` (numParameters()), at the pass cached in `workspace`
+  /// (theta must be the one given to distributions()). Allocates nothing once sized.
   void distributionJvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                       const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
+                       const Eigen::Ref<const Eigen::VectorXd>& tangent, PolicyWorkspace* workspace,
                        Eigen::MatrixXd* param_tangents) const;
   /// J^T c: gradient (numParameters(), overwritten) = sum_n J_n^T c_n for cotangents of
   /// the distribution parameters (D x N), at the pass cached in `workspace`.
+  /// Allocates nothing once sized.
   void distributionVjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
                        const Eigen::Ref<const Eigen::MatrixXd>& cotangents,
-                       MlpWorkspace* workspace, Eigen::VectorXd* gradient) const;
+                       PolicyWorkspace* workspace, Eigen::VectorXd* gradient) const;
 
   /// One RAW observation -> normalise -> distribution parameters (distributionSize())
   /// and a sampled action (actionSize()) with explicit noise (noiseSize()), at theta().
@@ -92,7 +103,9 @@ class StochasticPolicy {
                   Eigen::Ref<Eigen::VectorXd> action);
 
  private:
-  void singleDistribution(const Eigen::Ref<const Eigen::VectorXd>& observation);
+  /// Normalises one raw observation and runs the network on it into single_output_.
+  void singleForward(const Eigen::Ref<const Eigen::VectorXd>& observation);
+  void checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta, const char* what) const;
 
   PolicyArchitecture architecture_;
   Mlp network_;
@@ -103,8 +116,7 @@ class StochasticPolicy {
   // Scratch of act()/meanAction(), sized in the constructor.
   Eigen::VectorXd normalized_;
   MlpWorkspace single_workspace_;
-  Eigen::MatrixXd single_output_;
-  Eigen::VectorXd single_params_;
+  Eigen::MatrixXd single_output_;  ///< network output, outputSize() x 1
 };
 
 }  // namespace trpo_ros

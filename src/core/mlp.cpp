@@ -1,0 +1,208 @@
+#include "trpo_ros/core/mlp.h"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace trpo_ros {
+
+namespace {
+
+using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXd>;
+using ConstVectorMap = Eigen::Map<const Eigen::VectorXd>;
+
+// Resizes only when the shape changes, so a sized workspace is reused without allocation.
+void ensureSize(Eigen::MatrixXd* m, Eigen::Index rows, Eigen::Index cols) {
+  if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
+}
+
+// Standard normal draws from Box-Muller on mt19937_64: unlike std::normal_distribution,
+// the sequence is the same with every standard library.
+class NormalSource {
+ public:
+  explicit NormalSource(std::uint64_t seed) : engine_(seed) {}
+  double next() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    // u1 in (0, 1] keeps the log finite.
+    const double u1 = 1.0 - uniform();
+    const double u2 = uniform();
+    const double radius = std::sqrt(-2.0 * std::log(u1));
+    const double angle = 2.0 * M_PI * u2;
+    spare_ = radius * std::sin(angle);
+    has_spare_ = true;
+    return radius * std::cos(angle);
+  }
+
+ private:
+  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+}  // namespace
+
+Mlp::Mlp(const MlpLayout& layout) : layout_(layout) {
+  if (layout.input_size < 1 || layout.output_size < 1) {
+    throw std::invalid_argument("Mlp: input_size and output_size must be positive, got " +
+                                std::to_string(layout.input_size) + " and " +
+                                std::to_string(layout.output_size));
+  }
+  sizes_.push_back(layout.input_size);
+  for (int h : layout.hidden_sizes) {
+    if (h < 1) throw std::invalid_argument("Mlp: hidden layer size must be positive, got " +
+                                           std::to_string(h));
+    sizes_.push_back(h);
+  }
+  sizes_.push_back(layout.output_size);
+  for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) {
+    offsets_.push_back(num_parameters_);
+    num_parameters_ += sizes_[l + 1] * (sizes_[l] + 1);
+  }
+}
+
+void Mlp::checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) const {
+  if (theta.size() != num_parameters_) {
+    throw std::invalid_argument("Mlp: theta has " + std::to_string(theta.size()) +
+                                " entries, the network has " + std::to_string(num_parameters_) +
+                                " parameters");
+  }
+}
+
+void Mlp::checkCached(const MlpWorkspace& workspace, Eigen::Index columns) const {
+  if (workspace.batch_size == 0 || static_cast<int>(workspace.layer_inputs.size()) != numLayers() ||
+      workspace.layer_inputs[0].rows() != inputSize()) {
+    throw std::invalid_argument("Mlp: the workspace holds no forward pass of this network");
+  }
+  if (columns != workspace.batch_size) {
+    throw std::invalid_argument("Mlp: " + std::to_string(columns) +
+                                " columns given, the cached forward pass has " +
+                                std::to_string(workspace.batch_size));
+  }
+}
+
+void Mlp::initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta) const {
+  theta->setZero(num_parameters_);
+  NormalSource normal(seed);
+  for (int l = 0; l < numLayers(); ++l) {
+    const int rows = layerOutputSize(l);
+    const int cols = layerInputSize(l);
+    Eigen::Map<Eigen::MatrixXd> w(theta->data() + offsets_[l], rows, cols);
+    for (int j = 0; j < cols; ++j) {
+      for (int i = 0; i < rows; ++i) w(i, j) = normal.next();
+    }
+    const double scale = (l + 1 == numLayers()) ? output_scale : 1.0;
+    for (int i = 0; i < rows; ++i) w.row(i) *= scale / w.row(i).norm();
+  }
+}
+
+void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, MlpWorkspace* workspace,
+                  Eigen::MatrixXd* outputs) const {
+  checkTheta(theta);
+  if (inputs.rows() != inputSize()) {
+    throw std::invalid_argument("Mlp::forward: inputs have " + std::to_string(inputs.rows()) +
+                                " rows, the network takes " + std::to_string(inputSize()));
+  }
+  const Eigen::Index n = inputs.cols();
+  const int layers = numLayers();
+  workspace->layer_inputs.resize(layers);
+  workspace->cotangents.resize(layers);
+  workspace->tangents.resize(layers);
+  for (int l = 0; l < layers; ++l) {
+    ensureSize(&workspace->layer_inputs[l], layerInputSize(l), n);
+    ensureSize(&workspace->cotangents[l], layerOutputSize(l), n);
+    ensureSize(&workspace->tangents[l], layerOutputSize(l), n);
+  }
+  workspace->batch_size = static_cast<int>(n);
+  ensureSize(outputs, outputSize(), n);
+  if (n == 0) return;
+
+  workspace->layer_inputs[0] = inputs;
+  for (int l = 0; l < layers; ++l) {
+    const int rows = layerOutputSize(l);
+    const int cols = layerInputSize(l);
+    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
+    const ConstVectorMap b(theta.data() + offsets_[l] + rows * cols, rows);
+    Eigen::MatrixXd& out = (l + 1 == layers) ? *outputs : workspace->layer_inputs[l + 1];
+    out.noalias() = w * workspace->layer_inputs[l];
+    out.colwise() += b;
+    if (l + 1 < layers) out.array() = out.array().tanh();
+  }
+}
+
+void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::MatrixXd* outputs) const {
+  MlpWorkspace workspace;
+  forward(theta, inputs, &workspace, outputs);
+}
+
+void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+              const Eigen::Ref<const Eigen::MatrixXd>& output_cotangents, MlpWorkspace* workspace,
+              Eigen::VectorXd* gradient, Eigen::MatrixXd* input_gradient) const {
+  checkTheta(theta);
+  checkCached(*workspace, output_cotangents.cols());
+  if (output_cotangents.rows() != outputSize()) {
+    throw std::invalid_argument("Mlp::vjp: cotangents have " +
+                                std::to_string(output_cotangents.rows()) + " rows, expected " +
+                                std::to_string(outputSize()));
+  }
+  if (gradient->size() != num_parameters_) gradient->resize(num_parameters_);
+  const int layers = numLayers();
+  workspace->cotangents[layers - 1] = output_cotangents;
+  for (int l = layers - 1; l >= 0; --l) {
+    const int rows = layerOutputSize(l);
+    const int cols = layerInputSize(l);
+    const Eigen::MatrixXd& delta = workspace->cotangents[l];  // dL/d(pre-activation of l)
+    const Eigen::MatrixXd& x = workspace->layer_inputs[l];
+    Eigen::Map<Eigen::MatrixXd> grad_w(gradient->data() + offsets_[l], rows, cols);
+    Eigen::Map<Eigen::VectorXd> grad_b(gradient->data() + offsets_[l] + rows * cols, rows);
+    grad_w.noalias() = delta * x.transpose();
+    grad_b.noalias() = delta.rowwise().sum();
+    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
+    if (l > 0) {
+      // Through W, then through tanh: d tanh(h) = 1 - tanh(h)^2, tanh(h) cached as x.
+      Eigen::MatrixXd& prev = workspace->cotangents[l - 1];
+      prev.noalias() = w.transpose() * delta;
+      prev.array() *= 1.0 - x.array().square();
+    } else if (input_gradient != nullptr) {
+      ensureSize(input_gradient, cols, delta.cols());
+      input_gradient->noalias() = w.transpose() * delta;
+    }
+  }
+}
+
+void Mlp::jvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+              const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
+              Eigen::MatrixXd* output_tangents) const {
+  checkTheta(theta);
+  checkCached(*workspace, workspace->batch_size);
+  if (tangent.size() != num_parameters_) {
+    throw std::invalid_argument("Mlp::jvp: tangent has " + std::to_string(tangent.size()) +
+                                " entries, expected " + std::to_string(num_parameters_));
+  }
+  const int layers = numLayers();
+  ensureSize(output_tangents, outputSize(), workspace->batch_size);
+  for (int l = 0; l < layers; ++l) {
+    const int rows = layerOutputSize(l);
+    const int cols = layerInputSize(l);
+    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
+    const ConstMatrixMap dw(tangent.data() + offsets_[l], rows, cols);
+    const ConstVectorMap db(tangent.data() + offsets_[l] + rows * cols, rows);
+    Eigen::MatrixXd& dh = (l + 1 == layers) ? *output_tangents : workspace->tangents[l];
+    // d(W x + b) = dW x + W dx + db; dx of layer 0 is zero (inputs are data).
+    dh.noalias() = dw * workspace->layer_inputs[l];
+    if (l > 0) dh.noalias() += w * workspace->tangents[l - 1];
+    dh.colwise() += db;
+    if (l + 1 < layers) {
+      // Tangent of tanh(h): (1 - tanh(h)^2) dh, tanh(h) cached as the next layer's input.
+      dh.array() *= 1.0 - workspace->layer_inputs[l + 1].array().square();
+    }
+  }
+}
+
+}  // namespace trpo_ros
