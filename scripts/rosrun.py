@@ -1,0 +1,141 @@
+"""Helpers shared by ./trpo train and ./trpo deploy: argument checks, a private ROS
+master per run, progress files, the learning-curve plot, evaluation episodes."""
+import csv
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CONFIG = ROOT / "config"
+
+
+def fail(message):
+    print(f"trpo: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def known_tasks():
+    """Tasks with a default config, config/<task>.yaml (paper_*.yaml are variants)."""
+    return sorted(p.stem for p in CONFIG.glob("*.yaml") if not p.stem.startswith("paper_"))
+
+
+def default_config(task):
+    return CONFIG / f"{task}.yaml"
+
+
+def check_writable(folder):
+    folder = pathlib.Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        fail(f"output folder {folder} is not writable: {err.strerror}")
+
+
+def private_master_env():
+    """The environment for a run with its own ROS master on a free loopback port, so
+    that two runs (or a run and a user's roscore) never share a graph by accident."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ)
+    env["ROS_MASTER_URI"] = f"http://localhost:{port}"
+    env.setdefault("ROS_HOSTNAME", "localhost")
+    return env
+
+
+def stop(process, timeout=15.0):
+    """SIGINT to the process group (roslaunch shuts its nodes down), then SIGKILL."""
+    if process is None or process.poll() is not None:
+        return
+    for sig, wait in ((signal.SIGINT, timeout), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            process.wait(wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def read_csv(path):
+    try:
+        with open(path, newline="") as f:
+            text = f.read()
+    except FileNotFoundError:
+        return []
+    # Only complete lines: the learner may be writing the last one.
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]
+    return list(csv.DictReader(lines))
+
+
+def clock(seconds):
+    seconds = int(seconds)
+    return f"{seconds // 60:d}:{seconds % 60:02d}"
+
+
+def policy_file(out):
+    return pathlib.Path(out) / "policy.trpo"
+
+
+def plot_curve(progress, png, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = read_csv(progress)
+    steps = [float(r["env_steps"]) for r in rows]
+    returns = [float(r["mean_return"]) for r in rows]
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=100)
+    ax.plot(steps, returns)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("mean episode return")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+
+
+def evaluate(task, policy, episodes, log_path, rviz=False):
+    """Runs deploy.launch (simulator + policy node) and returns the first `episodes`
+    episode returns that the simulator publishes on /simulator/episode_return."""
+    import rosgraph
+    import rospy
+    from std_msgs.msg import Float64
+
+    env = private_master_env()
+    returns = []
+    with open(log_path, "w") as log:
+        launch = subprocess.Popen(
+            ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"policy:={policy}",
+             f"rviz:={'true' if rviz else 'false'}"],
+            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
+            deadline = time.time() + 60
+            while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
+                if launch.poll() is not None or time.time() > deadline:
+                    fail(f"deploy.launch did not start; see {log_path}")
+                time.sleep(0.2)
+            rospy.init_node("trpo_evaluate", anonymous=True, disable_signals=True)
+            rospy.Subscriber("/simulator/episode_return", Float64,
+                             lambda msg: returns.append(msg.data))
+            print(f"evaluating {policy.name} for {episodes} episodes in the simulator node ...",
+                  flush=True)
+            while len(returns) < episodes:
+                if launch.poll() is not None:
+                    fail(f"deploy.launch exited during evaluation; see {log_path}")
+                time.sleep(0.2)
+        finally:
+            stop(launch)
+    return returns[:episodes]

@@ -1,0 +1,140 @@
+#!/usr/bin/python3
+"""./trpo train: trains a policy through the ROS graph (launch/train.launch).
+
+Prints one progress line per iteration, writes progress.csv, the policy file and
+learning_curve.png into the output folder, then deploys the trained policy in the
+simulator node for evaluation episodes and prints "evaluation return: <x>".
+"""
+import argparse
+import csv
+import datetime
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import yaml
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import rosrun  # noqa: E402  (this folder's helpers)
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="./trpo train", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", default="hopper", help="task name (default hopper); one of: "
+                   + ", ".join(rosrun.known_tasks()))
+    p.add_argument("--mode", default="single_path", choices=["single_path", "vine"])
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--steps", type=float, help="environment steps (default: the config's)")
+    budget.add_argument("--iterations", type=int, help="TRPO iterations")
+    p.add_argument("--workers", type=int, default=2, help="rollout nodes (default 2)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", help="YAML parameter file (default config/<task>.yaml)")
+    p.add_argument("--out", help="output folder (default runs/<date>-<task>-<mode>-s<seed>)")
+    p.add_argument("--rviz", action="store_true", help="watch the latest policy in rviz")
+    p.add_argument("--eval-episodes", type=int, default=5,
+                   help="evaluation episodes after training (default 5; 0 skips)")
+    return p.parse_args(argv)
+
+
+def check_args(args):
+    """Stops with a clear message before anything starts."""
+    tasks = rosrun.known_tasks()
+    if args.task not in tasks:
+        rosrun.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)}")
+    config = pathlib.Path(args.config) if args.config else rosrun.default_config(args.task)
+    if not config.is_file():
+        rosrun.fail(f"config file not found: {config}")
+    try:
+        params = yaml.safe_load(config.read_text()) or {}
+    except yaml.YAMLError as err:
+        rosrun.fail(f"config file {config} is not valid YAML: {err}")
+    if not isinstance(params, dict):
+        rosrun.fail(f"config file {config} must hold a mapping of parameters")
+    if args.workers < 1:
+        rosrun.fail("--workers must be at least 1")
+    if args.steps is not None and args.steps <= 0 or args.iterations is not None and args.iterations <= 0:
+        rosrun.fail("--steps and --iterations must be positive")
+    out = pathlib.Path(args.out) if args.out else ROOT / "runs" / (
+        f"{datetime.datetime.now():%Y%m%d-%H%M%S}-{args.task}-{args.mode}-s{args.seed}")
+    rosrun.check_writable(out)
+    return config.resolve(), params, out.resolve()
+
+
+def iterations_for(args, params):
+    if args.iterations:
+        return args.iterations
+    learner = params.get("learner", params)
+    batch = int(learner.get("batch_steps", 0)) if args.mode == "single_path" else 0
+    if args.mode == "vine":
+        batch = int(learner.get("vine_batch_steps", learner.get("batch_steps", 0)))
+    if batch <= 0:
+        rosrun.fail("the config has no learner batch size (batch_steps); give --iterations")
+    steps = args.steps if args.steps else float(learner.get("total_steps", 1e6))
+    return max(1, int(round(steps / batch)))
+
+
+def follow_progress(progress, launch, iterations, start):
+    """Prints a line per new row of progress.csv until the launch exits."""
+    printed = 0
+    while True:
+        rows = rosrun.read_csv(progress)
+        for row in rows[printed:]:
+            it = int(row["iteration"])
+            elapsed = time.time() - start
+            eta = elapsed / max(it, 1) * max(iterations - it, 0)
+            print(f"iter {it:4d}/{iterations}  steps {int(float(row['env_steps'])):>9,d}  "
+                  f"return {float(row['mean_return']):9.2f}  kl {float(row['kl']):.4f}  "
+                  f"elapsed {rosrun.clock(elapsed)}  eta {rosrun.clock(eta)}", flush=True)
+        printed = len(rows)
+        if launch.poll() is not None:
+            return printed
+        time.sleep(0.5)
+
+
+def main(argv):
+    args = parse_args(argv)
+    config, params, out = check_args(args)
+    iterations = iterations_for(args, params)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"trpo train: task {args.task}, mode {args.mode}, {iterations} iterations, "
+          f"{args.workers} workers, seed {args.seed}, config {config}\n  output {out}", flush=True)
+    env = rosrun.private_master_env()
+    launch_args = [f"task:={args.task}", f"mode:={args.mode}", f"workers:={args.workers}",
+                   f"iterations:={iterations}", f"output:={out}", f"seed:={args.seed}",
+                   f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true"]
+    start = time.time()
+    with open(out / "train.log", "w") as log:
+        # roslaunch starts its own master on the private port of ROS_MASTER_URI.
+        launch = subprocess.Popen(["roslaunch", "trpo_ros", "train.launch"] + launch_args,
+                                  env=env, stdout=log, stderr=subprocess.STDOUT,
+                                  start_new_session=True)
+        try:
+            done = follow_progress(out / "progress.csv", launch, iterations, start)
+        except KeyboardInterrupt:
+            print("\ninterrupted: stopping the training graph (the last checkpoint is kept)")
+            rosrun.stop(launch)
+            return 130
+    if launch.returncode != 0 or done < iterations:
+        print(f"training stopped after {done} of {iterations} iterations "
+              f"(roslaunch exit {launch.returncode}); see {out / 'train.log'}", file=sys.stderr)
+        return 1
+    print(f"trained in {rosrun.clock(time.time() - start)}")
+    rosrun.plot_curve(out / "progress.csv", out / "learning_curve.png",
+                      f"{args.task} ({args.mode}, seed {args.seed})")
+    policy = rosrun.policy_file(out)
+    print(f"wrote {out / 'progress.csv'}, {policy}, {out / 'learning_curve.png'}")
+    if args.eval_episodes > 0:
+        returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log")
+        mean = sum(returns) / len(returns)
+        print(f"evaluation episodes: {', '.join(f'{r:.1f}' for r in returns)}")
+        print(f"evaluation return: {mean:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
