@@ -12,3 +12,6 @@ float64 obs_clip
 float64[] action_low          # control range, one per actuator
 float64[] action_high
 string[] joint_names          # joints whose positions and velocities make the observation
+float64 obs_count             # observations merged into the normaliser so far
+float64 initial_log_std       # architecture: Gaussian log-std at initialisation
+float64 output_scale          # architecture: row norm of the initial output layer
