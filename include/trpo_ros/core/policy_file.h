@@ -1,0 +1,155 @@
+#pragma once
+/// @file policy_file.h
+/// The policy file: a versioned little-endian binary format holding everything needed
+/// to run a trained policy (docs/policy_file.md gives the byte layout), and the binary
+/// encoding primitives it is built from (reused by the trainer checkpoint).
+///
+/// Writing is atomic: a temporary file in the destination folder is written, fsync'ed
+/// and renamed over the destination, so a crash leaves either the old file or the new
+/// one, never half a file. Reading checks every size against a bound before
+/// allocating, rejects NaN/Inf and inconsistent sizes, and verifies a CRC-32.
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/normalizer.h"
+#include "trpo_ros/core/policy.h"
+
+namespace trpo_ros {
+
+/// A malformed, inconsistent or unreadable policy (or checkpoint) file. The message
+/// names the file and the problem. Derives from std::invalid_argument so callers that
+/// catch the core's precondition errors catch it too.
+class PolicyFileError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Bounds checked before any allocation while reading.
+struct PolicyFileLimits {
+  static constexpr std::size_t kMaxString = 4096;        ///< bytes per string
+  static constexpr std::size_t kMaxNames = 4096;         ///< joint names
+  static constexpr std::size_t kMaxDimension = 1000000;  ///< observation/action/hidden size
+  static constexpr std::size_t kMaxHiddenLayers = 64;
+  static constexpr std::size_t kMaxParameters = 100000000;  ///< theta entries
+};
+
+/// Everything a policy file holds.
+struct PolicyFileContents {
+  std::string task;                      ///< task name, e.g. "hopper"
+  std::vector<std::string> joint_names;  ///< joints whose state makes the observation
+  /// architecture.observation_clip must equal normalizer.clip (stored once).
+  PolicyArchitecture architecture;
+  Eigen::VectorXd theta;       ///< StochasticPolicy parameter vector (policy.h layout)
+  NormalizerState normalizer;  ///< mean, std: observation_size entries
+  /// Control range (actuator units). Gaussian: action_size entries each. Categorical:
+  /// any equal number (the actuators the discrete actions drive), possibly none.
+  Eigen::VectorXd action_low, action_high;
+  std::uint32_t policy_version = 0;  ///< learner's version counter (0: initial policy)
+};
+
+/// Current format version written by savePolicyFile; loadPolicyFile reads only this.
+constexpr std::uint32_t kPolicyFileVersion = 1;
+
+/// Number of theta entries a policy of this architecture has:
+/// sum_l out_l (in_l + 1) over the MLP layers, plus action_size log-stds (Gaussian).
+/// @throws std::invalid_argument on a bad architecture (unknown distribution, a size
+///         out of PolicyFileLimits, a categorical with fewer than 2 actions).
+std::size_t policyParameterCount(const PolicyArchitecture& architecture);
+
+/// Checks a contents struct as loadPolicyFile does (sizes within limits and mutually
+/// consistent, every float finite, std and count >= 0, clip > 0, low <= high).
+/// @param context prefix of the error message, e.g. the file name.
+/// @throws PolicyFileError naming the problem.
+void validatePolicyFileContents(const PolicyFileContents& contents, const std::string& context);
+
+/// Encodes to the byte layout of docs/policy_file.md (after validation).
+/// @throws PolicyFileError if the contents are invalid.
+std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& contents);
+/// Decodes and validates; `context` (the file name) prefixes error messages.
+/// @throws PolicyFileError on any problem.
+PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
+                                    const std::string& context);
+
+/// Validates, encodes and writes atomically.
+/// @throws PolicyFileError if the contents are invalid or the file cannot be written.
+void savePolicyFile(const std::string& path, const PolicyFileContents& contents);
+/// Reads, decodes and validates. @throws PolicyFileError naming `path` and the problem.
+PolicyFileContents loadPolicyFile(const std::string& path);
+
+/// Architecture, theta and normaliser of `policy` in a contents struct; task, joint
+/// names, action bounds and version are left for the caller to fill.
+PolicyFileContents policyFileContents(const StochasticPolicy& policy);
+/// The policy described by `contents` (architecture, theta, normaliser).
+/// @throws PolicyFileError if the contents are invalid.
+StochasticPolicy makePolicy(const PolicyFileContents& contents);
+
+// ---------------------------------------------------------------------------------
+// Binary encoding primitives (little-endian, fixed width), shared with checkpoints.
+
+/// CRC-32 (IEEE 802.3, reflected, as zlib.crc32) of `size` bytes.
+std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
+
+/// Appends little-endian fixed-width fields to a byte buffer.
+class BinaryWriter {
+ public:
+  void u8(std::uint8_t value);
+  void u32(std::uint32_t value);
+  void u64(std::uint64_t value);
+  void f64(double value);  ///< IEEE-754 binary64 bit pattern
+  void string(const std::string& value);  ///< u32 length, then the bytes
+  void f64Array(const Eigen::Ref<const Eigen::VectorXd>& values);  ///< u32 count, values
+  void raw(const std::uint8_t* data, std::size_t size);
+  /// Appends the CRC-32 of everything written so far.
+  void crc();
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+/// Reads what BinaryWriter writes, checking that every field fits in the remaining
+/// bytes and every count is within its bound before allocating.
+/// Errors: PolicyFileError "<context>: <problem>".
+class BinaryReader {
+ public:
+  BinaryReader(const std::vector<std::uint8_t>& bytes, std::string context);
+
+  std::uint8_t u8(const char* what);
+  std::uint32_t u32(const char* what);
+  std::uint64_t u64(const char* what);
+  double f64(const char* what);
+  std::string string(const char* what, std::size_t max_length);
+  Eigen::VectorXd f64Array(const char* what, std::size_t max_count);
+  /// Reads `size` raw bytes into `out`.
+  void raw(const char* what, std::uint8_t* out, std::size_t size);
+  /// Reads a u32 CRC and checks it against the CRC-32 of all bytes before it.
+  void checkCrc();
+  /// Throws unless every byte has been consumed.
+  void expectEnd();
+
+  std::size_t remaining() const { return bytes_.size() - position_; }
+  std::size_t position() const { return position_; }
+  [[noreturn]] void fail(const std::string& problem) const;
+
+ private:
+  void need(std::size_t size, const char* what) const;
+
+  const std::vector<std::uint8_t>& bytes_;
+  std::string context_;
+  std::size_t position_ = 0;
+};
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder, fsync,
+/// rename over `path`, fsync of the folder. @throws PolicyFileError on an I/O error.
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+/// Reads a whole file of at most `max_bytes` bytes.
+/// @throws PolicyFileError if it cannot be read or is larger.
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes);
+
+}  // namespace trpo_ros

@@ -1,0 +1,478 @@
+#include "trpo_ros/core/policy_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <utility>
+
+namespace trpo_ros {
+namespace {
+
+constexpr std::array<std::uint8_t, 8> kMagic = {'T', 'R', 'P', 'O', 'P', 'O', 'L', 'Y'};
+// Largest file the limits allow: theta dominates (8 bytes per entry); the rest is
+// bounded by strings, names and dimensions, far below the 64 MiB margin.
+constexpr std::size_t kMaxFileBytes = PolicyFileLimits::kMaxParameters * 8 + (64u << 20);
+
+[[noreturn]] void fail(const std::string& context, const std::string& problem) {
+  throw PolicyFileError(context + ": " + problem);
+}
+
+std::string errnoText() { return std::strerror(errno); }
+
+void checkFinite(const Eigen::Ref<const Eigen::VectorXd>& values, const std::string& context,
+                 const char* what) {
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values(i))) {
+      fail(context, std::string(what) + "[" + std::to_string(i) + "] is not finite (" +
+                        std::to_string(values(i)) + ")");
+    }
+  }
+}
+
+void checkFinite(double value, const std::string& context, const char* what) {
+  if (!std::isfinite(value)) {
+    fail(context, std::string(what) + " is not finite (" + std::to_string(value) + ")");
+  }
+}
+
+void checkDimension(long long value, long long minimum, const std::string& context,
+                    const std::string& what) {
+  if (value < minimum || value > static_cast<long long>(PolicyFileLimits::kMaxDimension)) {
+    fail(context, what + " is " + std::to_string(value) + ", must be in [" +
+                      std::to_string(minimum) + ", " +
+                      std::to_string(PolicyFileLimits::kMaxDimension) + "]");
+  }
+}
+
+void checkSizeEquals(Eigen::Index actual, long long expected, const std::string& context,
+                     const std::string& what) {
+  if (actual != expected) {
+    fail(context, what + " has " + std::to_string(actual) + " entries, expected " +
+                      std::to_string(expected));
+  }
+}
+
+/// The architecture checks, shared by policyParameterCount and the validation.
+std::size_t parameterCount(const PolicyArchitecture& a, const std::string& context) {
+  const bool gaussian = a.distribution == "gaussian";
+  if (!gaussian && a.distribution != "categorical") {
+    fail(context, "unknown distribution '" + a.distribution +
+                      "' (expected \"gaussian\" or \"categorical\")");
+  }
+  checkDimension(a.observation_size, 1, context, "observation_size");
+  checkDimension(a.action_size, gaussian ? 1 : 2, context, "action_size");
+  if (a.hidden_sizes.size() > PolicyFileLimits::kMaxHiddenLayers) {
+    fail(context, std::to_string(a.hidden_sizes.size()) + " hidden layers, at most " +
+                      std::to_string(PolicyFileLimits::kMaxHiddenLayers) + " allowed");
+  }
+  // Every factor is <= 1e6 and there are <= 65 layers: long long cannot overflow.
+  long long count = 0;
+  long long in = a.observation_size;
+  for (std::size_t l = 0; l < a.hidden_sizes.size(); ++l) {
+    checkDimension(a.hidden_sizes[l], 1, context, "hidden_sizes[" + std::to_string(l) + "]");
+    count += static_cast<long long>(a.hidden_sizes[l]) * (in + 1);
+    in = a.hidden_sizes[l];
+  }
+  count += static_cast<long long>(a.action_size) * (in + 1);
+  if (gaussian) count += a.action_size;
+  if (count > static_cast<long long>(PolicyFileLimits::kMaxParameters)) {
+    fail(context, "the architecture has " + std::to_string(count) + " parameters, at most " +
+                      std::to_string(PolicyFileLimits::kMaxParameters) + " allowed");
+  }
+  return static_cast<std::size_t>(count);
+}
+
+void checkString(const std::string& s, const std::string& context, const std::string& what) {
+  if (s.size() > PolicyFileLimits::kMaxString) {
+    fail(context, what + " is " + std::to_string(s.size()) + " bytes long, at most " +
+                      std::to_string(PolicyFileLimits::kMaxString) + " allowed");
+  }
+}
+
+std::uint32_t crcTableEntry(std::uint32_t byte) {
+  std::uint32_t c = byte;
+  for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  return c;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------
+// Primitives
+
+std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) t[i] = crcTableEntry(i);
+    return t;
+  }();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < size; ++i) c = table[(c ^ data[i]) & 0xFFu] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+void BinaryWriter::u8(std::uint8_t value) { bytes_.push_back(value); }
+
+void BinaryWriter::u32(std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) bytes_.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
+}
+
+void BinaryWriter::u64(std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) bytes_.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
+}
+
+void BinaryWriter::f64(double value) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  u64(bits);
+}
+
+void BinaryWriter::string(const std::string& value) {
+  u32(static_cast<std::uint32_t>(value.size()));
+  raw(reinterpret_cast<const std::uint8_t*>(value.data()), value.size());
+}
+
+void BinaryWriter::f64Array(const Eigen::Ref<const Eigen::VectorXd>& values) {
+  u32(static_cast<std::uint32_t>(values.size()));
+  bytes_.reserve(bytes_.size() + 8 * static_cast<std::size_t>(values.size()));
+  for (Eigen::Index i = 0; i < values.size(); ++i) f64(values(i));
+}
+
+void BinaryWriter::raw(const std::uint8_t* data, std::size_t size) {
+  bytes_.insert(bytes_.end(), data, data + size);
+}
+
+void BinaryWriter::crc() { u32(crc32(bytes_.data(), bytes_.size())); }
+
+BinaryReader::BinaryReader(const std::vector<std::uint8_t>& bytes, std::string context)
+    : bytes_(bytes), context_(std::move(context)) {}
+
+void BinaryReader::fail(const std::string& problem) const { trpo_ros::fail(context_, problem); }
+
+void BinaryReader::need(std::size_t size, const char* what) const {
+  if (remaining() < size) {
+    fail(std::string("truncated: ") + what + " needs " + std::to_string(size) +
+         " bytes at offset " + std::to_string(position_) + ", only " +
+         std::to_string(remaining()) + " left");
+  }
+}
+
+std::uint8_t BinaryReader::u8(const char* what) {
+  need(1, what);
+  return bytes_[position_++];
+}
+
+std::uint32_t BinaryReader::u32(const char* what) {
+  need(4, what);
+  std::uint32_t value = 0;
+  for (int i = 0; i < 4; ++i) value |= static_cast<std::uint32_t>(bytes_[position_++]) << (8 * i);
+  return value;
+}
+
+std::uint64_t BinaryReader::u64(const char* what) {
+  need(8, what);
+  std::uint64_t value = 0;
+  for (int i = 0; i < 8; ++i) value |= static_cast<std::uint64_t>(bytes_[position_++]) << (8 * i);
+  return value;
+}
+
+double BinaryReader::f64(const char* what) {
+  const std::uint64_t bits = u64(what);
+  double value;
+  std::memcpy(&value, &bits, sizeof value);
+  return value;
+}
+
+std::string BinaryReader::string(const char* what, std::size_t max_length) {
+  const std::uint32_t length = u32(what);
+  if (length > max_length) {
+    fail(std::string(what) + " is " + std::to_string(length) + " bytes long, at most " +
+         std::to_string(max_length) + " allowed");
+  }
+  need(length, what);
+  std::string value(reinterpret_cast<const char*>(bytes_.data() + position_), length);
+  position_ += length;
+  return value;
+}
+
+Eigen::VectorXd BinaryReader::f64Array(const char* what, std::size_t max_count) {
+  const std::uint32_t count = u32(what);
+  if (count > max_count) {
+    fail(std::string(what) + " has " + std::to_string(count) + " entries, at most " +
+         std::to_string(max_count) + " allowed");
+  }
+  need(8 * static_cast<std::size_t>(count), what);
+  Eigen::VectorXd values(count);
+  for (std::uint32_t i = 0; i < count; ++i) values(i) = f64(what);
+  return values;
+}
+
+void BinaryReader::raw(const char* what, std::uint8_t* out, std::size_t size) {
+  need(size, what);
+  std::memcpy(out, bytes_.data() + position_, size);
+  position_ += size;
+}
+
+void BinaryReader::checkCrc() {
+  const std::uint32_t expected = crc32(bytes_.data(), position_);
+  const std::uint32_t stored = u32("CRC-32");
+  if (stored != expected) {
+    fail("checksum mismatch (stored CRC-32 " + std::to_string(stored) + ", computed " +
+         std::to_string(expected) + "): the file is corrupted");
+  }
+}
+
+void BinaryReader::expectEnd() {
+  if (remaining() != 0) {
+    fail(std::to_string(remaining()) + " trailing bytes after the end of the data at offset " +
+         std::to_string(position_));
+  }
+}
+
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  const std::size_t slash = path.rfind('/');
+  const std::string folder = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  std::string temp = path + ".tmp.XXXXXX";
+  std::vector<char> name(temp.begin(), temp.end());
+  name.push_back('\0');
+  const int fd = mkstemp(name.data());
+  if (fd < 0) fail(path, "cannot create a temporary file beside it: " + errnoText());
+  temp = name.data();
+  auto abandon = [&](const std::string& problem) {
+    const std::string text = problem + ": " + errnoText();
+    ::close(fd);
+    ::unlink(temp.c_str());
+    fail(path, text);
+  };
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      abandon("write failed");
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  // mkstemp creates 0600; a policy file is ordinary data.
+  if (::fchmod(fd, 0644) != 0) abandon("chmod failed");
+  if (::fsync(fd) != 0) abandon("fsync failed");
+  if (::close(fd) != 0) {
+    const std::string text = "close failed: " + errnoText();
+    ::unlink(temp.c_str());
+    fail(path, text);
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string text = "rename failed: " + errnoText();
+    ::unlink(temp.c_str());
+    fail(path, text);
+  }
+  // The rename is durable only once the folder's entry is on disk.
+  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) fail(path, "cannot open for reading: " + errnoText());
+  const std::streamoff size = in.tellg();
+  if (size < 0) fail(path, "cannot determine the file size");
+  if (static_cast<std::uint64_t>(size) > max_bytes) {
+    fail(path, "file is " + std::to_string(size) + " bytes, larger than the " +
+                   std::to_string(max_bytes) + " bytes any valid file can have");
+  }
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+    fail(path, "read failed");
+  }
+  return bytes;
+}
+
+// ---------------------------------------------------------------------------------
+// Policy file
+
+std::size_t policyParameterCount(const PolicyArchitecture& architecture) {
+  return parameterCount(architecture, "PolicyArchitecture");
+}
+
+void validatePolicyFileContents(const PolicyFileContents& c, const std::string& context) {
+  checkString(c.task, context, "task name");
+  if (c.joint_names.size() > PolicyFileLimits::kMaxNames) {
+    fail(context, std::to_string(c.joint_names.size()) + " joint names, at most " +
+                      std::to_string(PolicyFileLimits::kMaxNames) + " allowed");
+  }
+  for (std::size_t i = 0; i < c.joint_names.size(); ++i) {
+    checkString(c.joint_names[i], context, "joint name " + std::to_string(i));
+  }
+  const PolicyArchitecture& a = c.architecture;
+  checkString(a.distribution, context, "distribution name");
+  const std::size_t parameters = parameterCount(a, context);
+  checkFinite(a.initial_log_std, context, "initial_log_std");
+  checkFinite(a.output_scale, context, "output_scale");
+
+  checkSizeEquals(c.theta.size(), static_cast<long long>(parameters), context,
+                  "theta (for this architecture)");
+  checkFinite(c.theta, context, "theta");
+
+  const NormalizerState& n = c.normalizer;
+  checkSizeEquals(n.mean.size(), a.observation_size, context,
+                  "normalizer mean (observation_size)");
+  checkSizeEquals(n.std.size(), a.observation_size, context, "normalizer std (observation_size)");
+  checkFinite(n.mean, context, "normalizer mean");
+  checkFinite(n.std, context, "normalizer std");
+  for (Eigen::Index i = 0; i < n.std.size(); ++i) {
+    if (n.std(i) < 0.0) fail(context, "normalizer std[" + std::to_string(i) + "] is negative");
+  }
+  checkFinite(n.count, context, "normalizer count");
+  if (n.count < 0.0) fail(context, "normalizer count is negative");
+  checkFinite(n.clip, context, "normalizer clip");
+  if (!(n.clip > 0.0)) fail(context, "normalizer clip must be positive, got " + std::to_string(n.clip));
+  if (a.observation_clip != n.clip) {
+    fail(context, "architecture observation_clip " + std::to_string(a.observation_clip) +
+                      " differs from normalizer clip " + std::to_string(n.clip));
+  }
+
+  checkSizeEquals(c.action_high.size(), c.action_low.size(), context,
+                  "action_high (as action_low)");
+  if (a.distribution == "gaussian") {
+    checkSizeEquals(c.action_low.size(), a.action_size, context, "action_low (action_size)");
+  } else {
+    checkDimension(c.action_low.size(), 0, context, "number of action bounds");
+  }
+  checkFinite(c.action_low, context, "action_low");
+  checkFinite(c.action_high, context, "action_high");
+  for (Eigen::Index i = 0; i < c.action_low.size(); ++i) {
+    if (c.action_low(i) > c.action_high(i)) {
+      fail(context, "action_low[" + std::to_string(i) + "] = " + std::to_string(c.action_low(i)) +
+                        " exceeds action_high[" + std::to_string(i) + "] = " +
+                        std::to_string(c.action_high(i)));
+    }
+  }
+}
+
+std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c) {
+  validatePolicyFileContents(c, "policy file contents");
+  BinaryWriter w;
+  w.raw(kMagic.data(), kMagic.size());
+  w.u32(kPolicyFileVersion);
+  w.u32(c.policy_version);
+  w.string(c.task);
+  w.u32(static_cast<std::uint32_t>(c.joint_names.size()));
+  for (const std::string& name : c.joint_names) w.string(name);
+  const PolicyArchitecture& a = c.architecture;
+  w.string(a.distribution);
+  w.u32(static_cast<std::uint32_t>(a.observation_size));
+  w.u32(static_cast<std::uint32_t>(a.action_size));
+  w.u32(static_cast<std::uint32_t>(a.hidden_sizes.size()));
+  for (int h : a.hidden_sizes) w.u32(static_cast<std::uint32_t>(h));
+  w.f64(a.initial_log_std);
+  w.f64(a.output_scale);
+  w.f64Array(c.theta);
+  w.f64Array(c.normalizer.mean);
+  w.f64Array(c.normalizer.std);
+  w.f64(c.normalizer.count);
+  w.f64(c.normalizer.clip);
+  w.f64Array(c.action_low);
+  w.f64Array(c.action_high);
+  w.crc();
+  return w.bytes();
+}
+
+PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
+                                    const std::string& context) {
+  BinaryReader r(bytes, context);
+  std::array<std::uint8_t, 8> magic{};
+  r.raw("magic", magic.data(), magic.size());
+  if (magic != kMagic) fail(context, "not a trpo_ros policy file (wrong magic bytes)");
+  const std::uint32_t version = r.u32("format version");
+  if (version != kPolicyFileVersion) {
+    fail(context, "unsupported format version " + std::to_string(version) +
+                      " (this build reads version " + std::to_string(kPolicyFileVersion) + ")");
+  }
+  PolicyFileContents c;
+  c.policy_version = r.u32("policy version");
+  c.task = r.string("task name", PolicyFileLimits::kMaxString);
+  const std::uint32_t names = r.u32("joint name count");
+  if (names > PolicyFileLimits::kMaxNames) {
+    fail(context, std::to_string(names) + " joint names, at most " +
+                      std::to_string(PolicyFileLimits::kMaxNames) + " allowed");
+  }
+  c.joint_names.reserve(names);
+  for (std::uint32_t i = 0; i < names; ++i) {
+    c.joint_names.push_back(r.string("joint name", PolicyFileLimits::kMaxString));
+  }
+  PolicyArchitecture& a = c.architecture;
+  a.distribution = r.string("distribution name", PolicyFileLimits::kMaxString);
+  const std::uint32_t observation_size = r.u32("observation size");
+  const std::uint32_t action_size = r.u32("action size");
+  checkDimension(observation_size, 1, context, "observation_size");
+  checkDimension(action_size, 1, context, "action_size");
+  a.observation_size = static_cast<int>(observation_size);
+  a.action_size = static_cast<int>(action_size);
+  const std::uint32_t layers = r.u32("hidden layer count");
+  if (layers > PolicyFileLimits::kMaxHiddenLayers) {
+    fail(context, std::to_string(layers) + " hidden layers, at most " +
+                      std::to_string(PolicyFileLimits::kMaxHiddenLayers) + " allowed");
+  }
+  for (std::uint32_t l = 0; l < layers; ++l) {
+    const std::uint32_t h = r.u32("hidden size");
+    checkDimension(h, 1, context, "hidden_sizes[" + std::to_string(l) + "]");
+    a.hidden_sizes.push_back(static_cast<int>(h));
+  }
+  a.initial_log_std = r.f64("initial log-std");
+  a.output_scale = r.f64("output scale");
+  c.theta = r.f64Array("theta", PolicyFileLimits::kMaxParameters);
+  c.normalizer.mean = r.f64Array("normalizer mean", PolicyFileLimits::kMaxDimension);
+  c.normalizer.std = r.f64Array("normalizer std", PolicyFileLimits::kMaxDimension);
+  c.normalizer.count = r.f64("normalizer count");
+  c.normalizer.clip = r.f64("normalizer clip");
+  a.observation_clip = c.normalizer.clip;
+  c.action_low = r.f64Array("action_low", PolicyFileLimits::kMaxDimension);
+  c.action_high = r.f64Array("action_high", PolicyFileLimits::kMaxDimension);
+  r.checkCrc();
+  r.expectEnd();
+  validatePolicyFileContents(c, context);
+  return c;
+}
+
+void savePolicyFile(const std::string& path, const PolicyFileContents& contents) {
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = encodePolicyFile(contents);
+  } catch (const PolicyFileError& e) {
+    throw PolicyFileError(path + ": not saved: " + e.what());
+  }
+  writeFileAtomically(path, bytes);
+}
+
+PolicyFileContents loadPolicyFile(const std::string& path) {
+  return decodePolicyFile(readFileBytes(path, kMaxFileBytes), path);
+}
+
+PolicyFileContents policyFileContents(const StochasticPolicy& policy) {
+  PolicyFileContents c;
+  c.architecture = policy.architecture();
+  c.theta = policy.theta();
+  c.normalizer = policy.normalizer().state();
+  c.architecture.observation_clip = c.normalizer.clip;
+  return c;
+}
+
+StochasticPolicy makePolicy(const PolicyFileContents& contents) {
+  validatePolicyFileContents(contents, "policy file contents");
+  StochasticPolicy policy(contents.architecture);
+  policy.setTheta(contents.theta);
+  policy.normalizer().setState(contents.normalizer);
+  return policy;
+}
+
+}  // namespace trpo_ros
