@@ -1,5 +1,6 @@
 #include "trpo_ros/core/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -161,7 +162,16 @@ void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
     const Eigen::MatrixXd& x = workspace->layer_inputs[l];
     Eigen::Map<Eigen::MatrixXd> grad_w(gradient->data() + offsets_[l], rows, cols);
     Eigen::Map<Eigen::VectorXd> grad_b(gradient->data() + offsets_[l] + rows * cols, rows);
-    grad_w.noalias() = delta * x.transpose();
+    // dW = delta x^T sums over the batch. Eigen's GEMM takes its packing buffers from the
+    // heap once the inner dimension (here N) makes them exceed EIGEN_STACK_ALLOCATION_LIMIT;
+    // summing over column chunks keeps them on the stack, so backprop allocates nothing.
+    const Eigen::Index chunk = std::max<Eigen::Index>(
+        1, EIGEN_STACK_ALLOCATION_LIMIT / sizeof(double) / std::max(rows, cols));
+    grad_w.setZero();
+    for (Eigen::Index start = 0; start < delta.cols(); start += chunk) {
+      const Eigen::Index width = std::min(chunk, delta.cols() - start);
+      grad_w.noalias() += delta.middleCols(start, width) * x.middleCols(start, width).transpose();
+    }
     grad_b.noalias() = delta.rowwise().sum();
     const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
     if (l > 0) {

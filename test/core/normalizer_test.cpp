@@ -1,0 +1,105 @@
+#include "trpo_ros/core/normalizer.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "numerical_checks.h"
+
+namespace trpo_ros {
+namespace {
+
+using testing::randomMatrix;
+
+TEST(ObservationNormalizer, IsTheClippedIdentityBeforeData) {
+  const ObservationNormalizer normalizer(3, 2.0);
+  Eigen::VectorXd raw(3), out;
+  raw << 0.5, -1.5, 7.0;
+  normalizer.normalize(raw, &out);
+  EXPECT_NEAR(out(0), 0.5, 1e-7);
+  EXPECT_NEAR(out(1), -1.5, 1e-7);
+  EXPECT_EQ(out(2), 2.0);
+}
+
+TEST(ObservationNormalizer, BatchMergesEqualOnePassOverAllData) {
+  // Rows with very different offsets and scales; the merge must not lose precision.
+  Eigen::MatrixXd data = randomMatrix(3, 1000, 1);
+  data.row(0) = data.row(0) * 1e-3 + Eigen::RowVectorXd::Constant(1000, 1e4);
+  data.row(2) *= 50.0;
+  ObservationNormalizer merged(3);
+  merged.update(data.leftCols(1));
+  merged.update(data.middleCols(1, 372));
+  merged.update(data.rightCols(627));
+  const Eigen::VectorXd mean = data.rowwise().mean();
+  const Eigen::VectorXd std =
+      ((data.colwise() - mean).rowwise().squaredNorm() / 1000.0).cwiseSqrt();
+  EXPECT_EQ(merged.count(), 1000.0);
+  EXPECT_LT((merged.mean() - mean).cwiseQuotient(mean.cwiseAbs() + std).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((merged.stddev() - std).cwiseQuotient(std).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(ObservationNormalizer, NormalizesAndClips) {
+  Eigen::MatrixXd data(2, 4);
+  data << 1, 2, 3, 4,   //
+      10, 10, 10, 10;  // constant: std 0 must map to 0, not NaN
+  ObservationNormalizer normalizer(2, 1.0);
+  normalizer.update(data);
+  Eigen::VectorXd raw(2), out;
+  raw << 3.0, 10.0;
+  normalizer.normalize(raw, &out);
+  EXPECT_NEAR(out(0), 0.5 / std::sqrt(1.25), 1e-7);
+  EXPECT_EQ(out(1), 0.0);
+  raw << 100.0, 11.0;
+  normalizer.normalize(raw, &out);
+  EXPECT_EQ(out(0), 1.0);
+  EXPECT_EQ(out(1), 1.0);
+
+  Eigen::MatrixXd batch_out;
+  normalizer.normalizeBatch(data, &batch_out);
+  for (int j = 0; j < 4; ++j) {
+    normalizer.normalize(data.col(j), &out);
+    EXPECT_EQ(batch_out.col(j), out);
+  }
+}
+
+TEST(ObservationNormalizer, StateRoundTripsAndContinuesTheRunningStatistics) {
+  const Eigen::MatrixXd data = randomMatrix(4, 300, 2, 3.0);
+  ObservationNormalizer a(4, 3.0);
+  a.update(data.leftCols(100));
+  ObservationNormalizer b(4);
+  b.setState(a.state());
+  EXPECT_EQ(b.mean(), a.mean());
+  EXPECT_EQ(b.stddev(), a.stddev());
+  EXPECT_EQ(b.count(), a.count());
+  EXPECT_EQ(b.clip(), 3.0);
+  a.update(data.rightCols(200));
+  b.update(data.rightCols(200));
+  EXPECT_LT((a.mean() - b.mean()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((a.stddev() - b.stddev()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(ObservationNormalizer, RejectsBadInput) {
+  EXPECT_THROW(ObservationNormalizer(0), std::invalid_argument);
+  EXPECT_THROW(ObservationNormalizer(2, 0.0), std::invalid_argument);
+  ObservationNormalizer normalizer(2);
+  EXPECT_THROW(normalizer.update(Eigen::MatrixXd::Zero(3, 2)), std::invalid_argument);
+  Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(2, 2);
+  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(normalizer.update(nan), std::invalid_argument);
+  EXPECT_EQ(normalizer.count(), 0.0);
+  Eigen::VectorXd out;
+  EXPECT_THROW(normalizer.normalize(Eigen::VectorXd::Zero(3), &out), std::invalid_argument);
+  NormalizerState state = normalizer.state();
+  state.std(0) = -1.0;
+  EXPECT_THROW(normalizer.setState(state), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
