@@ -1,0 +1,120 @@
+#pragma once
+/// @file value_function.h
+/// State-value baseline V(s) for GAE: an MLP on normalised observations, fitted by
+/// Adam on shuffled minibatches.
+///
+/// Why Adam minibatches rather than modular_rl's L-BFGS (25 iterations, L2 1e-3,
+/// mixfrac 0.1): each Adam step moves every weight by at most about the learning rate,
+/// so a fit cannot blow up (L-BFGS weights going NaN is a reported failure,
+/// mjacar/pytorch-trpo #3), its cost is fixed and known, and its state (moments, step
+/// count) is small and exactly serialisable for checkpoints. Baselines, SB3 and
+/// Tianshou fit their TRPO critics this way.
+///
+/// Targets are standardised: the network predicts z and V = target_mean + target_std z.
+/// Each fit sets target_mean and target_std from its targets and rescales the output
+/// layer so that V is unchanged by the new statistics (PopArt, van Hasselt et al.
+/// 2016); a learning rate of 1e-3 then suits returns of any magnitude.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/mlp.h"
+
+namespace trpo_ros {
+
+/// How the value function is built and fitted.
+struct ValueFunctionSettings {
+  std::vector<int> hidden_sizes = {64, 64};  ///< tanh layers (modular_rl: 64-64)
+  int epochs = 10;              ///< passes over the batch per fit
+  int minibatch_size = 64;      ///< samples per Adam step (baselines: 64)
+  double learning_rate = 1e-3;  ///< Adam step size, in standardised target units
+  double beta1 = 0.9;           ///< Adam first-moment decay
+  double beta2 = 0.999;         ///< Adam second-moment decay
+  double adam_epsilon = 1e-8;   ///< Adam denominator guard
+  double output_scale = 1.0;    ///< row norm of the initial output layer (Mlp::initialize)
+};
+
+/// Everything that determines future predictions and fits, for checkpoints.
+struct ValueFunctionState {
+  Eigen::VectorXd theta;      ///< network parameters (mlp.h layout)
+  Eigen::VectorXd adam_m;     ///< Adam first moments, theta.size()
+  Eigen::VectorXd adam_v;     ///< Adam second moments, theta.size()
+  std::uint64_t adam_steps = 0;
+  double target_mean = 0.0;   ///< V = target_mean + target_std * network output
+  double target_std = 1.0;    ///< > 0
+  std::uint64_t fits = 0;     ///< fits done; with the seed, picks the next shuffle
+  std::uint64_t seed = 0;     ///< initialisation and shuffling seed
+};
+
+/// What one fit did. Losses are mean squared errors in the targets' units.
+struct ValueFitStats {
+  double loss_before = 0.0;  ///< MSE of the predictions before the fit
+  double loss_after = 0.0;   ///< MSE after the fit
+  int steps = 0;             ///< Adam steps taken
+};
+
+/// V(s) on normalised observations. Not thread-safe (fit() reuses internal buffers).
+class ValueFunction {
+ public:
+  /// @param observation_size floats per (normalised) observation.
+  /// @throws std::invalid_argument on a bad setting or size.
+  ValueFunction(int observation_size, const ValueFunctionSettings& settings,
+                std::uint64_t seed);
+
+  int observationSize() const { return network_.inputSize(); }
+  int numParameters() const { return network_.numParameters(); }
+  const Mlp& network() const { return network_; }
+  const ValueFunctionSettings& settings() const { return settings_; }
+
+  /// V for a batch of normalised observations (observationSize() x N); values: N.
+  void predict(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+               Eigen::VectorXd* values) const;
+
+  /// Fits V to `targets` (N, e.g. TD(lambda) returns) at `observations`
+  /// (observationSize() x N): sets the target statistics (output preserved), then
+  /// `epochs` passes of Adam steps on minibatches of min(minibatch_size, N) samples
+  /// drawn without replacement (the last N mod minibatch_size of each shuffle wait
+  /// for the next epoch). Allocates only when N or the minibatch size changes.
+  /// @throws std::invalid_argument on a size mismatch, N = 0 or a non-finite target.
+  ValueFitStats fit(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                    const Eigen::Ref<const Eigen::VectorXd>& targets);
+
+  /// The loss minimised by fit(), in standardised target units, at parameters theta:
+  ///   L(theta) = 1/(2N) sum_n (f_theta(x_n) - (y_n - target_mean) / target_std)^2,
+  /// and (if gradient != nullptr) its gradient dL/dtheta (numParameters()).
+  double loss(const Eigen::Ref<const Eigen::VectorXd>& theta,
+              const Eigen::Ref<const Eigen::MatrixXd>& observations,
+              const Eigen::Ref<const Eigen::VectorXd>& targets,
+              Eigen::VectorXd* gradient = nullptr) const;
+
+  const Eigen::VectorXd& theta() const { return state_.theta; }
+  double targetMean() const { return state_.target_mean; }
+  double targetStd() const { return state_.target_std; }
+
+  const ValueFunctionState& state() const { return state_; }
+  /// @throws std::invalid_argument on sizes that do not match the network, a
+  ///         non-finite entry or target_std <= 0.
+  void setState(const ValueFunctionState& state);
+
+ private:
+  void checkBatch(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                  const Eigen::Ref<const Eigen::VectorXd>& targets, const char* what) const;
+  /// Rescales the output layer for new target statistics, keeping V unchanged.
+  void setTargetStatistics(double mean, double std_dev);
+  void adamStep();
+
+  ValueFunctionSettings settings_;
+  Mlp network_;
+  ValueFunctionState state_;
+  // fit() scratch, sized once per batch size.
+  std::vector<int> order_;
+  Eigen::MatrixXd minibatch_observations_;
+  Eigen::VectorXd minibatch_targets_;
+  Eigen::MatrixXd minibatch_outputs_;
+  Eigen::VectorXd gradient_;
+  MlpWorkspace workspace_;
+};
+
+}  // namespace trpo_ros

@@ -1,0 +1,194 @@
+#include "trpo_ros/core/value_function.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace trpo_ros {
+namespace {
+
+// Keeps the output rescaling finite when every target is equal.
+constexpr double kMinTargetStd = 1e-6;
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+MlpLayout valueLayout(int observation_size, const ValueFunctionSettings& settings) {
+  MlpLayout layout;
+  layout.input_size = observation_size;
+  layout.hidden_sizes = settings.hidden_sizes;
+  layout.output_size = 1;
+  return layout;
+}
+
+void checkSettings(const ValueFunctionSettings& s) {
+  if (s.epochs < 1 || s.minibatch_size < 1) {
+    throw std::invalid_argument("ValueFunctionSettings: epochs and minibatch_size must be "
+                                "positive, got " + std::to_string(s.epochs) + " and " +
+                                std::to_string(s.minibatch_size));
+  }
+  if (!(s.learning_rate > 0.0) || !(s.adam_epsilon > 0.0) || !(s.beta1 >= 0.0 && s.beta1 < 1.0) ||
+      !(s.beta2 >= 0.0 && s.beta2 < 1.0) || !std::isfinite(s.output_scale)) {
+    throw std::invalid_argument("ValueFunctionSettings: need learning_rate > 0, adam_epsilon > 0, "
+                                "beta1 and beta2 in [0, 1) and a finite output_scale");
+  }
+}
+
+}  // namespace
+
+ValueFunction::ValueFunction(int observation_size, const ValueFunctionSettings& settings,
+                             std::uint64_t seed)
+    : settings_(settings), network_(valueLayout(observation_size, settings)) {
+  checkSettings(settings);
+  state_.seed = seed;
+  network_.initialize(seed, settings.output_scale, &state_.theta);
+  state_.adam_m.setZero(network_.numParameters());
+  state_.adam_v.setZero(network_.numParameters());
+  gradient_.setZero(network_.numParameters());
+}
+
+void ValueFunction::checkBatch(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                               const Eigen::Ref<const Eigen::VectorXd>& targets,
+                               const char* what) const {
+  if (observations.rows() != observationSize() || observations.cols() != targets.size()) {
+    throw std::invalid_argument(std::string(what) + ": observations are " +
+                                std::to_string(observations.rows()) + " x " +
+                                std::to_string(observations.cols()) + ", expected " +
+                                std::to_string(observationSize()) + " x " +
+                                std::to_string(targets.size()) + " (one column per target)");
+  }
+  if (targets.size() == 0) throw std::invalid_argument(std::string(what) + ": empty batch");
+  if (!targets.allFinite()) {
+    throw std::invalid_argument(std::string(what) + ": a target is not finite");
+  }
+}
+
+void ValueFunction::predict(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                            Eigen::VectorXd* values) const {
+  if (observations.rows() != observationSize()) {
+    throw std::invalid_argument("ValueFunction::predict: observations have " +
+                                std::to_string(observations.rows()) + " rows, expected " +
+                                std::to_string(observationSize()));
+  }
+  Eigen::MatrixXd outputs;
+  network_.forward(state_.theta, observations, &outputs);
+  *values = (outputs.row(0).transpose().array() * state_.target_std + state_.target_mean).matrix();
+}
+
+double ValueFunction::loss(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                           const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                           const Eigen::Ref<const Eigen::VectorXd>& targets,
+                           Eigen::VectorXd* gradient) const {
+  checkBatch(observations, targets, "ValueFunction::loss");
+  MlpWorkspace workspace;
+  Eigen::MatrixXd residual;
+  network_.forward(theta, observations, &workspace, &residual);
+  const double n = static_cast<double>(targets.size());
+  residual.row(0) -= ((targets.array() - state_.target_mean) / state_.target_std).matrix().transpose();
+  const double value = 0.5 * residual.squaredNorm() / n;
+  if (gradient) {
+    residual /= n;  // dL/df_n = residual_n / N
+    network_.vjp(theta, residual, &workspace, gradient);
+  }
+  return value;
+}
+
+void ValueFunction::setTargetStatistics(double mean, double std_dev) {
+  const int last = network_.numLayers() - 1;
+  const int offset = network_.weightOffset(last);
+  const int hidden = network_.layerInputSize(last);  // W_last is 1 x hidden
+  const double ratio = state_.target_std / std_dev;
+  state_.theta.segment(offset, hidden) *= ratio;
+  double& bias = state_.theta(offset + hidden);
+  bias = (state_.target_std * bias + state_.target_mean - mean) / std_dev;
+  state_.target_mean = mean;
+  state_.target_std = std_dev;
+}
+
+void ValueFunction::adamStep() {
+  ++state_.adam_steps;
+  const double b1 = settings_.beta1, b2 = settings_.beta2;
+  state_.adam_m = b1 * state_.adam_m + (1.0 - b1) * gradient_;
+  state_.adam_v = b2 * state_.adam_v + (1.0 - b2) * gradient_.cwiseAbs2();
+  const double t = static_cast<double>(state_.adam_steps);
+  const double m_correction = 1.0 / (1.0 - std::pow(b1, t));
+  const double v_correction = 1.0 / (1.0 - std::pow(b2, t));
+  state_.theta.array() -= settings_.learning_rate * (state_.adam_m.array() * m_correction) /
+                          ((state_.adam_v.array() * v_correction).sqrt() + settings_.adam_epsilon);
+}
+
+ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                 const Eigen::Ref<const Eigen::VectorXd>& targets) {
+  checkBatch(observations, targets, "ValueFunction::fit");
+  const int n = static_cast<int>(targets.size());
+  ValueFitStats stats;
+  Eigen::VectorXd values;
+  predict(observations, &values);
+  stats.loss_before = (values - targets).squaredNorm() / n;
+
+  const double mean = targets.mean();
+  const double std_dev = std::sqrt((targets.array() - mean).square().mean());
+  setTargetStatistics(mean, std::max(std_dev, kMinTargetStd));
+
+  const int batch = std::min(settings_.minibatch_size, n);
+  if (static_cast<int>(order_.size()) != n) order_.resize(n);
+  std::iota(order_.begin(), order_.end(), 0);
+  if (minibatch_observations_.cols() != batch || minibatch_observations_.rows() != observationSize()) {
+    minibatch_observations_.resize(observationSize(), batch);
+    minibatch_targets_.resize(batch);
+  }
+  // The shuffle depends only on (seed, fit index): a restored state replays it exactly.
+  std::mt19937_64 rng(splitmix64(state_.seed ^ splitmix64(state_.fits)));
+  const double inv_std = 1.0 / state_.target_std;
+  for (int epoch = 0; epoch < settings_.epochs; ++epoch) {
+    // Fisher-Yates with the engine's raw output: the same order with every standard
+    // library (std::shuffle's is implementation-defined); the modulo bias is < 1e-12.
+    for (int i = n - 1; i > 0; --i) {
+      std::swap(order_[i], order_[static_cast<int>(rng() % static_cast<std::uint64_t>(i + 1))]);
+    }
+    for (int start = 0; start + batch <= n; start += batch) {
+      for (int j = 0; j < batch; ++j) {
+        const int k = order_[start + j];
+        minibatch_observations_.col(j) = observations.col(k);
+        minibatch_targets_(j) = (targets(k) - state_.target_mean) * inv_std;
+      }
+      network_.forward(state_.theta, minibatch_observations_, &workspace_, &minibatch_outputs_);
+      minibatch_outputs_.row(0) -= minibatch_targets_.transpose();
+      minibatch_outputs_ /= static_cast<double>(batch);
+      network_.vjp(state_.theta, minibatch_outputs_, &workspace_, &gradient_);
+      adamStep();
+      ++stats.steps;
+    }
+  }
+  ++state_.fits;
+  predict(observations, &values);
+  stats.loss_after = (values - targets).squaredNorm() / n;
+  return stats;
+}
+
+void ValueFunction::setState(const ValueFunctionState& state) {
+  const Eigen::Index p = network_.numParameters();
+  if (state.theta.size() != p || state.adam_m.size() != p || state.adam_v.size() != p) {
+    throw std::invalid_argument("ValueFunction::setState: theta, adam_m and adam_v need " +
+                                std::to_string(p) + " entries, got " +
+                                std::to_string(state.theta.size()) + ", " +
+                                std::to_string(state.adam_m.size()) + ", " +
+                                std::to_string(state.adam_v.size()));
+  }
+  if (!state.theta.allFinite() || !state.adam_m.allFinite() || !state.adam_v.allFinite() ||
+      !std::isfinite(state.target_mean) || !std::isfinite(state.target_std) ||
+      !(state.target_std > 0.0) || (state.adam_v.array() < 0.0).any()) {
+    throw std::invalid_argument("ValueFunction::setState: entries must be finite, adam_v >= 0 "
+                                "and target_std > 0");
+  }
+  state_ = state;
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,159 @@
+#include "trpo_ros/core/value_function.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+namespace trpo_ros {
+namespace {
+
+Eigen::MatrixXd gaussianMatrix(int rows, int cols, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  return m;
+}
+
+/// A smooth nonlinear function of 3-D inputs with a large offset and scale, as returns are.
+Eigen::VectorXd syntheticTargets(const Eigen::MatrixXd& x) {
+  Eigen::VectorXd y(x.cols());
+  for (Eigen::Index n = 0; n < x.cols(); ++n) {
+    y(n) = 200.0 + 60.0 * std::sin(x(0, n)) + 40.0 * x(1, n) * x(2, n) - 25.0 * x(2, n);
+  }
+  return y;
+}
+
+double variance(const Eigen::VectorXd& y) { return (y.array() - y.mean()).square().mean(); }
+
+bool bitEqual(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+TEST(ValueFunction, LossGradientMatchesFiniteDifferences) {
+  ValueFunctionSettings settings;
+  settings.hidden_sizes = {5, 4};
+  settings.epochs = 1;
+  ValueFunction vf(3, settings, 11);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 17, 1);
+  const Eigen::VectorXd y = syntheticTargets(x);
+  vf.fit(x, y);  // non-trivial target statistics and weights
+  ASSERT_NE(vf.targetMean(), 0.0);
+
+  const Eigen::VectorXd theta = vf.theta();
+  Eigen::VectorXd gradient;
+  vf.loss(theta, x, y, &gradient);
+  ASSERT_EQ(gradient.size(), vf.numParameters());
+  const double h = 1e-6;
+  for (int i = 0; i < vf.numParameters(); ++i) {
+    Eigen::VectorXd plus = theta, minus = theta;
+    plus(i) += h;
+    minus(i) -= h;
+    const double numeric = (vf.loss(plus, x, y) - vf.loss(minus, x, y)) / (2 * h);
+    EXPECT_NEAR(gradient(i), numeric, 1e-6 * (1.0 + std::abs(numeric))) << "parameter " << i;
+  }
+}
+
+TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
+  ValueFunction vf(3, ValueFunctionSettings(), 5);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 2000, 2);
+  const Eigen::VectorXd y = syntheticTargets(x);
+  // Several fits on fresh data, as across training iterations.
+  ValueFitStats first = vf.fit(x, y);
+  EXPECT_EQ(first.steps, 10 * (2000 / 64));
+  EXPECT_GT(first.loss_before, 0.9 * (variance(y) + y.mean() * y.mean()));
+  EXPECT_LT(first.loss_after, 0.1 * first.loss_before);
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::MatrixXd xk = gaussianMatrix(3, 2000, 10 + k);
+    vf.fit(xk, syntheticTargets(xk));
+  }
+  const Eigen::MatrixXd test_x = gaussianMatrix(3, 1000, 99);
+  const Eigen::VectorXd test_y = syntheticTargets(test_x);
+  Eigen::VectorXd prediction;
+  vf.predict(test_x, &prediction);
+  const double test_mse = (prediction - test_y).squaredNorm() / 1000.0;
+  // Explains more than 90% of the variance on held-out inputs (measured: 94%).
+  EXPECT_LT(test_mse, 0.1 * variance(test_y)) << "test MSE " << test_mse;
+}
+
+TEST(ValueFunction, NewTargetStatisticsDoNotChangePredictions) {
+  ValueFunctionSettings settings;
+  settings.learning_rate = 1e-30;  // the fit then only rescales the output layer
+  ValueFunction vf(3, settings, 3);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 50, 4);
+  Eigen::VectorXd before, after;
+  vf.predict(x, &before);
+  const Eigen::VectorXd far_targets = Eigen::VectorXd::LinSpaced(50, 1e4, 3e4);
+  vf.fit(x, far_targets);
+  EXPECT_NEAR(vf.targetMean(), 2e4, 1e-6);
+  vf.predict(x, &after);
+  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(ValueFunction, HugeAndConstantTargetsDoNotBlowUp) {
+  ValueFunction vf(3, ValueFunctionSettings(), 8);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 500, 6);
+  Eigen::VectorXd y = 1e6 * syntheticTargets(x);
+  y(7) = 1e12;  // an outlier
+  const ValueFitStats stats = vf.fit(x, y);
+  EXPECT_TRUE(vf.theta().allFinite());
+  EXPECT_LT(stats.loss_after, stats.loss_before);
+  const ValueFitStats constant = vf.fit(x, Eigen::VectorXd::Constant(500, -3.0));
+  EXPECT_TRUE(vf.theta().allFinite());
+  EXPECT_TRUE(std::isfinite(constant.loss_after));
+  Eigen::VectorXd prediction;
+  vf.predict(x, &prediction);
+  EXPECT_TRUE(prediction.allFinite());
+}
+
+TEST(ValueFunction, RestoredStateFitsBitIdentically) {
+  ValueFunction a(3, ValueFunctionSettings(), 21);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 300, 7);
+  const Eigen::VectorXd y = syntheticTargets(x);
+  a.fit(x, y);
+  ValueFunction b(3, ValueFunctionSettings(), 0);
+  b.setState(a.state());
+  a.fit(x, y);
+  b.fit(x, y);
+  EXPECT_TRUE(bitEqual(a.theta(), b.theta()));
+  EXPECT_TRUE(bitEqual(a.state().adam_v, b.state().adam_v));
+  EXPECT_EQ(a.state().adam_steps, b.state().adam_steps);
+  // A different fit index gives a different shuffle, hence different weights.
+  ValueFunction c(3, ValueFunctionSettings(), 21);
+  c.fit(x, y);
+  EXPECT_FALSE(bitEqual(a.theta(), c.theta()));
+}
+
+TEST(ValueFunction, RejectsBadInput) {
+  ValueFunction vf(3, ValueFunctionSettings(), 1);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 10, 1);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(10);
+  Eigen::VectorXd out;
+  EXPECT_THROW(vf.fit(x, Eigen::VectorXd::Zero(9)), std::invalid_argument);
+  EXPECT_THROW(vf.fit(gaussianMatrix(2, 10, 1), y), std::invalid_argument);
+  EXPECT_THROW(vf.fit(Eigen::MatrixXd(3, 0), Eigen::VectorXd(0)), std::invalid_argument);
+  y(4) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(vf.fit(x, y), std::invalid_argument);
+  EXPECT_THROW(vf.predict(gaussianMatrix(4, 2, 1), &out), std::invalid_argument);
+  ValueFunctionState bad = vf.state();
+  bad.target_std = 0.0;
+  EXPECT_THROW(vf.setState(bad), std::invalid_argument);
+  bad = vf.state();
+  bad.adam_m.resize(3);
+  EXPECT_THROW(vf.setState(bad), std::invalid_argument);
+  ValueFunctionSettings settings;
+  settings.minibatch_size = 0;
+  EXPECT_THROW(ValueFunction(3, settings, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
