@@ -106,36 +106,67 @@ def plot_curve(progress, png, title):
     plt.close(fig)
 
 
-def evaluate(task, policy, episodes, log_path, rviz=False):
-    """Runs deploy.launch (simulator + policy node) and returns the first `episodes`
-    episode returns that the simulator publishes on /simulator/episode_return."""
+def policy_task(path):
+    """The task name recorded in a policy file (docs/policy_file.md: magic, format
+    version, policy version, then the task as a u32-length string)."""
+    import struct
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8 + 4 + 4 + 4 + 4096)
+    except OSError as err:
+        fail(f"cannot read policy file {path}: {err.strerror}")
+    if len(head) < 20 or head[:8] != b"TRPOPOLY":
+        fail(f"{path} is not a trpo_ros policy file")
+    (length,) = struct.unpack_from("<I", head, 16)
+    if length > 4096 or len(head) < 20 + length:
+        fail(f"{path}: truncated or malformed task name")
+    return head[20:20 + length].decode("utf-8", "replace")
+
+
+def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
+           on_return=None):
+    """Runs deploy.launch (simulator + policy node as its controller) and collects the
+    episode returns the simulator publishes on /simulator/episode_return, until
+    `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list."""
     import rosgraph
     import rospy
     from std_msgs.msg import Float64
 
-    env = private_master_env()
     returns = []
+
+    def record(msg):
+        returns.append(msg.data)
+        if on_return:
+            on_return(len(returns), msg.data)
+
+    launch = subprocess.Popen(
+        ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"policy:={policy}",
+         f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}"],
+        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
+        deadline = time.time() + 60
+        while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
+            if launch.poll() is not None or time.time() > deadline:
+                fail(f"deploy.launch did not start; see {log.name}")
+            time.sleep(0.2)
+        rospy.init_node("trpo_deploy_monitor", anonymous=True, disable_signals=True)
+        rospy.Subscriber("/simulator/episode_return", Float64, record)
+        while episodes == 0 or len(returns) < episodes:
+            if launch.poll() is not None:
+                if episodes:
+                    fail(f"deploy.launch exited after {len(returns)} of {episodes} episodes; "
+                         f"see {log.name}")
+                break
+            time.sleep(0.2)
+    finally:
+        stop(launch)
+    return returns[:episodes] if episodes else returns
+
+
+def evaluate(task, policy, episodes, log_path):
+    """Mean-action episodes of a trained policy, run through the simulator node."""
+    print(f"evaluating {pathlib.Path(policy).name} for {episodes} episodes in the simulator node ...",
+          flush=True)
     with open(log_path, "w") as log:
-        launch = subprocess.Popen(
-            ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"policy:={policy}",
-             f"rviz:={'true' if rviz else 'false'}"],
-            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
-            deadline = time.time() + 60
-            while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
-                if launch.poll() is not None or time.time() > deadline:
-                    fail(f"deploy.launch did not start; see {log_path}")
-                time.sleep(0.2)
-            rospy.init_node("trpo_evaluate", anonymous=True, disable_signals=True)
-            rospy.Subscriber("/simulator/episode_return", Float64,
-                             lambda msg: returns.append(msg.data))
-            print(f"evaluating {policy.name} for {episodes} episodes in the simulator node ...",
-                  flush=True)
-            while len(returns) < episodes:
-                if launch.poll() is not None:
-                    fail(f"deploy.launch exited during evaluation; see {log_path}")
-                time.sleep(0.2)
-        finally:
-            stop(launch)
-    return returns[:episodes]
+        return deploy(task, policy, private_master_env(), log, episodes=episodes)

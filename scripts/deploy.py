@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""./trpo deploy: runs a saved policy as the controller of the simulator node
+(launch/deploy.launch), printing each episode's return, until Ctrl-C or --episodes."""
+import argparse
+import os
+import pathlib
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import rosrun  # noqa: E402
+
+
+def main(argv):
+    p = argparse.ArgumentParser(prog="./trpo deploy", description=__doc__)
+    p.add_argument("--policy", required=True, help="policy file written by training")
+    p.add_argument("--task", help="task (default: the one recorded in the policy file)")
+    p.add_argument("--rviz", action="store_true", help="show the robot in rviz")
+    p.add_argument("--realtime-factor", type=float, default=1.0,
+                   help="simulated seconds per wall second (default 1)")
+    p.add_argument("--episodes", type=int, default=0, help="stop after N episodes (0: never)")
+    args = p.parse_args(argv)
+
+    policy = pathlib.Path(args.policy).resolve()
+    if not policy.is_file():
+        rosrun.fail(f"policy file not found: {policy}")
+    recorded = rosrun.policy_task(policy)
+    task = args.task or recorded
+    if task not in rosrun.known_tasks():
+        rosrun.fail(f"unknown task '{task}'; known tasks: {', '.join(rosrun.known_tasks())}")
+    if task != recorded:
+        rosrun.fail(f"{policy.name} is a policy for task '{recorded}', not '{task}'")
+    if args.realtime_factor < 0:
+        rosrun.fail("--realtime-factor must be >= 0")
+
+    # A user's own master (ROS_MASTER_URI) is used, so rviz or a robot can join.
+    env = dict(os.environ)
+    print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
+    try:
+        rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
+                      realtime_factor=args.realtime_factor,
+                      on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
