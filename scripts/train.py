@@ -6,7 +6,6 @@ learning_curve.png into the output folder, then deploys the trained policy in th
 simulator node for evaluation episodes and prints "evaluation return: <x>".
 """
 import argparse
-import csv
 import datetime
 import os
 import pathlib
@@ -132,6 +131,9 @@ def main(argv):
         returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log")
         mean = sum(returns) / len(returns)
         print(f"evaluation episodes: {', '.join(f'{r:.1f}' for r in returns)}")
+        (out / "evaluation.txt").write_text(
+            f"{mean:.6f} mean over {len(returns)} mean-action episodes: "
+            + " ".join(f"{r:.6f}" for r in returns) + "\n")
         print(f"evaluation return: {mean:.2f}")
     return 0
 
