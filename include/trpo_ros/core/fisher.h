@@ -1,0 +1,74 @@
+#pragma once
+/// @file fisher.h
+/// Fisher-vector product of the policy at theta_old (paper, appendix C.1):
+///   A v = (1/m) sum_{n in subsample} J_n^T M_n J_n v  +  damping v,
+/// J_n = d(distribution parameters at state n) / d theta, m subsampled states.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/conjugate_gradient.h"
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/surrogate.h"
+
+namespace trpo_ros {
+
+/// Which matrix M_n the product uses.
+enum class FisherKind {
+  /// M_n = M(p_n), the analytic Fisher matrix of the distribution, i.e. the Hessian of
+  /// KL(pi_old || pi) in the parameters: A is the Hessian of the mean KL at theta_old
+  /// (the paper's choice, section 6).
+  kAnalytic,
+  /// M_n = (1/K) sum_k g_{n,k} g_{n,k}^T with g = d log pi_old(a_{n,k} | s_n) / dp: A is
+  /// the empirical FIM (1/N) sum_j grad log pi_j grad log pi_j^T over the sampled
+  /// actions, the "covariance matrix of the gradients" of section 6 (uncentred: the
+  /// score has mean zero), computed without storing the per-sample gradients.
+  kEmpirical,
+};
+
+struct FisherSettings {
+  FisherKind kind = FisherKind::kAnalytic;
+  double subsample = 0.1;  ///< fraction of the batch's states used, in (0, 1] (paper: 10%)
+  double damping = 0.1;    ///< added as damping * v (references: 0.1)
+  std::uint64_t seed = 0;  ///< picks the subsample; the same seed picks the same states
+};
+
+/// The product above, set up once per update: the states are subsampled and the network
+/// is run forward at theta_old at construction; apply() reuses that pass and allocates
+/// nothing, so a CG loop over it allocates nothing.
+class FisherVectorProduct {
+ public:
+  /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1] or
+  /// negative damping.
+  FisherVectorProduct(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta_old,
+                      const TrpoBatch& batch, const FisherSettings& settings);
+
+  /// out = A v (numParameters(), resized once). Not thread-safe (internal scratch).
+  void apply(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out);
+  /// apply() as a LinearOperator for conjugateGradient(); valid while *this lives.
+  LinearOperator asOperator();
+
+  /// Indices (into the batch's states) of the m subsampled states, ascending.
+  const std::vector<int>& states() const { return states_; }
+
+ private:
+  const StochasticPolicy& policy_;
+  FisherSettings settings_;
+  Eigen::VectorXd theta_old_;
+  std::vector<int> states_;
+  int actions_per_state_;
+  PolicyWorkspace workspace_;     ///< forward pass at theta_old on the subsample
+  Eigen::MatrixXd old_params_;    ///< D x m
+  Eigen::MatrixXd scores_;        ///< kEmpirical: D x (m K), grad log pi_old per sample
+  Eigen::MatrixXd param_tangents_;
+  Eigen::MatrixXd metric_tangents_;
+};
+
+/// Indices of round(fraction * n) of 0..n-1 (at least 1), ascending, chosen uniformly
+/// without replacement from `seed`; all of them when fraction >= 1.
+/// @throws std::invalid_argument if n < 1 or fraction is not in (0, 1].
+std::vector<int> subsampleIndices(int n, double fraction, std::uint64_t seed);
+
+}  // namespace trpo_ros
