@@ -1,0 +1,130 @@
+#pragma once
+/// @file trainer.h
+/// The learner's algorithm, ROS-free, one iteration at a time: the learner node, the
+/// benchmarks and the tests all train through this class.
+///
+/// One update(batches), all batches sampled by the current policy version:
+///  1. Observation statistics: the batches' raw path observations are merged into the
+///     running mean and std (parallel Welford), and the policy's normaliser is set to
+///     them. This happens BEFORE the step, so the step is taken on observations
+///     normalised exactly as the new policy will normalise them when it samples: the
+///     policy published after update() is (theta_new, normaliser_new), and the KL bound
+///     holds between it and (theta_old, normaliser_new). The behaviour policy was
+///     (theta_old, normaliser_old); IterationResult::behaviour_kl reports how far the
+///     normaliser change alone moved it (baselines' trpo_mpi makes the same choice).
+///  2. Single path: V at every observation and at each segment's final observation;
+///     GAE(gamma, lambda) advantages (estimators.h), standardised if asked; the value
+///     targets are the TD(lambda) returns A + V. Vine: the branch returns Q of each
+///     state, estimator eq. 15 (categorical policy with one branch per action) or eq. 16.
+///  3. trpoUpdate (trpo.h) from theta_old; pi_old is recomputed at theta_old under the
+///     new normaliser so the step starts at KL = 0.
+///  4. Single path: the value function is fitted AFTER the advantages were computed, on
+///     this batch (modular_rl's order: advantages never use a V fitted to their own data).
+///
+/// Checkpoints hold the complete state (policy, exact normaliser moments, value function
+/// with its Adam state, counters, seed): a trainer restored from one makes bit-identical
+/// updates to one that never stopped. All randomness is derived from (seed, iteration).
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/batch.h"
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/trpo.h"
+#include "trpo_ros/core/value_function.h"
+
+namespace trpo_ros {
+
+struct TrainerSettings {
+  double gamma = 0.99;       ///< discount (paper: 0.99)
+  double gae_lambda = 0.97;  ///< GAE lambda (modular_rl battery: 0.97)
+  /// Step rule, max_kl, CG iterations, damping, FVP subsample, line search. fvp_seed is
+  /// replaced every iteration by one derived from (seed, iteration).
+  TrpoSettings trpo;
+  ValueFunctionSettings value_function;  ///< baseline for GAE (single path only)
+  bool standardize_advantages = true;    ///< A -> (A - mean) / std before the step (single path)
+  /// Merge each batch into the observation statistics. When false the normaliser keeps
+  /// its initial state: the identity, still clipped at architecture.observation_clip.
+  bool normalize_observations = true;
+};
+
+/// What one update did; the fields of trpo_ros/TrainingStats that the learner knows.
+struct IterationResult {
+  std::uint64_t iteration = 0;       ///< 1-based index of this iteration
+  std::uint32_t policy_version = 0;  ///< version after it
+  std::uint64_t env_steps = 0;       ///< environment steps consumed so far, vine branches included
+  std::uint64_t batch_env_steps = 0; ///< steps of this iteration's batches
+  int episodes = 0;                  ///< episodes completed in this iteration's batches
+  double mean_return = 0.0;          ///< their mean undiscounted return; NaN if none
+  int samples = 0;                   ///< state-action samples in the surrogate
+  TrpoStats trpo;                    ///< KL, entropy, surrogate, CG, line search, accepted
+  /// Mean KL(behaviour || pi_old under the new normaliser) over the surrogate's states.
+  double behaviour_kl = 0.0;
+  double value_loss_before = 0.0;  ///< MSE of V on this batch's targets before the fit (NaN: vine)
+  double value_loss = 0.0;         ///< after the fit (NaN: vine)
+  double advantage_seconds = 0.0;  ///< normaliser, values and GAE (or vine batch)
+  double policy_seconds = 0.0;     ///< trpoUpdate
+  double value_seconds = 0.0;      ///< value-function fit
+  double update_seconds = 0.0;     ///< all of update()
+};
+
+class Trainer {
+ public:
+  /// Builds the policy (StochasticPolicy(architecture, seed)) and the value function.
+  /// @throws std::invalid_argument on a bad architecture or setting.
+  Trainer(const PolicyArchitecture& architecture, const TrainerSettings& settings,
+          std::uint64_t seed);
+
+  /// One iteration on the batches of the current policy version (one per worker).
+  /// Batches are all single path or all vine (vine.numStates() > 0); single-path
+  /// batches must hold at least one step. Every batch is checked before anything
+  /// changes: on an exception the trainer is unchanged.
+  /// @throws std::invalid_argument naming the batch and the problem (wrong version,
+  ///         sizes, a non-finite number, mixed modes, no data).
+  IterationResult update(const std::vector<ExperienceBatch>& batches);
+
+  /// The current policy (theta and normaliser): what workers should sample with next.
+  const StochasticPolicy& policy() const { return policy_; }
+  const ValueFunction& valueFunction() const { return value_function_; }
+  const TrainerSettings& settings() const { return settings_; }
+  std::uint32_t policyVersion() const { return policy_version_; }
+  std::uint64_t iteration() const { return iteration_; }  ///< updates done
+  std::uint64_t envSteps() const { return env_steps_; }
+
+  /// Writes the complete trainer state atomically (policy_file.h primitives).
+  /// @throws PolicyFileError on an I/O error.
+  void saveCheckpoint(const std::string& path) const;
+  /// Restores a state written by saveCheckpoint from a trainer with the same
+  /// architecture and value-function layout. Leaves *this unchanged on error.
+  /// @throws PolicyFileError naming the file and the problem.
+  void loadCheckpoint(const std::string& path);
+
+ private:
+  void checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const;
+  /// update() after the checks.
+  IterationResult step(const std::vector<ExperienceBatch>& batches, bool vine,
+                       std::chrono::steady_clock::time_point start);
+  void mergeObservationStatistics(const std::vector<ExperienceBatch>& batches);
+  void applyObservationStatistics();
+
+  PolicyArchitecture architecture_;
+  TrainerSettings settings_;
+  std::uint64_t seed_;
+  StochasticPolicy policy_;
+  ValueFunction value_function_;
+  std::uint32_t policy_version_ = 0;
+  std::uint64_t iteration_ = 0;
+  std::uint64_t env_steps_ = 0;
+  // Exact running moments of the raw observations. NormalizerState carries std, not
+  // the sum of squared deviations, so the normaliser cannot be restored bit-exactly
+  // from it; the trainer keeps the moments and sets the normaliser from them.
+  double observation_count_ = 0.0;
+  Eigen::VectorXd observation_mean_;
+  Eigen::VectorXd observation_m2_;
+};
+
+}  // namespace trpo_ros

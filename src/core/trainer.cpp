@@ -1,0 +1,473 @@
+#include "trpo_ros/core/trainer.h"
+
+#include <array>
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "trpo_ros/core/estimators.h"
+#include "trpo_ros/core/policy_file.h"
+
+namespace trpo_ros {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// Independent seeds per purpose from one trainer seed.
+std::uint64_t deriveSeed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  return splitmix64(splitmix64(seed ^ splitmix64(stream)) ^ index);
+}
+constexpr std::uint64_t kValueFunctionStream = 1;
+constexpr std::uint64_t kFisherStream = 2;
+
+constexpr std::array<std::uint8_t, 8> kCheckpointMagic = {'T', 'R', 'P', 'O', 'C', 'K', 'P', 'T'};
+constexpr std::uint32_t kCheckpointVersion = 1;
+// Policy theta plus value-function theta and two Adam moments, 8 bytes each, and a
+// margin for everything else.
+constexpr std::size_t kMaxCheckpointBytes =
+    4 * PolicyFileLimits::kMaxParameters * 8 + (64u << 20);
+
+[[noreturn]] void batchError(std::size_t index, const std::string& problem) {
+  throw std::invalid_argument("Trainer::update: batch " + std::to_string(index) + ": " + problem);
+}
+
+void checkShape(std::size_t index, const char* what, const Eigen::MatrixXd& m, Eigen::Index rows,
+                Eigen::Index cols) {
+  if (m.rows() != rows || m.cols() != cols) {
+    batchError(index, std::string(what) + " is " + std::to_string(m.rows()) + " x " +
+                          std::to_string(m.cols()) + ", expected " + std::to_string(rows) + " x " +
+                          std::to_string(cols));
+  }
+  if (!m.allFinite()) batchError(index, std::string(what) + " has a non-finite entry");
+}
+
+/// Chan et al.'s parallel merge of a batch (rows x N) into running moments; the
+/// formula ObservationNormalizer::update uses, kept here with the exact m2.
+void mergeMoments(const Eigen::Ref<const Eigen::MatrixXd>& batch, double* count,
+                  Eigen::VectorXd* mean, Eigen::VectorXd* m2) {
+  if (batch.cols() == 0) return;
+  const double n_b = static_cast<double>(batch.cols());
+  const Eigen::VectorXd mean_b = batch.rowwise().mean();
+  const Eigen::VectorXd m2_b = (batch.colwise() - mean_b).rowwise().squaredNorm();
+  const double n = *count + n_b;
+  const Eigen::VectorXd delta = mean_b - *mean;
+  *mean += delta * (n_b / n);
+  *m2 += m2_b + delta.cwiseAbs2() * (*count * n_b / n);
+  *count = n;
+}
+
+void writeArchitecture(const PolicyArchitecture& a, BinaryWriter* w) {
+  w->string(a.distribution);
+  w->u32(static_cast<std::uint32_t>(a.observation_size));
+  w->u32(static_cast<std::uint32_t>(a.action_size));
+  w->u32(static_cast<std::uint32_t>(a.hidden_sizes.size()));
+  for (int h : a.hidden_sizes) w->u32(static_cast<std::uint32_t>(h));
+  w->f64(a.initial_log_std);
+  w->f64(a.output_scale);
+  w->f64(a.observation_clip);
+}
+
+std::vector<int> readSizes(BinaryReader* r, const char* what) {
+  const std::uint32_t count = r->u32(what);
+  if (count > PolicyFileLimits::kMaxHiddenLayers) {
+    r->fail(std::string(what) + ": " + std::to_string(count) + " layers, at most " +
+            std::to_string(PolicyFileLimits::kMaxHiddenLayers));
+  }
+  std::vector<int> sizes;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint32_t h = r->u32(what);
+    if (h < 1 || h > PolicyFileLimits::kMaxDimension) {
+      r->fail(std::string(what) + ": layer size " + std::to_string(h) + " out of range");
+    }
+    sizes.push_back(static_cast<int>(h));
+  }
+  return sizes;
+}
+
+std::string describe(const PolicyArchitecture& a) {
+  std::string hidden;
+  for (int h : a.hidden_sizes) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);
+  return a.distribution + " " + std::to_string(a.observation_size) + " -> [" + hidden + "] -> " +
+         std::to_string(a.action_size);
+}
+
+bool sameArchitecture(const PolicyArchitecture& a, const PolicyArchitecture& b) {
+  return a.distribution == b.distribution && a.observation_size == b.observation_size &&
+         a.action_size == b.action_size && a.hidden_sizes == b.hidden_sizes &&
+         a.initial_log_std == b.initial_log_std && a.output_scale == b.output_scale &&
+         a.observation_clip == b.observation_clip;
+}
+
+/// What a fresh ObservationNormalizer holds: the identity, clipped.
+NormalizerState initialNormalizerState(const PolicyArchitecture& a) {
+  NormalizerState state;
+  state.mean.setZero(a.observation_size);
+  state.std.setOnes(a.observation_size);
+  state.clip = a.observation_clip;
+  return state;
+}
+
+/// True when every state's K branch actions are the K actions 0..K-1 of a categorical
+/// policy, each once: the case of the paper's eq. 15.
+bool enumeratesAllActions(const Eigen::MatrixXd& actions, int k) {
+  std::vector<bool> seen(static_cast<std::size_t>(k));
+  for (Eigen::Index s = 0; s * k < actions.cols(); ++s) {
+    std::fill(seen.begin(), seen.end(), false);
+    for (int j = 0; j < k; ++j) {
+      const double a = actions(0, s * k + j);
+      const int index = static_cast<int>(a);
+      if (a != index || index < 0 || index >= k || seen[index]) return false;
+      seen[index] = true;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& settings,
+                 std::uint64_t seed)
+    : architecture_(architecture),
+      settings_(settings),
+      seed_(seed),
+      policy_(architecture, seed),
+      value_function_(architecture.observation_size, settings.value_function,
+                      deriveSeed(seed, kValueFunctionStream, 0)) {
+  if (!(settings.gamma >= 0.0 && settings.gamma <= 1.0) ||
+      !(settings.gae_lambda >= 0.0 && settings.gae_lambda <= 1.0)) {
+    throw std::invalid_argument("TrainerSettings: gamma and gae_lambda must be in [0, 1]");
+  }
+  observation_mean_.setZero(architecture.observation_size);
+  observation_m2_.setZero(architecture.observation_size);
+}
+
+void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const {
+  if (batches.empty()) throw std::invalid_argument("Trainer::update: no batches");
+  const int o = policy_.observationSize();
+  const int a = policy_.actionSize();
+  const int d = policy_.distributionSize();
+  int steps = 0;
+  *vine = batches[0].vine.numStates() > 0;
+  for (std::size_t i = 0; i < batches.size(); ++i) {
+    const ExperienceBatch& b = batches[i];
+    if (b.policy_version != policy_version_) {
+      batchError(i, "sampled by policy version " + std::to_string(b.policy_version) +
+                        ", the current version is " + std::to_string(policy_version_));
+    }
+    const PathBatch& p = b.paths;
+    try {
+      checkSegments(p);
+    } catch (const std::invalid_argument& e) {
+      batchError(i, e.what());
+    }
+    const int n = p.numSteps();
+    steps += n;
+    checkShape(i, "paths.observations", p.observations, n > 0 ? o : p.observations.rows(), n);
+    checkShape(i, "paths.actions", p.actions, n > 0 ? a : p.actions.rows(), n);
+    checkShape(i, "paths.distributions", p.distributions, n > 0 ? d : p.distributions.rows(), n);
+    checkShape(i, "paths.final_observations", p.final_observations,
+               p.final_observations.cols() > 0 ? o : p.final_observations.rows(),
+               p.final_observations.cols());
+    if (!p.rewards.allFinite()) batchError(i, "paths.rewards has a non-finite entry");
+    for (double r : p.episode_returns) {
+      if (!std::isfinite(r)) batchError(i, "an episode return is not finite");
+    }
+    const VineBatch& v = b.vine;
+    if ((v.numStates() > 0) != *vine) {
+      batchError(i, "mixes vine and single-path batches in one update");
+    }
+    if (*vine) {
+      const int s = v.numStates();
+      const int k = v.actions_per_state;
+      if (k != batches[0].vine.actions_per_state || k < 1) {
+        batchError(i, "vine actions_per_state is " + std::to_string(k) + ", batch 0 has " +
+                          std::to_string(batches[0].vine.actions_per_state) + " (must be >= 1)");
+      }
+      checkShape(i, "vine.observations", v.observations, o, s);
+      checkShape(i, "vine.actions", v.actions, a, static_cast<Eigen::Index>(s) * k);
+      checkShape(i, "vine.distributions", v.distributions, d, s);
+      if (v.q.size() != static_cast<Eigen::Index>(s) * k || !v.q.allFinite()) {
+        batchError(i, "vine.q needs " + std::to_string(s * k) + " finite entries, has " +
+                          std::to_string(v.q.size()));
+      }
+    }
+  }
+  if (!*vine && steps == 0) throw std::invalid_argument("Trainer::update: the batches hold no steps");
+}
+
+void Trainer::mergeObservationStatistics(const std::vector<ExperienceBatch>& batches) {
+  // Trunk paths only: vine states are drawn from them and would count twice.
+  for (const ExperienceBatch& b : batches) {
+    mergeMoments(b.paths.observations, &observation_count_, &observation_mean_, &observation_m2_);
+  }
+}
+
+void Trainer::applyObservationStatistics() {
+  if (observation_count_ == 0.0) return;  // no data yet: keep the initial identity
+  NormalizerState state;
+  state.mean = observation_mean_;
+  state.std = (observation_m2_ / observation_count_).cwiseSqrt();
+  state.count = observation_count_;
+  state.clip = architecture_.observation_clip;
+  policy_.normalizer().setState(state);
+}
+
+IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
+  const Clock::time_point start = Clock::now();
+  bool vine = false;
+  checkBatches(batches, &vine);
+  // The checks above catch bad data; should anything later still throw (say, settings
+  // trpoUpdate rejects), the trainer is put back as it was.
+  const double count = observation_count_;
+  const Eigen::VectorXd mean = observation_mean_, m2 = observation_m2_;
+  const NormalizerState normalizer = policy_.normalizer().state();
+  const Eigen::VectorXd theta = policy_.theta();
+  const ValueFunctionState value_function = value_function_.state();
+  try {
+    return step(batches, vine, start);
+  } catch (...) {
+    observation_count_ = count;
+    observation_mean_ = mean;
+    observation_m2_ = m2;
+    policy_.normalizer().setState(normalizer);
+    policy_.setTheta(theta);
+    value_function_.setState(value_function);
+    throw;
+  }
+}
+
+IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool vine,
+                              std::chrono::steady_clock::time_point start) {
+  IterationResult result;
+  for (const ExperienceBatch& b : batches) {
+    result.batch_env_steps += b.paths.simulator_steps;
+    result.episodes += static_cast<int>(b.paths.episode_returns.size());
+    for (double r : b.paths.episode_returns) result.mean_return += r;
+  }
+  result.mean_return = result.episodes > 0 ? result.mean_return / result.episodes
+                                           : std::numeric_limits<double>::quiet_NaN();
+
+  if (settings_.normalize_observations) {
+    mergeObservationStatistics(batches);
+    applyObservationStatistics();
+  }
+  const ObservationNormalizer& normalizer = policy_.normalizer();
+
+  // The surrogate batch: every batch's states, normalised, in batch order.
+  TrpoBatch batch;
+  Eigen::MatrixXd behaviour;  // the stored distributions of the behaviour policy
+  Eigen::VectorXd value_targets;
+  int states = 0, samples = 0;
+  for (const ExperienceBatch& b : batches) {
+    states += vine ? b.vine.numStates() : b.paths.numSteps();
+    samples += vine ? static_cast<int>(b.vine.q.size()) : b.paths.numSteps();
+  }
+  const int k = vine ? batches[0].vine.actions_per_state : 1;
+  batch.actions_per_state = k;
+  batch.observations.resize(policy_.observationSize(), states);
+  batch.actions.resize(policy_.actionSize(), samples);
+  batch.advantages.resize(samples);
+  behaviour.resize(policy_.distributionSize(), states);
+  if (!vine) value_targets.resize(samples);
+
+  Eigen::MatrixXd normalized, normalized_final;
+  Eigen::VectorXd values, final_values, advantages, targets;
+  int state_offset = 0, sample_offset = 0;
+  for (const ExperienceBatch& b : batches) {
+    if (vine) {
+      const VineBatch& v = b.vine;
+      const int s = v.numStates();
+      normalizer.normalizeBatch(v.observations, &normalized);
+      batch.observations.middleCols(state_offset, s) = normalized;
+      behaviour.middleCols(state_offset, s) = v.distributions;
+      batch.actions.middleCols(sample_offset, s * k) = v.actions;
+      batch.advantages.segment(sample_offset, s * k) = v.q;
+      state_offset += s;
+      sample_offset += s * k;
+      continue;
+    }
+    const PathBatch& p = b.paths;
+    const int n = p.numSteps();
+    if (n == 0) continue;
+    normalizer.normalizeBatch(p.observations, &normalized);
+    normalizer.normalizeBatch(p.final_observations, &normalized_final);
+    value_function_.predict(normalized, &values);
+    value_function_.predict(normalized_final, &final_values);
+    generalizedAdvantages(p, settings_.gamma, settings_.gae_lambda, values, final_values,
+                          &advantages, &targets);
+    batch.observations.middleCols(state_offset, n) = normalized;
+    behaviour.middleCols(state_offset, n) = p.distributions;
+    batch.actions.middleCols(sample_offset, n) = p.actions;
+    batch.advantages.segment(sample_offset, n) = advantages;
+    value_targets.segment(sample_offset, n) = targets;
+    state_offset += n;
+    sample_offset += n;
+  }
+  if (vine) {
+    const bool enumerate_actions = policy_.isDiscrete() &&
+                                   k == policy_.architecture().action_size &&
+                                   enumeratesAllActions(batch.actions, k);
+    batch.surrogate =
+        enumerate_actions ? SurrogateKind::kVineAllActions : SurrogateKind::kVineSelfNormalized;
+  } else {
+    batch.surrogate = SurrogateKind::kSinglePath;
+    if (settings_.standardize_advantages) standardize(&batch.advantages);
+  }
+  policy_.distributions(policy_.theta(), batch.observations, &batch.old_distributions);
+  Eigen::VectorXd behaviour_kl;
+  policy_.distribution().kl(behaviour, batch.old_distributions, &behaviour_kl);
+  result.behaviour_kl = behaviour_kl.mean();
+  result.samples = samples;
+  result.advantage_seconds = secondsSince(start);
+
+  const Clock::time_point policy_start = Clock::now();
+  TrpoSettings trpo = settings_.trpo;
+  trpo.fvp_seed = deriveSeed(seed_, kFisherStream, iteration_);
+  Eigen::VectorXd theta = policy_.theta();
+  result.trpo = trpoUpdate(policy_, batch, trpo, &theta);
+  if (result.trpo.accepted) policy_.setTheta(theta);
+  result.policy_seconds = secondsSince(policy_start);
+
+  const Clock::time_point value_start = Clock::now();
+  if (vine) {
+    result.value_loss_before = result.value_loss = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    const ValueFitStats fit = value_function_.fit(batch.observations, value_targets);
+    result.value_loss_before = fit.loss_before;
+    result.value_loss = fit.loss_after;
+  }
+  result.value_seconds = secondsSince(value_start);
+
+  ++iteration_;
+  ++policy_version_;
+  env_steps_ += result.batch_env_steps;
+  result.iteration = iteration_;
+  result.policy_version = policy_version_;
+  result.env_steps = env_steps_;
+  result.update_seconds = secondsSince(start);
+  return result;
+}
+
+void Trainer::saveCheckpoint(const std::string& path) const {
+  BinaryWriter w;
+  w.raw(kCheckpointMagic.data(), kCheckpointMagic.size());
+  w.u32(kCheckpointVersion);
+  writeArchitecture(architecture_, &w);
+  w.u64(seed_);
+  w.u32(policy_version_);
+  w.u64(iteration_);
+  w.u64(env_steps_);
+  w.f64Array(policy_.theta());
+  w.f64(observation_count_);
+  w.f64Array(observation_mean_);
+  w.f64Array(observation_m2_);
+  const ValueFunctionState& v = value_function_.state();
+  w.u32(static_cast<std::uint32_t>(settings_.value_function.hidden_sizes.size()));
+  for (int h : settings_.value_function.hidden_sizes) w.u32(static_cast<std::uint32_t>(h));
+  w.f64Array(v.theta);
+  w.f64Array(v.adam_m);
+  w.f64Array(v.adam_v);
+  w.u64(v.adam_steps);
+  w.f64(v.target_mean);
+  w.f64(v.target_std);
+  w.u64(v.fits);
+  w.u64(v.seed);
+  w.crc();
+  writeFileAtomically(path, w.bytes());
+}
+
+void Trainer::loadCheckpoint(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = readFileBytes(path, kMaxCheckpointBytes);
+  BinaryReader r(bytes, path);
+  std::array<std::uint8_t, 8> magic{};
+  r.raw("magic", magic.data(), magic.size());
+  if (magic != kCheckpointMagic) r.fail("not a trpo_ros trainer checkpoint (wrong magic bytes)");
+  const std::uint32_t version = r.u32("format version");
+  if (version != kCheckpointVersion) {
+    r.fail("unsupported checkpoint version " + std::to_string(version) + " (this build reads " +
+           std::to_string(kCheckpointVersion) + ")");
+  }
+  PolicyArchitecture a;
+  a.distribution = r.string("distribution name", PolicyFileLimits::kMaxString);
+  a.observation_size = static_cast<int>(r.u32("observation size"));
+  a.action_size = static_cast<int>(r.u32("action size"));
+  a.hidden_sizes = readSizes(&r, "policy hidden sizes");
+  a.initial_log_std = r.f64("initial log-std");
+  a.output_scale = r.f64("output scale");
+  a.observation_clip = r.f64("observation clip");
+  if (!sameArchitecture(a, architecture_)) {
+    r.fail("the checkpoint's policy is " + describe(a) + ", this trainer's is " +
+           describe(architecture_));
+  }
+  const std::uint64_t seed = r.u64("seed");
+  const std::uint32_t policy_version = r.u32("policy version");
+  const std::uint64_t iteration = r.u64("iteration");
+  const std::uint64_t env_steps = r.u64("environment steps");
+  const Eigen::VectorXd theta = r.f64Array("policy theta", PolicyFileLimits::kMaxParameters);
+  const double count = r.f64("observation count");
+  const Eigen::VectorXd mean = r.f64Array("observation mean", PolicyFileLimits::kMaxDimension);
+  const Eigen::VectorXd m2 = r.f64Array("observation m2", PolicyFileLimits::kMaxDimension);
+  if (readSizes(&r, "value-function hidden sizes") != settings_.value_function.hidden_sizes) {
+    r.fail("the checkpoint's value function has other hidden sizes than this trainer's");
+  }
+  ValueFunctionState v;
+  v.theta = r.f64Array("value theta", PolicyFileLimits::kMaxParameters);
+  v.adam_m = r.f64Array("value Adam m", PolicyFileLimits::kMaxParameters);
+  v.adam_v = r.f64Array("value Adam v", PolicyFileLimits::kMaxParameters);
+  v.adam_steps = r.u64("value Adam steps");
+  v.target_mean = r.f64("value target mean");
+  v.target_std = r.f64("value target std");
+  v.fits = r.u64("value fits");
+  v.seed = r.u64("value seed");
+  r.checkCrc();
+  r.expectEnd();
+
+  const Eigen::Index o = architecture_.observation_size;
+  if (mean.size() != o || m2.size() != o) {
+    r.fail("observation moments have " + std::to_string(mean.size()) + " and " +
+           std::to_string(m2.size()) + " entries, expected " + std::to_string(o));
+  }
+  if (!std::isfinite(count) || count < 0.0 || !mean.allFinite() || !m2.allFinite() ||
+      (m2.array() < 0.0).any()) {
+    r.fail("observation moments must be finite, count and m2 non-negative");
+  }
+  // Build the new state aside, so that any rejection leaves *this unchanged.
+  StochasticPolicy policy = policy_;
+  ValueFunction value_function = value_function_;
+  try {
+    policy.setTheta(theta);
+    value_function.setState(v);
+  } catch (const std::invalid_argument& e) {
+    r.fail(e.what());
+  }
+  policy_ = std::move(policy);
+  value_function_ = std::move(value_function);
+  seed_ = seed;
+  policy_version_ = policy_version;
+  iteration_ = iteration;
+  env_steps_ = env_steps;
+  observation_count_ = count;
+  observation_mean_ = mean;
+  observation_m2_ = m2;
+  if (observation_count_ == 0.0) {
+    policy_.normalizer().setState(initialNormalizerState(architecture_));
+  } else {
+    applyObservationStatistics();
+  }
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,464 @@
+#include "trpo_ros/core/trainer.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "trpo_ros/core/policy_file.h"
+
+namespace trpo_ros {
+namespace {
+
+bool bitEqual(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+std::vector<std::uint8_t> fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+}
+
+/// A 1-D unstable linear system to balance: s' = 1.1 s + 0.2 a, reward 1 - s'^2 per
+/// step, terminated when |s'| > 2, truncated after 30 steps. Observation [s, 5 s]
+/// (the scaled copy gives the normaliser something to do). A random policy falls
+/// within a few steps; balancing earns up to 30.
+class Balance {
+ public:
+  static constexpr int kHorizon = 30;
+
+  explicit Balance(std::uint64_t seed) : rng_(seed) {}
+
+  /// `steps` steps of the policy from the current state (episodes continue across
+  /// calls, as a worker's do); the last segment is cut at the batch end.
+  PathBatch sample(StochasticPolicy* policy, int steps) {
+    if (!started_) reset();
+    PathBatch b;
+    b.observations.resize(2, steps);
+    b.actions.resize(1, steps);
+    b.rewards.resize(steps);
+    b.distributions.resize(2, steps);
+    std::vector<Eigen::Vector2d> finals;
+    Eigen::Matrix<double, 1, 1> noise, action;
+    Eigen::Vector2d distribution;
+    for (int t = 0; t < steps; ++t) {
+      const Eigen::Vector2d o = observation();
+      noise(0) = normal_(rng_);
+      policy->act(o, noise, distribution, action);
+      b.observations.col(t) = o;
+      b.actions.col(t) = action;
+      b.distributions.col(t) = distribution;
+      state_ = 1.1 * state_ + 0.2 * action(0);
+      ++step_;
+      b.rewards(t) = 1.0 - state_ * state_;
+      episode_return_ += b.rewards(t);
+      const bool terminal = std::abs(state_) > 2.0;
+      const bool truncated = step_ == kHorizon;
+      if (terminal || truncated || t == steps - 1) {
+        b.segment_ends.push_back(t + 1);
+        b.segment_terminal.push_back(terminal);
+        finals.push_back(observation());
+      }
+      if (terminal || truncated) {
+        b.episode_returns.push_back(episode_return_);
+        reset();
+      }
+    }
+    b.final_observations.resize(2, static_cast<Eigen::Index>(finals.size()));
+    for (std::size_t i = 0; i < finals.size(); ++i) b.final_observations.col(i) = finals[i];
+    b.simulator_steps = static_cast<std::uint64_t>(steps);
+    return b;
+  }
+
+ private:
+  Eigen::Vector2d observation() const { return Eigen::Vector2d(state_, 5.0 * state_); }
+  void reset() {
+    started_ = true;
+    state_ = std::uniform_real_distribution<double>(-0.5, 0.5)(rng_);
+    step_ = 0;
+    episode_return_ = 0.0;
+  }
+
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+  bool started_ = false;
+  double state_ = 0.0;
+  int step_ = 0;
+  double episode_return_ = 0.0;
+};
+
+PolicyArchitecture balanceArchitecture() {
+  PolicyArchitecture a;
+  a.distribution = "gaussian";
+  a.observation_size = 2;
+  a.action_size = 1;
+  a.hidden_sizes = {8};
+  return a;
+}
+
+TrainerSettings smallSettings() {
+  TrainerSettings s;
+  s.value_function.hidden_sizes = {16};
+  return s;
+}
+
+ExperienceBatch singlePathBatch(const Trainer& trainer, Balance* task, int steps) {
+  StochasticPolicy sampler = trainer.policy();
+  ExperienceBatch batch;
+  batch.policy_version = trainer.policyVersion();
+  batch.paths = task->sample(&sampler, steps);
+  return batch;
+}
+
+TEST(Trainer, SinglePathImprovesTheMeanReturn) {
+  Trainer trainer(balanceArchitecture(), smallSettings(), 1);
+  Balance task(2);
+  std::vector<double> returns;
+  for (int i = 0; i < 15; ++i) {
+    const IterationResult r = trainer.update({singlePathBatch(trainer, &task, 1000)});
+    ASSERT_EQ(r.iteration, static_cast<std::uint64_t>(i + 1));
+    ASSERT_EQ(r.policy_version, static_cast<std::uint32_t>(i + 1));
+    EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
+    EXPECT_LE(r.trpo.mean_kl, 0.01);
+    EXPECT_TRUE(std::isfinite(r.value_loss));
+    returns.push_back(r.mean_return);
+  }
+  // Measured: about 5 over the first three iterations, 29.4 (of at most 30) at the end.
+  const double first = (returns[0] + returns[1] + returns[2]) / 3.0;
+  const double last = (returns[12] + returns[13] + returns[14]) / 3.0;
+  EXPECT_LT(first, 10.0);
+  EXPECT_GT(last, 25.0);
+  EXPECT_EQ(trainer.envSteps(), 15u * 1000u);
+}
+
+TEST(Trainer, NormaliserIsUpdatedBeforeTheStep) {
+  Trainer trainer(balanceArchitecture(), smallSettings(), 1);
+  Balance task(5);
+  const ExperienceBatch batch = singlePathBatch(trainer, &task, 400);
+  const IterationResult r = trainer.update({batch});
+  const ObservationNormalizer& n = trainer.policy().normalizer();
+  EXPECT_EQ(n.count(), 400.0);
+  const Eigen::VectorXd mean = batch.paths.observations.rowwise().mean();
+  EXPECT_LT((n.mean() - mean).cwiseAbs().maxCoeff(), 1e-12);
+  // The behaviour policy normalised with the identity; the step used the batch's stats.
+  EXPECT_GT(r.behaviour_kl, 0.0);
+
+  TrainerSettings off = smallSettings();
+  off.normalize_observations = false;
+  Trainer raw(balanceArchitecture(), off, 1);
+  const IterationResult r2 = raw.update({singlePathBatch(raw, &task, 400)});
+  EXPECT_EQ(raw.policy().normalizer().count(), 0.0);
+  EXPECT_LT(r2.behaviour_kl, 1e-20);  // old policy recomputed = behaviour policy
+}
+
+/// A contextual bandit for the vine: state s ~ N(0, I_2), 3 actions, reward 1 for the
+/// argmax of (s_0, s_1, -s_0 - s_1), else 0. Episodes are one step, so Q(s, a) = r(s, a).
+double banditReward(const Eigen::Vector2d& s, int action) {
+  const double scores[3] = {s(0), s(1), -s(0) - s(1)};
+  int best = 0;
+  for (int k = 1; k < 3; ++k) best = scores[k] > scores[best] ? k : best;
+  return action == best ? 1.0 : 0.0;
+}
+
+/// Expected reward of the policy on fixed states: mean_s sum_k pi(k|s) r(s, k).
+double expectedBanditReward(const StochasticPolicy& policy, const Eigen::MatrixXd& states) {
+  Eigen::MatrixXd normalized, logits;
+  policy.normalizer().normalizeBatch(states, &normalized);
+  policy.distributions(policy.theta(), normalized, &logits);
+  double total = 0.0;
+  for (Eigen::Index n = 0; n < states.cols(); ++n) {
+    const Eigen::ArrayXd p = (logits.col(n).array() - logits.col(n).maxCoeff()).exp();
+    for (int k = 0; k < 3; ++k) total += p(k) / p.sum() * banditReward(states.col(n), k);
+  }
+  return total / static_cast<double>(states.cols());
+}
+
+TEST(Trainer, VineAllActionsImprovesADiscreteBandit) {
+  PolicyArchitecture a;
+  a.distribution = "categorical";
+  a.observation_size = 2;
+  a.action_size = 3;
+  a.hidden_sizes = {8};
+  TrainerSettings settings = smallSettings();
+  settings.trpo.max_kl = 0.05;
+  Trainer trainer(a, settings, 3);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform;
+  Eigen::MatrixXd eval_states(2, 500);
+  for (Eigen::Index i = 0; i < eval_states.size(); ++i) eval_states.data()[i] = normal(rng);
+  const double before = expectedBanditReward(trainer.policy(), eval_states);
+
+  const int states = 200;
+  for (int i = 0; i < 15; ++i) {
+    StochasticPolicy sampler = trainer.policy();
+    ExperienceBatch b;
+    b.policy_version = trainer.policyVersion();
+    PathBatch& p = b.paths;  // the trunk: one-step episodes at the rollout-set states
+    VineBatch& v = b.vine;
+    p.observations.resize(2, states);
+    p.actions.resize(1, states);
+    p.rewards.resize(states);
+    p.distributions.resize(3, states);
+    p.final_observations = Eigen::MatrixXd::Zero(2, states);
+    v.actions_per_state = 3;
+    v.observations.resize(2, states);
+    v.distributions.resize(3, states);
+    v.actions.resize(1, 3 * states);
+    v.q.resize(3 * states);
+    Eigen::Matrix<double, 1, 1> noise, action;
+    Eigen::Vector3d distribution;
+    for (int s = 0; s < states; ++s) {
+      const Eigen::Vector2d o(normal(rng), normal(rng));
+      noise(0) = uniform(rng);
+      sampler.act(o, noise, distribution, action);
+      p.observations.col(s) = o;
+      p.actions.col(s) = action;
+      p.distributions.col(s) = distribution;
+      p.rewards(s) = banditReward(o, static_cast<int>(action(0)));
+      p.segment_ends.push_back(s + 1);
+      p.segment_terminal.push_back(true);
+      p.episode_returns.push_back(p.rewards(s));
+      v.observations.col(s) = o;
+      v.distributions.col(s) = distribution;
+      for (int k = 0; k < 3; ++k) {  // one branch per action: eq. 15
+        v.actions(0, 3 * s + k) = k;
+        v.q(3 * s + k) = banditReward(o, k);
+      }
+    }
+    p.simulator_steps = 4 * states;
+    const IterationResult r = trainer.update({b});
+    EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
+    EXPECT_TRUE(std::isnan(r.value_loss));
+    EXPECT_EQ(r.samples, 3 * states);
+  }
+  const double after = expectedBanditReward(trainer.policy(), eval_states);
+  // Measured: 0.33 before, 0.96 after.
+  EXPECT_NEAR(before, 1.0 / 3.0, 0.05);
+  EXPECT_GT(after, 0.7) << "before " << before;
+}
+
+TEST(Trainer, VineSelfNormalizedImprovesAContinuousBandit) {
+  // r(s, a) = -(a - 2 s)^2, s ~ N(0, 1): the best policy is a = 2 s with no noise.
+  PolicyArchitecture a;
+  a.distribution = "gaussian";
+  a.observation_size = 1;
+  a.action_size = 1;
+  a.hidden_sizes = {8};
+  Trainer trainer(a, smallSettings(), 5);
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> normal;
+  const int states = 200, k = 4;
+  std::vector<double> returns;
+  for (int i = 0; i < 15; ++i) {
+    StochasticPolicy sampler = trainer.policy();
+    ExperienceBatch b;
+    b.policy_version = trainer.policyVersion();
+    PathBatch& p = b.paths;
+    VineBatch& v = b.vine;
+    p.observations.resize(1, states);
+    p.actions.resize(1, states);
+    p.rewards.resize(states);
+    p.distributions.resize(2, states);
+    p.final_observations = Eigen::MatrixXd::Zero(1, states);
+    v.actions_per_state = k;
+    v.observations.resize(1, states);
+    v.distributions.resize(2, states);
+    v.actions.resize(1, k * states);
+    v.q.resize(k * states);
+    Eigen::Matrix<double, 1, 1> noise, action, o;
+    Eigen::Vector2d distribution;
+    for (int s = 0; s < states; ++s) {
+      o(0) = normal(rng);
+      noise(0) = normal(rng);
+      sampler.act(o, noise, distribution, action);
+      p.observations.col(s) = o;
+      p.actions.col(s) = action;
+      p.distributions.col(s) = distribution;
+      p.rewards(s) = -std::pow(action(0) - 2.0 * o(0), 2);
+      p.segment_ends.push_back(s + 1);
+      p.segment_terminal.push_back(true);
+      p.episode_returns.push_back(p.rewards(s));
+      v.observations.col(s) = o;
+      v.distributions.col(s) = distribution;
+      for (int j = 0; j < k; ++j) {
+        noise(0) = normal(rng);
+        sampler.act(o, noise, distribution, action);
+        v.actions(0, k * s + j) = action(0);
+        v.q(k * s + j) = -std::pow(action(0) - 2.0 * o(0), 2);
+      }
+    }
+    const IterationResult r = trainer.update({b});
+    EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
+    returns.push_back(r.mean_return);
+  }
+  // Measured: -4.9 at the start (E[r] = -(4 Var s + 1) = -5), -1.1 over the last three.
+  const double last = (returns[12] + returns[13] + returns[14]) / 3.0;
+  EXPECT_LT(returns[0], -3.5);
+  EXPECT_GT(last, -2.0) << "first " << returns[0];
+}
+
+class TrainerCheckpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/trainer_test_XXXXXX";
+    ASSERT_NE(mkdtemp(pattern), nullptr);
+    folder_ = pattern;
+  }
+  void TearDown() override {
+    for (const char* name : {"a.ckpt", "b.ckpt", "c.ckpt", "bad.ckpt"}) {
+      ::unlink((folder_ + "/" + name).c_str());
+    }
+    ::rmdir(folder_.c_str());
+  }
+  std::string folder_;
+};
+
+void expectSameState(const Trainer& a, const Trainer& b) {
+  EXPECT_TRUE(bitEqual(a.policy().theta(), b.policy().theta()));
+  EXPECT_TRUE(bitEqual(a.policy().normalizer().mean(), b.policy().normalizer().mean()));
+  EXPECT_TRUE(bitEqual(a.policy().normalizer().stddev(), b.policy().normalizer().stddev()));
+  EXPECT_EQ(a.policy().normalizer().count(), b.policy().normalizer().count());
+  EXPECT_TRUE(bitEqual(a.valueFunction().theta(), b.valueFunction().theta()));
+  EXPECT_TRUE(bitEqual(a.valueFunction().state().adam_v, b.valueFunction().state().adam_v));
+  EXPECT_EQ(a.policyVersion(), b.policyVersion());
+  EXPECT_EQ(a.iteration(), b.iteration());
+  EXPECT_EQ(a.envSteps(), b.envSteps());
+}
+
+TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
+  Trainer a(balanceArchitecture(), smallSettings(), 7);
+  Balance task1(8), task2(9);  // two workers
+  for (int i = 0; i < 3; ++i) {
+    a.update({singlePathBatch(a, &task1, 300), singlePathBatch(a, &task2, 200)});
+  }
+  const std::string path = folder_ + "/a.ckpt";
+  a.saveCheckpoint(path);
+
+  Trainer b(balanceArchitecture(), smallSettings(), 12345);  // another seed: overwritten
+  b.loadCheckpoint(path);
+  expectSameState(a, b);
+
+  // Both continue on the same data: every update is identical to the bit.
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<ExperienceBatch> batches = {singlePathBatch(a, &task1, 300),
+                                                  singlePathBatch(a, &task2, 200)};
+    const IterationResult ra = a.update(batches);
+    const IterationResult rb = b.update(batches);
+    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
+    EXPECT_EQ(ra.value_loss, rb.value_loss);
+    expectSameState(a, b);
+  }
+  a.saveCheckpoint(folder_ + "/b.ckpt");
+  b.saveCheckpoint(folder_ + "/c.ckpt");
+  EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
+}
+
+TEST_F(TrainerCheckpointTest, RejectsForeignOrDamagedCheckpoints) {
+  Trainer a(balanceArchitecture(), smallSettings(), 7);
+  Balance task(8);
+  a.update({singlePathBatch(a, &task, 300)});
+  const std::string path = folder_ + "/a.ckpt";
+  a.saveCheckpoint(path);
+
+  PolicyArchitecture other = balanceArchitecture();
+  other.hidden_sizes = {9};
+  Trainer c(other, smallSettings(), 7);
+  try {
+    c.loadCheckpoint(path);
+    ADD_FAILURE() << "loaded a checkpoint of another architecture";
+  } catch (const PolicyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("gaussian 2 -> [8] -> 1"), std::string::npos) << e.what();
+  }
+  TrainerSettings other_vf = smallSettings();
+  other_vf.value_function.hidden_sizes = {4, 4};
+  Trainer d(balanceArchitecture(), other_vf, 7);
+  EXPECT_THROW(d.loadCheckpoint(path), PolicyFileError);
+
+  std::vector<std::uint8_t> bytes = fileBytes(path);
+  bytes[bytes.size() / 2] ^= 0x01;
+  const std::string bad = folder_ + "/bad.ckpt";
+  std::ofstream(bad, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  Trainer e(balanceArchitecture(), smallSettings(), 7);
+  const Eigen::VectorXd theta = e.policy().theta();
+  try {
+    e.loadCheckpoint(bad);
+    ADD_FAILURE() << "loaded a corrupted checkpoint";
+  } catch (const PolicyFileError& error) {
+    EXPECT_NE(std::string(error.what()).find("checksum mismatch"), std::string::npos) << error.what();
+  }
+  EXPECT_TRUE(bitEqual(e.policy().theta(), theta));
+  EXPECT_EQ(e.iteration(), 0u);
+}
+
+void expectUpdateThrows(Trainer* trainer, const std::vector<ExperienceBatch>& batches,
+                        const std::string& fragment) {
+  const Eigen::VectorXd theta = trainer->policy().theta();
+  const double count = trainer->policy().normalizer().count();
+  const std::uint32_t version = trainer->policyVersion();
+  try {
+    trainer->update(batches);
+    ADD_FAILURE() << "accepted batches that should fail with '" << fragment << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(bitEqual(trainer->policy().theta(), theta));
+  EXPECT_EQ(trainer->policy().normalizer().count(), count);
+  EXPECT_EQ(trainer->policyVersion(), version);
+}
+
+TEST(Trainer, RejectsBadBatchesAndStaysUnchanged) {
+  Trainer trainer(balanceArchitecture(), smallSettings(), 1);
+  Balance task(2);
+  trainer.update({singlePathBatch(trainer, &task, 200)});
+  const ExperienceBatch good = singlePathBatch(trainer, &task, 200);
+
+  expectUpdateThrows(&trainer, {}, "no batches");
+  ExperienceBatch b = good;
+  b.policy_version = 0;
+  expectUpdateThrows(&trainer, {good, b}, "batch 1: sampled by policy version 0, the current version is 1");
+  b = good;
+  b.paths.rewards(5) = std::nan("");
+  expectUpdateThrows(&trainer, {b}, "batch 0: paths.rewards has a non-finite entry");
+  b = good;
+  b.paths.observations(1, 3) = INFINITY;
+  expectUpdateThrows(&trainer, {b}, "paths.observations has a non-finite entry");
+  b = good;
+  b.paths.distributions.conservativeResize(2, 199);
+  expectUpdateThrows(&trainer, {b}, "paths.distributions is 2 x 199, expected 2 x 200");
+  b = good;
+  b.paths.segment_ends.back() = 250;
+  expectUpdateThrows(&trainer, {b}, "last segment ends at 250 but there are 200 steps");
+  b = good;
+  b.vine.actions_per_state = 1;
+  b.vine.observations = Eigen::MatrixXd::Zero(2, 1);
+  b.vine.distributions = Eigen::MatrixXd::Zero(2, 1);
+  b.vine.actions = Eigen::MatrixXd::Zero(1, 1);
+  b.vine.q = Eigen::VectorXd::Zero(1);
+  expectUpdateThrows(&trainer, {good, b}, "mixes vine and single-path");
+
+  // An error past the checks (invalid TRPO settings) also leaves the trainer unchanged.
+  TrainerSettings bad = smallSettings();
+  bad.trpo.max_kl = -1.0;
+  Trainer broken(balanceArchitecture(), bad, 1);
+  expectUpdateThrows(&broken, {singlePathBatch(broken, &task, 100)}, "max_kl");
+  EXPECT_TRUE(bitEqual(broken.valueFunction().theta(),
+                       Trainer(balanceArchitecture(), bad, 1).valueFunction().theta()));
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
