@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "numerical_checks.h"
+
 namespace trpo_ros {
 namespace {
 
@@ -48,14 +50,33 @@ TEST(ValueFunction, LossGradientMatchesFiniteDifferences) {
   Eigen::VectorXd gradient;
   vf.loss(theta, x, y, &gradient);
   ASSERT_EQ(gradient.size(), vf.numParameters());
-  const double h = 1e-6;
-  for (int i = 0; i < vf.numParameters(); ++i) {
-    Eigen::VectorXd plus = theta, minus = theta;
-    plus(i) += h;
-    minus(i) -= h;
-    const double numeric = (vf.loss(plus, x, y) - vf.loss(minus, x, y)) / (2 * h);
-    EXPECT_NEAR(gradient(i), numeric, 1e-6 * (1.0 + std::abs(numeric))) << "parameter " << i;
+  const Eigen::VectorXd numeric = testing::finiteDifferenceGradient(
+      [&](const Eigen::VectorXd& t) { return vf.loss(t, x, y); }, theta);
+  EXPECT_LT(testing::relativeError(gradient, numeric), 1e-7);
+}
+
+TEST(ValueFunction, AdamStepsAllocateNothing) {
+  ValueFunctionSettings one_epoch, five_epochs;
+  one_epoch.epochs = 1;
+  five_epochs.epochs = 5;
+  ValueFunction a(3, one_epoch, 1), b(3, five_epochs, 1);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 640, 3);
+  const Eigen::VectorXd y = syntheticTargets(x);
+  a.fit(x, y);  // sizes the buffers
+  b.fit(x, y);
+  long allocations[2];
+  {
+    testing::AllocationCounter counter;
+    a.fit(x, y);
+    allocations[0] = counter.count();
   }
+  {
+    testing::AllocationCounter counter;
+    b.fit(x, y);
+    allocations[1] = counter.count();
+  }
+  // 10 vs 50 Adam steps: the same allocations, those of the loss evaluations around them.
+  EXPECT_EQ(allocations[0], allocations[1]);
 }
 
 TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
