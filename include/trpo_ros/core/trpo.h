@@ -1,0 +1,87 @@
+#pragma once
+/// @file trpo.h
+/// One policy update of Trust Region Policy Optimization (paper sections 4-6, appendix C):
+///   maximise L_theta_old(theta) subject to mean_s KL(pi_old(.|s) || pi_theta(.|s)) <= delta.
+/// g = dL/dtheta at theta_old; s ~= A^-1 g by conjugate gradient on Fisher-vector
+/// products (fisher.h); beta = sqrt(2 delta / s^T A s); then a backtracking line search on
+/// theta_old + beta 0.8^j s until the KL bound holds and L improves.
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/fisher.h"
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/surrogate.h"
+
+namespace trpo_ros {
+
+/// How the step is chosen; the paper's section 8 compares these.
+enum class StepRule {
+  /// TRPO. s = CG(A, g), A the analytic Fisher (Hessian of the mean KL) on the
+  /// subsample plus damping; step beta s, beta = sqrt(2 max_kl / s^T A s); backtrack by
+  /// backtrack_ratio until the MEAN KL over the batch <= max_kl and L improves.
+  kTrpo,
+  /// Natural policy gradient with a fixed step (eq. 17 and below it):
+  /// theta_new = theta_old + natural_step_size * s, s = CG(A, g) as for kTrpo. No KL bound
+  /// and no line search; accepted whenever the step is finite.
+  kNaturalGradientFixedStep,
+  /// As kTrpo, but A is the empirical FIM, the mean of grad log pi grad log pi^T over the
+  /// subsample's sampled actions (FisherKind::kEmpirical, section 6), plus damping.
+  kEmpiricalFisher,
+  /// As kTrpo, but the line search bounds the MAXIMUM over the batch's states of the KL
+  /// (eq. 11) by max_kl instead of the mean (the step size beta is still from s^T A s).
+  kMaxKl,
+};
+
+struct TrpoSettings {
+  using StepRule = ::trpo_ros::StepRule;
+  StepRule step_rule = StepRule::kTrpo;
+  double max_kl = 0.01;             ///< delta, nats (paper: 0.01)
+  int cg_iterations = 10;           ///< k, products with A (paper: 10)
+  double cg_residual_tol = 1e-10;   ///< CG stops once |g - A s|^2 is below this
+  double damping = 0.1;             ///< A + damping I (references: 0.1)
+  double fvp_subsample = 0.1;       ///< fraction of states in the Fisher product (paper: 10%)
+  std::uint64_t fvp_seed = 0;       ///< picks that subsample (vary it per iteration)
+  double backtrack_ratio = 0.8;     ///< step fraction shrink per line-search step
+  int max_backtracks = 10;          ///< candidate steps tried: fractions ratio^j, j < this
+  double natural_step_size = 0.1;   ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)
+};
+
+/// What an update did. KL and surrogate values are of the theta returned.
+struct TrpoStats {
+  bool accepted = false;          ///< theta changed
+  std::string message;            ///< "accepted", or why theta was left unchanged
+  double surrogate_before = 0.0;  ///< L(theta_old)
+  double surrogate_after = 0.0;   ///< L(returned theta)
+  double expected_improvement = 0.0;  ///< g^T (theta_new - theta_old); 0 when rejected
+  double actual_improvement = 0.0;    ///< surrogate_after - surrogate_before
+  double mean_kl = 0.0;           ///< mean over the batch's states of KL(old || returned)
+  double max_kl = 0.0;            ///< max over states of the same
+  double entropy = 0.0;           ///< mean entropy of pi_old over the batch's states, nats
+  double gradient_norm = 0.0;     ///< |g|
+  int cg_iterations = 0;
+  double cg_residual = 0.0;       ///< |g - A s|
+  double shs = 0.0;               ///< s^T A s
+  double step_size = 0.0;         ///< beta (or natural_step_size) multiplying s
+  double step_fraction = 0.0;     ///< fraction of beta s taken (backtrack_ratio^j); 0 if rejected
+  int line_search_steps = 0;      ///< candidate steps evaluated
+  int fvp_states = 0;             ///< states in the Fisher-vector product
+};
+
+/// L(theta) of the batch's surrogate and dL/dtheta (numParameters(), resized): one
+/// forward and one backward pass over the whole batch. @throws std::invalid_argument
+/// on a batch or theta that does not fit the policy.
+double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
+                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient);
+
+/// One update. `theta` holds theta_old on entry (the parameters that produced
+/// batch.old_distributions); on exit the new parameters if stats.accepted, else it is
+/// left bit-identical. A failed step is a value, not an exception.
+/// @throws std::invalid_argument on a batch or theta that does not fit the policy, or
+/// invalid settings.
+TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
+                     const TrpoSettings& settings, Eigen::VectorXd* theta);
+
+}  // namespace trpo_ros

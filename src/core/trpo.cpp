@@ -1,0 +1,172 @@
+#include "trpo_ros/core/trpo.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "trpo_ros/core/conjugate_gradient.h"
+
+namespace trpo_ros {
+
+namespace {
+
+void checkTheta(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta,
+                const TrpoBatch& batch) {
+  if (theta.size() != policy.numParameters()) {
+    throw std::invalid_argument("trpoUpdate: theta has " + std::to_string(theta.size()) +
+                                " entries, the policy has " +
+                                std::to_string(policy.numParameters()) + " parameters");
+  }
+  if (!theta.allFinite()) throw std::invalid_argument("trpoUpdate: theta has a non-finite entry");
+  if (batch.observations.rows() != policy.observationSize()) {
+    throw std::invalid_argument("trpoUpdate: observations have " +
+                                std::to_string(batch.observations.rows()) +
+                                " rows, the policy takes " + std::to_string(policy.observationSize()));
+  }
+  if (!batch.observations.allFinite()) {
+    throw std::invalid_argument("trpoUpdate: the batch has a non-finite observation");
+  }
+}
+
+void checkSettings(const TrpoSettings& s) {
+  if (!(s.max_kl > 0.0) || s.cg_iterations < 1 || !(s.cg_residual_tol >= 0.0) ||
+      !(s.damping >= 0.0) || !(s.backtrack_ratio > 0.0 && s.backtrack_ratio < 1.0) ||
+      s.max_backtracks < 1 || !std::isfinite(s.natural_step_size)) {
+    throw std::invalid_argument(
+        "trpoUpdate: settings need max_kl > 0, cg_iterations >= 1, cg_residual_tol >= 0, "
+        "damping >= 0, backtrack_ratio in (0, 1), max_backtracks >= 1, finite natural_step_size");
+  }
+}
+
+struct KlSummary {
+  double mean = 0.0;
+  double max = 0.0;
+};
+
+KlSummary klSummary(const Distribution& distribution, const Eigen::MatrixXd& old_params,
+                    const Eigen::MatrixXd& params) {
+  Eigen::VectorXd kl;
+  distribution.kl(old_params, params, &kl);
+  return KlSummary{kl.mean(), kl.maxCoeff()};
+}
+
+}  // namespace
+
+double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
+                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient) {
+  checkTheta(policy, theta, batch);
+  const Surrogate surrogate(policy.distribution(), batch);
+  PolicyWorkspace workspace;
+  Eigen::MatrixXd params, params_gradient;
+  policy.distributions(theta, batch.observations, &workspace, &params);
+  const double value = surrogate.valueAndGradient(params, &params_gradient);
+  policy.distributionVjp(theta, params_gradient, &workspace, gradient);
+  return value;
+}
+
+TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
+                     const TrpoSettings& settings, Eigen::VectorXd* theta) {
+  checkTheta(policy, *theta, batch);
+  checkSettings(settings);
+  const Distribution& distribution = policy.distribution();
+  const Surrogate surrogate(distribution, batch);
+  const Eigen::VectorXd theta_old = *theta;
+  TrpoStats stats;
+
+  // Gradient at theta_old over the whole batch.
+  PolicyWorkspace workspace;
+  Eigen::MatrixXd params, params_gradient;
+  Eigen::VectorXd g;
+  policy.distributions(theta_old, batch.observations, &workspace, &params);
+  stats.surrogate_before = surrogate.valueAndGradient(params, &params_gradient);
+  stats.surrogate_after = stats.surrogate_before;
+  policy.distributionVjp(theta_old, params_gradient, &workspace, &g);
+  Eigen::VectorXd entropy;
+  distribution.entropy(params, &entropy);
+  stats.entropy = entropy.mean();
+  const KlSummary kl_old = klSummary(distribution, batch.old_distributions, params);
+  stats.mean_kl = kl_old.mean;
+  stats.max_kl = kl_old.max;
+  stats.gradient_norm = g.norm();
+  if (!std::isfinite(stats.gradient_norm) || !std::isfinite(stats.surrogate_before)) {
+    stats.message = "non-finite surrogate or gradient at theta_old";
+    return stats;
+  }
+  if (stats.gradient_norm == 0.0) {
+    stats.message = "zero gradient";
+    return stats;
+  }
+
+  // Search direction s ~= A^-1 g.
+  FisherSettings fisher;
+  fisher.kind = settings.step_rule == StepRule::kEmpiricalFisher ? FisherKind::kEmpirical
+                                                                 : FisherKind::kAnalytic;
+  fisher.subsample = settings.fvp_subsample;
+  fisher.damping = settings.damping;
+  fisher.seed = settings.fvp_seed;
+  FisherVectorProduct fvp(policy, theta_old, batch, fisher);
+  stats.fvp_states = static_cast<int>(fvp.states().size());
+  ConjugateGradientSettings cg_settings;
+  cg_settings.max_iterations = settings.cg_iterations;
+  cg_settings.residual_tolerance = settings.cg_residual_tol;
+  ConjugateGradientResult cg;
+  conjugateGradient(fvp.asOperator(), g, cg_settings, &cg);
+  stats.cg_iterations = cg.iterations;
+  stats.cg_residual = cg.residual_norm;
+  stats.shs = cg.x_dot_ax;
+  const Eigen::VectorXd& s = cg.x;
+  if (!s.allFinite()) {
+    stats.message = "non-finite search direction";
+    return stats;
+  }
+
+  Eigen::VectorXd full_step;
+  int max_tries = settings.max_backtracks;
+  if (settings.step_rule == StepRule::kNaturalGradientFixedStep) {
+    stats.step_size = settings.natural_step_size;
+    max_tries = 1;
+  } else {
+    if (!(stats.shs > 0.0) || !std::isfinite(stats.shs)) {
+      stats.message = "s^T A s = " + std::to_string(stats.shs) + " is not positive: no step";
+      return stats;
+    }
+    stats.step_size = std::sqrt(2.0 * settings.max_kl / stats.shs);
+  }
+  full_step = stats.step_size * s;
+  const double expected_full = g.dot(full_step);
+  const bool bound_max = settings.step_rule == StepRule::kMaxKl;
+
+  // Backtracking line search (for the fixed-step natural gradient: the one step, unchecked).
+  Eigen::VectorXd candidate(theta_old.size());
+  double fraction = 1.0;
+  for (int j = 0; j < max_tries; ++j, fraction *= settings.backtrack_ratio) {
+    candidate = theta_old + fraction * full_step;
+    ++stats.line_search_steps;
+    policy.distributions(candidate, batch.observations, &workspace, &params);
+    const double value = surrogate.value(params);
+    const KlSummary kl = klSummary(distribution, batch.old_distributions, params);
+    const bool finite = std::isfinite(value) && std::isfinite(kl.max);
+    bool ok = finite;
+    if (settings.step_rule != StepRule::kNaturalGradientFixedStep) {
+      ok = ok && (bound_max ? kl.max : kl.mean) <= settings.max_kl && value > stats.surrogate_before;
+    }
+    if (ok) {
+      *theta = candidate;
+      stats.accepted = true;
+      stats.message = "accepted";
+      stats.surrogate_after = value;
+      stats.actual_improvement = value - stats.surrogate_before;
+      stats.expected_improvement = fraction * expected_full;
+      stats.mean_kl = kl.mean;
+      stats.max_kl = kl.max;
+      stats.step_fraction = fraction;
+      return stats;
+    }
+  }
+  stats.message = settings.step_rule == StepRule::kNaturalGradientFixedStep
+                      ? "non-finite natural gradient step"
+                      : "line search failed: no step fraction met the KL bound with an improvement";
+  return stats;
+}
+
+}  // namespace trpo_ros
