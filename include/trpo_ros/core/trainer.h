@@ -91,6 +91,8 @@ class Trainer {
   const StochasticPolicy& policy() const { return policy_; }
   const ValueFunction& valueFunction() const { return value_function_; }
   const TrainerSettings& settings() const { return settings_; }
+  /// Version of policy(): 0 initially, +1 per update (also when the step was rejected:
+  /// the normaliser still changed).
   std::uint32_t policyVersion() const { return policy_version_; }
   std::uint64_t iteration() const { return iteration_; }  ///< updates done
   std::uint64_t envSteps() const { return env_steps_; }
