@@ -1,0 +1,126 @@
+/// @file update.cpp
+/// `./trpo bench update`: cost of one TRPO update against one plain gradient of the
+/// surrogate, side by side on the same batch (paper section 6: "only slightly more
+/// expensive than computing the gradient itself"). Hopper-shaped: 25,000 samples,
+/// 11 observations, 3 actions, 64-64 tanh Gaussian policy, 10 CG iterations; the
+/// Fisher-vector product on 10% of the states and on all of them. Single thread;
+/// medians over repeats.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/fisher.h"
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/trpo.h"
+
+namespace {
+
+using trpo_ros::FisherSettings;
+using trpo_ros::FisherVectorProduct;
+using trpo_ros::PolicyArchitecture;
+using trpo_ros::StochasticPolicy;
+using trpo_ros::TrpoBatch;
+using trpo_ros::TrpoSettings;
+using trpo_ros::TrpoStats;
+
+constexpr int kSamples = 25000;
+constexpr int kRepeats = 7;
+
+double medianMs(const std::function<void()>& run, int repeats = kRepeats) {
+  std::vector<double> ms;
+  run();  // warm-up: first-touch of buffers and caches
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    run();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+/// States from N(0, 1) (what the normaliser outputs), actions sampled from the policy,
+/// advantages rewarding actions near a smooth function of the state, standardised.
+TrpoBatch hopperBatch(const StochasticPolicy& policy, const Eigen::VectorXd& theta) {
+  std::mt19937_64 engine(1);
+  std::normal_distribution<double> normal;
+  TrpoBatch batch;
+  batch.observations.resize(policy.observationSize(), kSamples);
+  for (Eigen::Index j = 0; j < batch.observations.size(); ++j) batch.observations.data()[j] = normal(engine);
+  policy.distributions(theta, batch.observations, &batch.old_distributions);
+  batch.actions.resize(policy.actionSize(), kSamples);
+  batch.advantages.resize(kSamples);
+  Eigen::VectorXd noise(policy.noiseSize());
+  for (int j = 0; j < kSamples; ++j) {
+    for (int i = 0; i < noise.size(); ++i) noise(i) = normal(engine);
+    policy.distribution().sample(batch.old_distributions.col(j), noise, batch.actions.col(j));
+    const Eigen::Vector3d target = batch.observations.col(j).head<3>().array().tanh();
+    batch.advantages(j) = -(batch.actions.col(j) - target).squaredNorm();
+  }
+  batch.advantages.array() -= batch.advantages.mean();
+  batch.advantages /= std::sqrt(batch.advantages.squaredNorm() / kSamples);
+  return batch;
+}
+
+}  // namespace
+
+int main() {
+  Eigen::setNbThreads(1);
+  PolicyArchitecture architecture;
+  architecture.distribution = "gaussian";
+  architecture.observation_size = 11;
+  architecture.action_size = 3;
+  architecture.hidden_sizes = {64, 64};
+  StochasticPolicy policy(architecture, 7);
+  // A policy some way into training: the output layer is no longer at its 0.01 init.
+  std::mt19937_64 engine(2);
+  std::normal_distribution<double> normal(0.0, 0.05);
+  Eigen::VectorXd theta_old = policy.theta();
+  for (Eigen::Index i = 0; i < theta_old.size(); ++i) theta_old(i) += normal(engine);
+  policy.setTheta(theta_old);
+  const TrpoBatch batch = hopperBatch(policy, theta_old);
+
+  Eigen::VectorXd gradient;
+  const double grad_ms = medianMs([&] { trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient); });
+
+  TrpoSettings settings;  // paper defaults: delta 0.01, 10 CG iterations, 10% FVP
+  FisherSettings fisher;
+  fisher.subsample = settings.fvp_subsample;
+  fisher.damping = settings.damping;
+  FisherVectorProduct fvp(policy, theta_old, batch, fisher);
+  Eigen::VectorXd product;
+  const double fvp_ms = medianMs([&] { fvp.apply(gradient, &product); });
+
+  TrpoStats stats;
+  const auto update = [&](const TrpoSettings& s) {
+    return medianMs([&] {
+      Eigen::VectorXd theta = theta_old;
+      stats = trpo_ros::trpoUpdate(policy, batch, s, &theta);
+    });
+  };
+  const double update_ms = update(settings);
+  const TrpoStats stats_sub = stats;
+  TrpoSettings full = settings;
+  full.fvp_subsample = 1.0;
+  const double update_full_ms = update(full);
+  const TrpoStats stats_full = stats;
+
+  std::printf("policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; %d repeats, median\n",
+              policy.numParameters(), kSamples, kRepeats);
+  for (const auto& [name, s] : {std::make_pair("10%", stats_sub), std::make_pair("full", stats_full)}) {
+    std::printf("update (FVP on %s, %d states): accepted=%d cg_iterations=%d line_search_steps=%d "
+                "kl=%.5f surrogate %+.5f -> %+.5f\n",
+                name, s.fvp_states, s.accepted, s.cg_iterations, s.line_search_steps, s.mean_kl,
+                s.surrogate_before, s.surrogate_after);
+  }
+  std::printf("BENCH update samples=%d params=%d grad_ms=%.2f fvp_ms=%.2f update_ms=%.2f "
+              "update_full_ms=%.2f update_over_grad=%.2f\n",
+              kSamples, policy.numParameters(), grad_ms, fvp_ms, update_ms, update_full_ms,
+              update_ms / grad_ms);
+  return 0;
+}
