@@ -312,7 +312,10 @@ void Environment::restore(const SimState& state) {
   mju_zero(data_->xfrc_applied, 6 * model_->nbody);
   rng_ = rng;
   episode_step_ = static_cast<int>(state.episode_step);
+  // mj_forward makes the derived quantities (positions, contacts) consistent, but it also
+  // overwrites the warm start with the new qacc; the next mj_step must see the saved one.
   mj_forward(model_, data_);
+  std::copy(state.qacc_warmstart.begin(), state.qacc_warmstart.end(), data_->qacc_warmstart);
   updateObservation();
 }
 

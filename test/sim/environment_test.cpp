@@ -1,0 +1,534 @@
+// Tasks and Environment: observation layouts and observation-from-joints, rewards,
+// termination and truncation, clamping, reset noise, clear model errors, the cart-pole
+// dynamics against Barto et al.'s equations, and exact snapshot/restore.
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+namespace {
+
+const std::string kModelDir = TRPO_SOURCE_DIR "/urdf";
+
+EnvironmentSettings settingsFor(const std::string& task, std::uint64_t seed = 1) {
+  EnvironmentSettings settings;
+  settings.task = task;
+  settings.model_directory = kModelDir;
+  settings.seed = seed;
+  return settings;
+}
+
+// A fixed control sequence: random controls in [-1, 1] (or random discrete actions).
+std::vector<Eigen::VectorXd> randomActions(const Environment& env, int count, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Eigen::VectorXd> actions;
+  for (int i = 0; i < count; ++i) {
+    Eigen::VectorXd action(env.actionSize());
+    if (env.isDiscrete()) {
+      action[0] = static_cast<double>(rng.next() % static_cast<std::uint64_t>(env.numActions()));
+    } else {
+      rng.fillUniform(-1.0, 1.0, action);
+    }
+    actions.push_back(action);
+  }
+  return actions;
+}
+
+// Everything observable after each step of a replay, to compare bit for bit.
+struct Trace {
+  std::vector<double> values;
+  void record(const Environment& env, const StepResult& result) {
+    const auto append = [this](const Eigen::Ref<const Eigen::VectorXd>& v) {
+      values.insert(values.end(), v.data(), v.data() + v.size());
+    };
+    append(env.jointPositions());
+    append(env.jointVelocities());
+    append(env.observation());
+    values.push_back(result.reward);
+    values.push_back(result.terminated);
+    values.push_back(result.truncated);
+    values.push_back(env.time());
+    values.push_back(env.episodeStep());
+  }
+};
+
+// Replays actions; resets when an episode ends so long replays stay meaningful.
+Trace replay(Environment* env, const std::vector<Eigen::VectorXd>& actions) {
+  Trace trace;
+  for (const Eigen::VectorXd& action : actions) {
+    const StepResult result = env->step(action);
+    trace.record(*env, result);
+    if (result.done()) env->reset();
+  }
+  return trace;
+}
+
+bool bitIdentical(const Trace& a, const Trace& b) {
+  if (a.values.size() != b.values.size()) return false;
+  for (std::size_t i = 0; i < a.values.size(); ++i) {
+    // Compare representations: NaN-safe and sign-of-zero exact.
+    if (std::memcmp(&a.values[i], &b.values[i], sizeof(double)) != 0) return false;
+  }
+  return true;
+}
+
+std::string writeTemporary(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+template <class Exception, class F>
+std::string messageOf(F&& f) {
+  try {
+    f();
+  } catch (const Exception& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an exception";
+  return "";
+}
+
+TEST(Tasks, EveryTaskLoadsWithItsDocumentedLayout) {
+  struct Expected {
+    const char* task;
+    int observation_size, action_size;
+    double dt;
+    int episode_limit;
+  };
+  const Expected expected[] = {
+      {"cartpole", 4, 1, 0.02, 500},       {"cartpole_discrete", 4, 1, 0.02, 500},
+      {"swimmer", 8, 2, 0.04, 1000},       {"hopper", 11, 3, 0.008, 1000},
+      {"walker2d", 17, 6, 0.008, 1000},    {"swimmer_paper", 10, 2, 0.04, 1000},
+      {"hopper_paper", 12, 3, 0.008, 1000}, {"walker2d_paper", 18, 6, 0.008, 1000}};
+  ASSERT_EQ(taskNames().size(), std::size(expected));
+  for (const Expected& e : expected) {
+    SCOPED_TRACE(e.task);
+    Environment env(settingsFor(e.task));
+    EXPECT_EQ(env.observationSize(), e.observation_size);
+    EXPECT_EQ(env.observation().size(), e.observation_size);
+    EXPECT_EQ(env.actionSize(), e.action_size);
+    EXPECT_NEAR(env.dt(), e.dt, 1e-15);
+    EXPECT_EQ(env.task().episode_limit, e.episode_limit);
+    EXPECT_EQ(env.actuatorNames(), env.task().actuators);
+    EXPECT_EQ(env.controlLow().size(), env.controlSize());
+    EXPECT_TRUE((env.controlLow().array() == -1.0).all());
+    EXPECT_TRUE((env.controlHigh().array() == 1.0).all());
+  }
+  EXPECT_TRUE(Environment(settingsFor("cartpole_discrete")).isDiscrete());
+  EXPECT_EQ(Environment(settingsFor("cartpole_discrete")).numActions(), 2);
+}
+
+TEST(Tasks, UnknownTaskListsKnownOnes) {
+  const std::string message = messageOf<std::invalid_argument>([] { makeTask("pendulum"); });
+  EXPECT_NE(message.find("pendulum"), std::string::npos) << message;
+  EXPECT_NE(message.find("walker2d_paper"), std::string::npos) << message;
+}
+
+TEST(Tasks, ObservationLayoutsByJoint) {
+  // Hopper-v4: qpos[1:] then clip(qvel, -10, 10).
+  const Task hopper = makeTask("hopper");
+  const std::vector<std::string> joints = {"rootx", "rootz", "rooty", "thigh_joint", "leg_joint", "foot_joint"};
+  Eigen::VectorXd pos(6), vel(6), obs;
+  pos << 3.0, 1.2, 0.1, -0.2, -0.3, 0.4;
+  vel << 20.0, -30.0, 1.0, 2.0, -3.0, 9.5;
+  hopper.observationFromJoints(joints, pos, vel, &obs);
+  Eigen::VectorXd expected(11);
+  expected << 1.2, 0.1, -0.2, -0.3, 0.4, 10.0, -10.0, 1.0, 2.0, -3.0, 9.5;
+  EXPECT_EQ(obs, expected);
+  // First use: positions from rootz on, then rootx's velocity.
+  const std::vector<std::string> first_use = {"rootz", "rooty", "thigh_joint", "leg_joint", "foot_joint", "rootx"};
+  EXPECT_EQ(hopper.observationJoints(), first_use);
+  // The paper's hopper: all positions and unclipped velocities.
+  makeTask("hopper_paper").observationFromJoints(joints, pos, vel, &obs);
+  Eigen::VectorXd full(12);
+  full << pos, vel;
+  EXPECT_EQ(obs, full);
+  // Cart-pole: x, theta, x_dot, theta_dot.
+  const Task cartpole = makeTask("cartpole");
+  Eigen::VectorXd cp_pos(2), cp_vel(2);
+  cp_pos << 0.5, -0.1;
+  cp_vel << 1.5, 2.5;
+  cartpole.observationFromJoints({"pole_joint", "cart_joint"}, cp_pos.reverse(), cp_vel.reverse(), &obs);
+  EXPECT_EQ(obs, Eigen::Vector4d(0.5, -0.1, 1.5, 2.5));
+}
+
+TEST(Tasks, MissingJointOrSizeMismatchIsAClearError) {
+  const Task walker = makeTask("walker2d");
+  Eigen::VectorXd obs;
+  const Eigen::VectorXd two = Eigen::VectorXd::Zero(2);
+  std::string message = messageOf<std::invalid_argument>(
+      [&] { walker.observationFromJoints({"rootx", "rootz"}, two, two, &obs); });
+  EXPECT_NE(message.find("rooty"), std::string::npos) << message;
+  message = messageOf<std::invalid_argument>(
+      [&] { walker.observationFromJoints({"rootx", "rootz"}, two, Eigen::VectorXd::Zero(1), &obs); });
+  EXPECT_NE(message.find("velocities"), std::string::npos) << message;
+}
+
+// A deployed controller reads a JointState: any joint order, extra joints. The
+// observation must be the simulator's, bit for bit.
+TEST(Environment, ObservationFromJointStateEqualsTheSimulators) {
+  for (const std::string& task : taskNames()) {
+    SCOPED_TRACE(task);
+    Environment env(settingsFor(task, 7));
+    const auto actions = randomActions(env, 15, 3);
+    for (const Eigen::VectorXd& action : actions) {
+      if (env.step(action).done()) env.reset();
+    }
+    // Reversed order plus an unrelated joint.
+    std::vector<std::string> names(env.jointNames().rbegin(), env.jointNames().rend());
+    names.push_back("gripper_joint");
+    const Eigen::Index n = env.jointPositions().size();
+    Eigen::VectorXd pos(n + 1), vel(n + 1);
+    pos << env.jointPositions().reverse(), 42.0;
+    vel << env.jointVelocities().reverse(), -42.0;
+    Eigen::VectorXd obs;
+    env.task().observationFromJoints(names, pos, vel, &obs);
+    EXPECT_EQ(obs, env.observation());
+  }
+}
+
+TEST(Environment, ModelErrorsNameTheFileAndTheProblem) {
+  // Missing file.
+  EnvironmentSettings settings = settingsFor("hopper");
+  settings.model_file = "/nonexistent/hopper.xml";
+  std::string message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("/nonexistent/hopper.xml"), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot be read"), std::string::npos) << message;
+
+  // Malformed XML: MuJoCo's message is passed on.
+  settings.model_file = writeTemporary("malformed.xml", "<mujoco><worldbody><body></mujoco>");
+  message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find(settings.model_file), std::string::npos) << message;
+  EXPECT_NE(message.find("MuJoCo"), std::string::npos) << message;
+  EXPECT_NE(message.find("XML"), std::string::npos) << message;
+
+  // A valid model without the task's joints.
+  settings.model_file = kModelDir + "/cartpole.xml";
+  message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("cartpole.xml"), std::string::npos) << message;
+  EXPECT_NE(message.find("rootz"), std::string::npos) << message;
+
+  // A ball joint.
+  settings.task = "cartpole";
+  settings.model_file = writeTemporary("ball.xml", R"(<mujoco><worldbody><body name="b">
+      <joint name="cart_joint" type="ball"/><geom size="0.1"/></body></worldbody></mujoco>)");
+  message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("ball"), std::string::npos) << message;
+
+  // Right joints, wrong actuators.
+  settings.model_file = writeTemporary("no_motor.xml", R"(<mujoco><worldbody><body name="cart">
+      <joint name="cart_joint" type="slide" axis="1 0 0"/><geom size="0.1"/>
+      <body name="pole"><joint name="pole_joint" axis="0 1 0"/><geom size="0.1"/></body>
+      </body></worldbody></mujoco>)");
+  message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("0 actuators"), std::string::npos) << message;
+  EXPECT_NE(message.find("cart_force"), std::string::npos) << message;
+
+  // No path at all.
+  EnvironmentSettings no_path;
+  no_path.task = "cartpole";
+  message = messageOf<std::invalid_argument>([&] { Environment env(no_path); });
+  EXPECT_NE(message.find("model_directory"), std::string::npos) << message;
+}
+
+TEST(Environment, StepClampsControlsAndRejectsBadActions) {
+  Environment env(settingsFor("hopper"));
+  env.step(Eigen::Vector3d(5.0, -7.0, 0.25));
+  EXPECT_EQ(Eigen::VectorXd(env.control()), Eigen::Vector3d(1.0, -1.0, 0.25));
+  EXPECT_EQ(env.episodeStep(), 1);
+  EXPECT_NEAR(env.time(), 4 * 0.002, 1e-15);  // frame skip 4
+  EXPECT_THROW(env.step(Eigen::Vector2d(0.0, 0.0)), std::invalid_argument);
+  EXPECT_THROW(env.step(Eigen::Vector3d(0.0, NAN, 0.0)), std::invalid_argument);
+
+  Environment discrete(settingsFor("cartpole_discrete"));
+  discrete.step(Eigen::VectorXd::Constant(1, 0.0));
+  EXPECT_EQ(discrete.control()[0], -1.0);
+  discrete.step(Eigen::VectorXd::Constant(1, 1.0));
+  EXPECT_EQ(discrete.control()[0], 1.0);
+  EXPECT_THROW(discrete.step(Eigen::VectorXd::Constant(1, 0.5)), std::invalid_argument);
+  EXPECT_THROW(discrete.step(Eigen::VectorXd::Constant(1, 2.0)), std::invalid_argument);
+}
+
+TEST(Environment, ResetNoiseIsUniformAroundTheReferencePoseAndSeeded) {
+  Environment a(settingsFor("hopper", 11));
+  Environment b(settingsFor("hopper", 11));
+  EnvironmentSettings other = settingsFor("hopper", 11);
+  other.stream = 1;
+  Environment c(other);
+  EXPECT_EQ(Eigen::VectorXd(a.jointPositions()), Eigen::VectorXd(b.jointPositions()));
+  EXPECT_NE(Eigen::VectorXd(a.jointPositions()), Eigen::VectorXd(c.jointPositions()));
+  Eigen::VectorXd qpos0(6);
+  qpos0 << 0, 1.25, 0, 0, 0, 0;
+  for (int i = 0; i < 200; ++i) {
+    a.reset();
+    EXPECT_LE((a.jointPositions() - qpos0).cwiseAbs().maxCoeff(), 5e-3);
+    EXPECT_LE(a.jointVelocities().cwiseAbs().maxCoeff(), 5e-3);
+    EXPECT_EQ(a.episodeStep(), 0);
+    EXPECT_EQ(a.time(), 0.0);
+  }
+}
+
+TEST(Environment, RewardsFollowTheTaskFormulas) {
+  const Eigen::Vector2d u(0.5, -0.25);
+  Environment swimmer(settingsFor("swimmer"));
+  double x = swimmer.jointPositions()[0];
+  StepResult r = swimmer.step(u);
+  EXPECT_NEAR(r.reward, (swimmer.jointPositions()[0] - x) / 0.04 - 1e-4 * u.squaredNorm(), 1e-12);
+  EXPECT_FALSE(r.terminated);
+
+  Environment swimmer_paper(settingsFor("swimmer_paper"));
+  x = swimmer_paper.jointPositions()[0];
+  r = swimmer_paper.step(u);
+  EXPECT_NEAR(r.reward, (swimmer_paper.jointPositions()[0] - x) / 0.04 - 1e-5 * u.squaredNorm(), 1e-12);
+
+  const Eigen::Vector3d v(0.3, 0.2, -0.1);
+  Environment hopper(settingsFor("hopper"));
+  x = hopper.jointPositions()[0];
+  r = hopper.step(v);
+  EXPECT_NEAR(r.reward, (hopper.jointPositions()[0] - x) / 0.008 + 1.0 - 1e-3 * v.squaredNorm(), 1e-12);
+
+  Environment cartpole(settingsFor("cartpole"));
+  EXPECT_EQ(cartpole.step(Eigen::VectorXd::Constant(1, 0.3)).reward, 1.0);
+}
+
+TEST(Environment, PaperHopperGivesNoAliveBonusOnTheTerminalStep) {
+  for (const std::string task : {"hopper", "hopper_paper"}) {
+    SCOPED_TRACE(task);
+    Environment env(settingsFor(task));
+    SimState state = env.snapshot();
+    state.qpos[2] = 0.19;  // just below the pitch threshold 0.2 rad, turning fast
+    state.qvel[2] = 5.0;
+    env.restore(state);
+    const double x = env.jointPositions()[0];
+    const StepResult r = env.step(Eigen::Vector3d::Zero());
+    ASSERT_TRUE(r.terminated);
+    const double velocity = (env.jointPositions()[0] - x) / env.dt();
+    EXPECT_NEAR(r.reward, velocity + (task == std::string("hopper") ? 1.0 : 0.0), 1e-12);
+  }
+}
+
+TEST(Environment, WalkerPaperPenalisesHardLandingsOnly) {
+  Environment plain(settingsFor("walker2d"));
+  Environment paper(settingsFor("walker2d_paper"));
+  // Standing still: foot forces about the weight, no penalty beyond the formula.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
+  // A drop: the robot starts 0.3 m up, moving down at 3 m/s, and lands within a few steps.
+  SimState drop = paper.snapshot();
+  drop.qpos[1] = 1.55;
+  drop.qvel[1] = -3.0;
+  double largest_penalty = 0.0;
+  paper.restore(drop);
+  for (int i = 0; i < 40; ++i) {
+    const double x = paper.jointPositions()[0];
+    const StepResult r = paper.step(zero);
+    const double velocity = (paper.jointPositions()[0] - x) / paper.dt();
+    const double penalty = velocity + (r.terminated ? 0.0 : 1.0) - r.reward;
+    EXPECT_GE(penalty, -1e-12);
+    largest_penalty = std::max(largest_penalty, penalty);
+    if (r.terminated) break;
+  }
+  EXPECT_GT(largest_penalty, 0.05) << "landing from a drop should be penalised";
+  // The benchmark walker has no such term.
+  SimState plain_drop = plain.snapshot();
+  plain_drop.qpos = drop.qpos;
+  plain_drop.qvel = drop.qvel;
+  plain.restore(plain_drop);
+  for (int i = 0; i < 40; ++i) {
+    const double x = plain.jointPositions()[0];
+    const StepResult r = plain.step(zero);
+    EXPECT_NEAR(r.reward, (plain.jointPositions()[0] - x) / plain.dt() + 1.0, 1e-12);
+    if (r.terminated) break;
+  }
+}
+
+TEST(Environment, TerminationAndTruncation) {
+  Environment hopper(settingsFor("hopper"));
+  SimState state = hopper.snapshot();
+  state.qpos[2] = 0.25;  // pitch beyond 0.2 rad
+  hopper.restore(state);
+  EXPECT_TRUE(hopper.isTerminal());
+  EXPECT_TRUE(hopper.step(Eigen::Vector3d::Zero()).terminated);
+
+  // The swimmer never terminates and is truncated exactly at 1000 steps.
+  Environment swimmer(settingsFor("swimmer"));
+  for (int i = 1; i <= 1000; ++i) {
+    const StepResult r = swimmer.step(Eigen::Vector2d(0.5, -0.5));
+    ASSERT_FALSE(r.terminated);
+    ASSERT_EQ(r.truncated, i == 1000) << "step " << i;
+  }
+  // Truncation does not hide a termination on the same step.
+  Environment cartpole(settingsFor("cartpole"));
+  SimState edge = cartpole.snapshot();
+  edge.episode_step = 499;
+  edge.qpos[1] = 0.2094;  // 12 degrees is 0.20944 rad
+  edge.qvel[1] = 3.0;
+  cartpole.restore(edge);
+  const StepResult last = cartpole.step(Eigen::VectorXd::Zero(1));
+  EXPECT_TRUE(last.terminated);
+  EXPECT_FALSE(last.truncated);
+}
+
+// The cart-pole model integrates the equations of Barto, Sutton and Anderson (1983)
+// (without friction): its accelerations equal theirs in arbitrary states.
+TEST(Environment, CartPoleAccelerationsAreBartos) {
+  Environment env(settingsFor("cartpole"));
+  const mjModel* model = env.model();
+  mjData* data = env.data();
+  const double g = 9.8, cart_mass = 1.0, pole_mass = 0.1, l = 0.5, max_force = 10.0;
+  const double total = cart_mass + pole_mass;
+  Rng rng(21);
+  for (int trial = 0; trial < 50; ++trial) {
+    const double x = rng.uniform(-2.0, 2.0), theta = rng.uniform(-1.5, 1.5);
+    const double x_dot = rng.uniform(-3, 3), theta_dot = rng.uniform(-3, 3), u = rng.uniform(-1, 1);
+    data->qpos[0] = x;
+    data->qpos[1] = theta;
+    data->qvel[0] = x_dot;
+    data->qvel[1] = theta_dot;
+    data->ctrl[0] = u;
+    mj_forward(model, data);
+    const double force = max_force * u;
+    const double s = std::sin(theta), c = std::cos(theta);
+    const double temp = (force + pole_mass * l * theta_dot * theta_dot * s) / total;
+    const double theta_acc = (g * s - c * temp) / (l * (4.0 / 3.0 - pole_mass * c * c / total));
+    const double x_acc = temp - pole_mass * l * theta_acc * c / total;
+    EXPECT_NEAR(data->qacc[1], theta_acc, 1e-9 * (1 + std::abs(theta_acc)));
+    EXPECT_NEAR(data->qacc[0], x_acc, 1e-9 * (1 + std::abs(x_acc)));
+  }
+}
+
+TEST(Environment, CartPoleFailsAtTwelveDegreesOrTheTrackEnd) {
+  Environment env(settingsFor("cartpole"));
+  SimState state = env.snapshot();
+  state.qpos = {0.0, 0.2};
+  state.qvel = {0.0, 0.0};
+  env.restore(state);
+  EXPECT_FALSE(env.isTerminal());
+  state.qpos = {0.0, 12.01 * M_PI / 180.0};
+  env.restore(state);
+  EXPECT_TRUE(env.isTerminal());
+  state.qpos = {-2.41, 0.0};
+  env.restore(state);
+  EXPECT_TRUE(env.isTerminal());
+  state.qpos = {2.39, 0.0};
+  env.restore(state);
+  EXPECT_FALSE(env.isTerminal());
+}
+
+// Restore, then replay the same controls: bit-identical, also after the model was
+// stepped and reset in between, and in another Environment instance.
+TEST(Environment, RestoreReplaysBitIdentically) {
+  for (const std::string task : {"cartpole", "swimmer", "hopper", "walker2d_paper"}) {
+    SCOPED_TRACE(task);
+    Environment env(settingsFor(task, 5));
+    for (const Eigen::VectorXd& action : randomActions(env, 30, 1)) {
+      if (env.step(action).done()) env.reset();
+    }
+    const SimState saved = env.snapshot();
+    const auto actions = randomActions(env, 300, 2);
+    const Trace first = replay(&env, actions);
+
+    // Elsewhere: more steps, resets, other controls.
+    for (const Eigen::VectorXd& action : randomActions(env, 200, 3)) {
+      if (env.step(action).done()) env.reset();
+    }
+    env.reset();
+    env.restore(saved);
+    EXPECT_TRUE(bitIdentical(replay(&env, actions), first));
+
+    Environment other(settingsFor(task, 99));
+    other.restore(saved);
+    EXPECT_TRUE(bitIdentical(replay(&other, actions), first));
+
+    // A snapshot right after restore is the saved state.
+    env.restore(saved);
+    const SimState again = env.snapshot();
+    EXPECT_EQ(again.qpos, saved.qpos);
+    EXPECT_EQ(again.qvel, saved.qvel);
+    EXPECT_EQ(again.qacc_warmstart, saved.qacc_warmstart);
+    EXPECT_EQ(again.ctrl, saved.ctrl);
+    EXPECT_EQ(again.rng_state, saved.rng_state);
+    EXPECT_EQ(again.time, saved.time);
+    EXPECT_EQ(again.episode_step, saved.episode_step);
+  }
+}
+
+// Without the warm start, replays with contacts differ (in the last bits): the snapshot
+// must carry it.
+TEST(Environment, WarmStartIsPartOfTheState) {
+  Environment env(settingsFor("walker2d", 5));
+  for (int i = 0; i < 60; ++i) env.step(Eigen::VectorXd::Zero(6));  // standing on its feet
+  ASSERT_GT(env.data()->ncon, 0);
+  SimState saved = env.snapshot();
+  const auto actions = randomActions(env, 100, 2);
+  const Trace first = replay(&env, actions);
+  std::fill(saved.qacc_warmstart.begin(), saved.qacc_warmstart.end(), 0.0);
+  env.restore(saved);
+  EXPECT_FALSE(bitIdentical(replay(&env, actions), first));
+}
+
+TEST(Environment, RestoreValidatesEveryFieldAndChangesNothingOnError) {
+  Environment env(settingsFor("hopper"));
+  env.step(Eigen::Vector3d(0.1, 0.2, 0.3));
+  const SimState good = env.snapshot();
+  const auto expectRejected = [&](SimState bad, const std::string& field) {
+    const std::string message = messageOf<std::invalid_argument>([&] { env.restore(bad); });
+    EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
+    const SimState now = env.snapshot();
+    EXPECT_EQ(now.qpos, good.qpos) << field;
+    EXPECT_EQ(now.rng_state, good.rng_state) << field;
+    EXPECT_EQ(now.episode_step, good.episode_step) << field;
+  };
+  SimState bad = good;
+  bad.task = "walker2d";
+  expectRejected(bad, "task");
+  bad = good;
+  bad.qpos.pop_back();
+  expectRejected(bad, "qpos");
+  bad = good;
+  bad.qvel[2] = NAN;
+  expectRejected(bad, "qvel");
+  bad = good;
+  bad.act.push_back(0.0);
+  expectRejected(bad, "act");
+  bad = good;
+  bad.ctrl.push_back(0.0);
+  expectRejected(bad, "ctrl");
+  bad = good;
+  bad.qacc_warmstart[0] = INFINITY;
+  expectRejected(bad, "qacc_warmstart");
+  bad = good;
+  bad.mocap_pos.push_back(0.0);
+  expectRejected(bad, "mocap_pos");
+  bad = good;
+  bad.mocap_quat = {1, 0, 0, 0};
+  expectRejected(bad, "mocap_quat");
+  bad = good;
+  bad.rng_state = {0, 0, 0, 0};
+  expectRejected(bad, "rng_state");
+  bad = good;
+  bad.rng_state.pop_back();
+  expectRejected(bad, "rng_state");
+  bad = good;
+  bad.time = NAN;
+  expectRejected(bad, "time");
+  bad = good;
+  bad.episode_step = 1001;
+  expectRejected(bad, "episode_step");
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
