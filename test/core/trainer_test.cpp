@@ -131,7 +131,7 @@ TEST(Trainer, SinglePathImprovesTheMeanReturn) {
     EXPECT_TRUE(std::isfinite(r.value_loss));
     returns.push_back(r.mean_return);
   }
-  // Measured: about 5 over the first three iterations, 29.4 (of at most 30) at the end.
+  // Measured: 5.0 over the first three iterations, 29.2 (of at most 30) over the last three.
   const double first = (returns[0] + returns[1] + returns[2]) / 3.0;
   const double last = (returns[12] + returns[13] + returns[14]) / 3.0;
   EXPECT_LT(first, 10.0);

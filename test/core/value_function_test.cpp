@@ -81,15 +81,15 @@ TEST(ValueFunction, AdamStepsAllocateNothing) {
 
 TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
   ValueFunction vf(3, ValueFunctionSettings(), 5);
-  const Eigen::MatrixXd x = gaussianMatrix(3, 2000, 2);
+  const Eigen::MatrixXd x = gaussianMatrix(3, 5000, 2);
   const Eigen::VectorXd y = syntheticTargets(x);
   // Several fits on fresh data, as across training iterations.
   ValueFitStats first = vf.fit(x, y);
-  EXPECT_EQ(first.steps, 10 * (2000 / 64));
+  EXPECT_EQ(first.steps, 5 * (5000 / 64));
   EXPECT_GT(first.loss_before, 0.9 * (variance(y) + y.mean() * y.mean()));
   EXPECT_LT(first.loss_after, 0.1 * first.loss_before);
   for (int k = 0; k < 4; ++k) {
-    const Eigen::MatrixXd xk = gaussianMatrix(3, 2000, 10 + k);
+    const Eigen::MatrixXd xk = gaussianMatrix(3, 5000, 10 + k);
     vf.fit(xk, syntheticTargets(xk));
   }
   const Eigen::MatrixXd test_x = gaussianMatrix(3, 1000, 99);
@@ -97,8 +97,8 @@ TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
   Eigen::VectorXd prediction;
   vf.predict(test_x, &prediction);
   const double test_mse = (prediction - test_y).squaredNorm() / 1000.0;
-  // Explains more than 90% of the variance on held-out inputs (measured: 94%).
-  EXPECT_LT(test_mse, 0.1 * variance(test_y)) << "test MSE " << test_mse;
+  // Explains more than 90% of the variance on held-out inputs (measured: 97%).
+  EXPECT_LT(test_mse, 0.1 * variance(test_y)) << "test MSE " << test_mse << " of " << variance(test_y);
 }
 
 TEST(ValueFunction, NewTargetStatisticsDoNotChangePredictions) {

@@ -27,7 +27,7 @@ namespace trpo_ros {
 /// How the value function is built and fitted.
 struct ValueFunctionSettings {
   std::vector<int> hidden_sizes = {64, 64};  ///< tanh layers (modular_rl: 64-64)
-  int epochs = 10;              ///< passes over the batch per fit
+  int epochs = 5;               ///< passes over the batch per fit (baselines: 5)
   int minibatch_size = 64;      ///< samples per Adam step (baselines: 64)
   double learning_rate = 1e-3;  ///< Adam step size, in standardised target units
   double beta1 = 0.9;           ///< Adam first-moment decay
