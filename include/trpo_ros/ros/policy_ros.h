@@ -1,0 +1,115 @@
+#pragma once
+/// @file policy_ros.h
+/// PolicyRos (`policy_node`, default name /controller): a trained policy as a
+/// controller. It reads `joint_states` (sensor_msgs/JointState; joints matched by name,
+/// in any order) and publishes `command` (std_msgs/Float64MultiArray, one effort per
+/// actuator in the task's actuator order: the contract of ros_control's
+/// JointGroupEffortController) with the policy's mean action, clamped to the policy's
+/// control range.
+///
+/// Policy: the file `~policy` if given, and every valid trpo_ros/PolicyParams on the
+/// `policy` topic (the learner's latched /policy) replaces the running one. A malformed
+/// file or message is rejected with an error naming the problem; the node keeps the
+/// policy it has (or waits for one) and keeps serving.
+///
+/// Control rate: 1/dt of the policy's task (dt = frame skip x MuJoCo timestep), or
+/// `~control_rate`. A command answers the first joint state stamped at or after the
+/// next control instant (period dt, with half a period of tolerance for jitter), so a
+/// faster joint-state stream is decimated to the control rate and the command follows
+/// its joint state without waiting for a timer. Stamps and ages are in ROS time
+/// (simulated time under /use_sim_time).
+///
+/// Bad input, each rejected with a throttled error (no command from it): an unknown
+/// joint (not one the policy reads, unless `~ignore_extra_joints`), a missing joint,
+/// position/velocity arrays not matching the names, a non-finite position or velocity.
+/// Watchdog: while no good joint state arrived for `~watchdog_timeout` seconds (or none
+/// yet), zero effort is commanded at the control rate.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <trpo_ros/PolicyParams.h>
+
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/sim/task.h"
+
+namespace trpo_ros {
+
+/// Parameters of the policy node, read once at start (private namespace).
+struct PolicyNodeSettings {
+  std::string policy;              ///< ~policy: policy file to run; empty: wait for `policy`
+  std::string model_directory;     ///< ~model_directory: MuJoCo models, for the task's dt
+  double control_rate = 0.0;       ///< ~control_rate (Hz): 0 = 1/dt of the policy's task
+  double watchdog_timeout = 0.5;   ///< ~watchdog_timeout (s): joint states older: zero effort
+  bool ignore_extra_joints = false;  ///< ~ignore_extra_joints: accept joints the policy ignores
+};
+
+/// The policy node. Single-threaded (ros::spin).
+class PolicyRos {
+ public:
+  /// Reads the settings and loads ~policy (a bad file is logged, not thrown).
+  /// @throws std::invalid_argument on bad settings.
+  PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node);
+
+  /// Replaces the running policy. @throws std::invalid_argument (naming the problem) if
+  /// the contents are invalid, the task is unknown, or its model cannot be loaded; the
+  /// running policy is kept then.
+  void setPolicy(const PolicyFileContents& contents);
+
+  bool hasPolicy() const { return static_cast<bool>(controller_); }
+  /// Control period of the running policy (s); 0 without a policy.
+  double controlPeriod() const { return controller_ ? controller_->period : 0.0; }
+
+ private:
+  /// Everything derived from one policy.
+  struct Controller {
+    PolicyFileContents contents;
+    Task task;
+    std::unique_ptr<StochasticPolicy> policy;
+    double period = 0.0;       ///< control period (s)
+    Eigen::VectorXd observation;
+    Eigen::VectorXd action;
+    Eigen::VectorXd control;   ///< controlSize()
+    /// Joint names of the last joint-state layout and the task's binding to it.
+    std::vector<std::string> bound_names;
+    JointBinding binding;
+  };
+
+  static PolicyNodeSettings readSettings(const ros::NodeHandle& private_node);
+
+  void onJointState(const sensor_msgs::JointState::ConstPtr& msg);
+  void onPolicy(const PolicyParams::ConstPtr& msg);
+  void onWatchdog(const ros::TimerEvent& event);
+
+  /// Binds the task to the message's joint names (cached while the names repeat) and
+  /// checks sizes and finiteness. @throws std::invalid_argument naming the problem.
+  void checkJointState(const sensor_msgs::JointState& msg);
+  /// The observation of the (checked) state in `msg` into controller_->observation.
+  /// @throws std::invalid_argument naming a non-finite joint position or velocity.
+  void observe(const sensor_msgs::JointState& msg);
+  /// controller_->control: the clamped control of the mean action at the observation.
+  /// @return false if it is not finite.
+  bool computeControl();
+  void publishControl(const Eigen::Ref<const Eigen::VectorXd>& control);
+
+  PolicyNodeSettings settings_;
+  std::unique_ptr<Controller> controller_;
+  double next_command_ = 0.0;  ///< next control instant (s, joint-state stamp time); 0: none
+  ros::Time last_good_state_;  ///< receipt time of the last accepted joint state
+  bool have_good_state_ = false;
+  bool stale_ = true;          ///< watchdog state, for logging transitions once
+
+  std_msgs::Float64MultiArray command_;  ///< reused message
+  ros::NodeHandle node_;
+  ros::Publisher command_publisher_;
+  ros::Subscriber joint_state_subscriber_;
+  ros::Subscriber policy_subscriber_;
+  ros::Timer watchdog_timer_;
+};
+
+}  // namespace trpo_ros

@@ -1,0 +1,115 @@
+#pragma once
+/// @file simulator_ros.h
+/// SimulatorRos (`simulator_node`, default name /simulator): one task's MuJoCo
+/// simulation stepped at a real-time factor, with the effort-command contract of
+/// ros_control's JointGroupEffortController.
+///
+/// Topics: publishes `joint_states` (sensor_msgs/JointState: every model joint, position,
+/// velocity, and the actuator force on it as effort), `~episode_return`
+/// (std_msgs/Float64, when an episode terminates or is truncated) and `/clock` when
+/// /use_sim_time is set; subscribes `command` (std_msgs/Float64MultiArray, one effort
+/// per actuator in actuator order). A command of the wrong size or with a non-finite
+/// entry is rejected with a throttled error and the last good one is held; it starts
+/// at zero and is clamped to the control range when applied.
+/// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
+/// (trpo_ros/Step, only while paused), `~get_state` and `~set_state`.
+///
+/// Lockstep (`~wait_for_command`): each step waits for the command answering the last
+/// published state, so a controller drives every step even at realtime_factor 0.
+///
+/// Time: one environment step every dt / realtime_factor wall seconds (dt = frame skip
+/// x MuJoCo timestep); realtime_factor 0 steps as fast as possible. With /use_sim_time
+/// the node publishes /clock: the simulated seconds since the node started, summed over
+/// episodes, so it never jumps back on a reset or set_state; joint states are stamped
+/// with it. Without it they are stamped with the wall clock.
+
+#include <memory>
+#include <string>
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
+
+#include "trpo_ros/ros/sim_state_conversions.h"  // before the services using SimState
+#include <trpo_ros/GetState.h>
+#include <trpo_ros/SetState.h>
+#include <trpo_ros/Step.h>
+
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+
+/// Parameters of the simulator node, read once at start (private namespace).
+struct SimulatorSettings {
+  std::string task = "cartpole";   ///< ~task: one of taskNames()
+  std::string model_directory;     ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  double realtime_factor = 1.0;    ///< ~realtime_factor: sim seconds per wall second; 0 = max
+  bool auto_reset = true;          ///< ~auto_reset: reset when an episode ends (else hold)
+  int seed = 0;                    ///< ~seed: reset-noise seed (the first episode included)
+  bool start_paused = false;       ///< ~start_paused: wait for ~pause false or ~step
+  /// ~wait_for_command: lockstep with a controller. Each step waits (up to
+  /// command_timeout) for a command received after the last published joint state, when
+  /// the joint states have subscribers and the command topic has publishers; so an
+  /// as-fast-as-possible run (realtime_factor 0) controls every step, as in training.
+  bool wait_for_command = false;
+  double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
+  bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
+};
+
+/// The simulator node. Single-threaded: spin() serves callbacks between steps.
+class SimulatorRos {
+ public:
+  /// Reads the settings, loads the task's model and resets it.
+  /// @throws std::invalid_argument or ModelError (environment.h) on bad settings.
+  SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node);
+
+  /// Steps at the real-time factor until ros::ok() is false, serving callbacks in
+  /// between (the command is read before every step).
+  void spin();
+
+  const SimulatorSettings& settings() const { return settings_; }
+
+ private:
+  static SimulatorSettings readSettings(const ros::NodeHandle& private_node);
+
+  /// One environment step with the held command; publishes the step's results.
+  void step();
+  void resetEpisode();
+  void publishJointStates();
+  /// Serves callbacks until a command arrives or command_timeout after the last publish.
+  void waitForCommand(ros::CallbackQueue* queue);
+
+  void onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg);
+  bool onReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  bool onPause(std_srvs::SetBool::Request& request, std_srvs::SetBool::Response& response);
+  bool onStep(Step::Request& request, Step::Response& response);
+  bool onGetState(GetState::Request& request, GetState::Response& response);
+  bool onSetState(SetState::Request& request, SetState::Response& response);
+
+  SimulatorSettings settings_;
+  std::unique_ptr<Environment> environment_;
+  Eigen::VectorXd command_;  ///< held effort command, controlSize()
+  bool paused_ = false;
+  bool episode_over_ = false;  ///< ended without auto_reset: hold until ~reset or ~set_state
+  double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)
+  double episode_return_ = 0.0;  ///< undiscounted return of the current episode so far
+  std::uint64_t episodes_ = 0;   ///< episodes ended since start
+  bool awaiting_command_ = false;  ///< wait_for_command: no command since the last publish
+  ros::WallTime published_at_;     ///< wall time of the last joint-state publish
+
+  sensor_msgs::JointState joint_state_;  ///< reused message
+  ros::Publisher joint_state_publisher_;
+  ros::Publisher episode_return_publisher_;
+  ros::Publisher clock_publisher_;
+  ros::Subscriber command_subscriber_;
+  ros::ServiceServer reset_service_;
+  ros::ServiceServer pause_service_;
+  ros::ServiceServer step_service_;
+  ros::ServiceServer get_state_service_;
+  ros::ServiceServer set_state_service_;
+};
+
+}  // namespace trpo_ros

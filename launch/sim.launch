@@ -1,0 +1,32 @@
+<?xml version="1.0"?>
+<!-- A task's simulation for people to watch or drive: simulator_node as /simulator,
+     robot_state_publisher turning its /joint_states into TF from the robot's URDF, and
+     optionally rviz. Included by deploy.launch and by train.launch (rviz:=true). -->
+<launch>
+  <arg name="task" default="hopper" doc="task name (cartpole, cartpole_discrete, swimmer, hopper, walker2d, *_paper)"/>
+  <!-- The robot is the task name up to its first underscore (hopper_paper -> hopper). -->
+  <arg name="robot" default="$(eval task.split('_')[0])" doc="robot whose urdf/ROBOT.urdf is shown"/>
+  <arg name="realtime_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
+  <arg name="auto_reset" default="true" doc="reset when an episode terminates or is truncated"/>
+  <arg name="seed" default="0" doc="seed of the reset noise"/>
+  <arg name="use_sim_time" default="false" doc="publish /clock; every node of the graph then follows simulated time"/>
+  <arg name="wait_for_command" default="false" doc="lockstep: each step waits for the controller's command"/>
+  <arg name="rviz" default="false" doc="start rviz"/>
+  <arg name="rviz_config" default="$(find trpo_ros)/config/robot.rviz"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param name="robot_description" textfile="$(find trpo_ros)/urdf/$(arg robot).urdf"/>
+
+  <node pkg="trpo_ros" type="simulator_node" name="simulator" output="screen" required="true">
+    <param name="task" value="$(arg task)"/>
+    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+    <param name="realtime_factor" value="$(arg realtime_factor)"/>
+    <param name="auto_reset" value="$(arg auto_reset)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="wait_for_command" value="$(arg wait_for_command)"/>
+  </node>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
+</launch>

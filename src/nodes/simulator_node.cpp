@@ -1,0 +1,16 @@
+// simulator_node: a task's MuJoCo simulation as a ROS node (trpo_ros/ros/simulator_ros.h).
+#include <ros/ros.h>
+
+#include "trpo_ros/ros/simulator_ros.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "simulator");
+  try {
+    trpo_ros::SimulatorRos simulator(ros::NodeHandle(), ros::NodeHandle("~"));
+    simulator.spin();
+  } catch (const std::exception& error) {
+    ROS_FATAL_STREAM_NAMED("simulator", "simulator: " << error.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,253 @@
+#include "trpo_ros/ros/policy_ros.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "trpo_ros/ros/policy_conversions.h"
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+namespace {
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::ostringstream out;
+  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
+  return out.str();
+}
+
+}  // namespace
+
+PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) {
+  PolicyNodeSettings s;
+  private_node.param("policy", s.policy, s.policy);
+  private_node.param("model_directory", s.model_directory, s.model_directory);
+  private_node.param("control_rate", s.control_rate, s.control_rate);
+  private_node.param("watchdog_timeout", s.watchdog_timeout, s.watchdog_timeout);
+  private_node.param("ignore_extra_joints", s.ignore_extra_joints, s.ignore_extra_joints);
+  if (!std::isfinite(s.control_rate) || s.control_rate < 0.0) {
+    throw std::invalid_argument("~control_rate must be >= 0 Hz (0: the task's), got " +
+                                std::to_string(s.control_rate));
+  }
+  if (!std::isfinite(s.watchdog_timeout) || s.watchdog_timeout <= 0.0) {
+    throw std::invalid_argument("~watchdog_timeout must be > 0 s, got " +
+                                std::to_string(s.watchdog_timeout));
+  }
+  return s;
+}
+
+PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
+    : settings_(readSettings(private_node)), node_(node) {
+  ROS_INFO_STREAM_NAMED("controller",
+                        "controller: policy file '" << settings_.policy << "', model_directory '"
+                            << settings_.model_directory << "', control_rate "
+                            << settings_.control_rate << " Hz (0: the task's), watchdog_timeout "
+                            << settings_.watchdog_timeout << " s, ignore_extra_joints "
+                            << settings_.ignore_extra_joints);
+  command_publisher_ = node.advertise<std_msgs::Float64MultiArray>("command", 10);
+  if (!settings_.policy.empty()) {
+    try {
+      setPolicy(loadPolicyFile(settings_.policy));
+    } catch (const std::invalid_argument& error) {
+      ROS_ERROR_STREAM_NAMED("controller", "controller: policy file rejected: "
+                                               << error.what() << "; waiting for a policy on "
+                                               << node.resolveName("policy"));
+    }
+  }
+  joint_state_subscriber_ = node.subscribe("joint_states", 10, &PolicyRos::onJointState, this,
+                                           ros::TransportHints().tcpNoDelay());
+  policy_subscriber_ = node.subscribe("policy", 1, &PolicyRos::onPolicy, this);
+}
+
+void PolicyRos::setPolicy(const PolicyFileContents& contents) {
+  auto controller = std::make_unique<Controller>();
+  controller->contents = contents;
+  controller->task = makeTask(contents.task);
+  const Task& task = controller->task;
+  const PolicyArchitecture& a = contents.architecture;
+  const int actions = task.isDiscrete() ? task.numActions() : task.controlSize();
+  const std::string expected_distribution = task.isDiscrete() ? "categorical" : "gaussian";
+  if (a.distribution != expected_distribution || a.observation_size != task.observationSize() ||
+      a.action_size != actions) {
+    std::ostringstream message;
+    message << "policy (" << a.distribution << ", " << a.observation_size << " observations, "
+            << a.action_size << " actions) does not fit task '" << task.name << "' ("
+            << expected_distribution << ", " << task.observationSize() << " observations, "
+            << actions << " actions)";
+    throw std::invalid_argument(message.str());
+  }
+  for (const std::string& joint : task.observationJoints()) {
+    if (std::find(contents.joint_names.begin(), contents.joint_names.end(), joint) ==
+        contents.joint_names.end()) {
+      throw std::invalid_argument("policy joint_names (" + joinNames(contents.joint_names) +
+                                  ") lack joint '" + joint + "' that task '" + task.name +
+                                  "' observes");
+    }
+  }
+  if (contents.action_low.size() != 0 && contents.action_low.size() != task.controlSize()) {
+    throw std::invalid_argument("policy has " + std::to_string(contents.action_low.size()) +
+                                " action bounds, task '" + task.name + "' has " +
+                                std::to_string(task.controlSize()) + " actuators");
+  }
+  controller->policy = std::make_unique<StochasticPolicy>(makePolicy(contents));
+
+  if (settings_.control_rate > 0.0) {
+    controller->period = 1.0 / settings_.control_rate;
+  } else {
+    if (settings_.model_directory.empty()) {
+      throw std::invalid_argument(
+          "the control rate needs the task's model: set ~model_directory (the launch files "
+          "set $(find trpo_ros)/urdf) or ~control_rate");
+    }
+    EnvironmentSettings environment;
+    environment.task = task.name;
+    environment.model_directory = settings_.model_directory;
+    try {
+      controller->period = Environment(environment).dt();
+    } catch (const ModelError& error) {
+      throw std::invalid_argument(error.what());
+    }
+  }
+  controller->observation.resize(task.observationSize());
+  controller->action.resize(controller->policy->actionSize());
+  controller->control.resize(task.controlSize());
+
+  const bool new_period = !controller_ || controller_->period != controller->period;
+  controller_ = std::move(controller);
+  next_command_ = 0.0;
+  if (new_period) {
+    watchdog_timer_ = node_.createTimer(ros::Duration(controller_->period), &PolicyRos::onWatchdog,
+                                        this);
+  }
+  ROS_INFO_STREAM_NAMED("controller", "controller: running policy version "
+                                          << contents.policy_version << " of task '" << task.name
+                                          << "' at " << 1.0 / controller_->period
+                                          << " Hz; joints " << joinNames(contents.joint_names)
+                                          << "; actuators " << joinNames(task.actuators));
+}
+
+void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
+  try {
+    setPolicy(fromMsg(*msg));
+  } catch (const std::invalid_argument& error) {
+    ROS_ERROR_STREAM_NAMED("controller", "controller: policy message version "
+                                             << msg->version << " rejected: " << error.what()
+                                             << (controller_ ? "; keeping the running policy"
+                                                             : "; still waiting for a policy"));
+  }
+}
+
+void PolicyRos::checkJointState(const sensor_msgs::JointState& msg) {
+  Controller& c = *controller_;
+  const std::size_t joints = msg.name.size();
+  if (msg.position.size() != joints || msg.velocity.size() != joints) {
+    throw std::invalid_argument(std::to_string(joints) + " joint names but " +
+                                std::to_string(msg.position.size()) + " positions and " +
+                                std::to_string(msg.velocity.size()) + " velocities");
+  }
+  if (msg.name == c.bound_names) return;
+  if (!settings_.ignore_extra_joints) {
+    for (const std::string& name : msg.name) {
+      if (std::find(c.contents.joint_names.begin(), c.contents.joint_names.end(), name) ==
+          c.contents.joint_names.end()) {
+        throw std::invalid_argument("unknown joint '" + name + "' (the policy reads " +
+                                    joinNames(c.contents.joint_names) + ")");
+      }
+    }
+  }
+  c.binding = c.task.bind(msg.name);
+  c.bound_names = msg.name;
+}
+
+void PolicyRos::observe(const sensor_msgs::JointState& msg) {
+  Controller& c = *controller_;
+  const auto joints = static_cast<Eigen::Index>(msg.name.size());
+  c.task.observe(c.binding, Eigen::Map<const Eigen::VectorXd>(msg.position.data(), joints),
+                 Eigen::Map<const Eigen::VectorXd>(msg.velocity.data(), joints), c.observation);
+  for (Eigen::Index i = 0; i < c.observation.size(); ++i) {
+    if (!std::isfinite(c.observation(i))) {
+      const ObservationEntry& entry = c.task.observation[static_cast<std::size_t>(i)];
+      throw std::invalid_argument(
+          std::string(entry.quantity == JointQuantity::kPosition ? "position" : "velocity") +
+          " of joint '" + entry.joint + "' is not finite");
+    }
+  }
+}
+
+bool PolicyRos::computeControl() {
+  Controller& c = *controller_;
+  c.policy->meanAction(c.observation, c.action);
+  if (c.task.isDiscrete()) {
+    c.task.controlFromAction(c.action, c.control);
+  } else {
+    c.control = c.action;
+  }
+  if (c.contents.action_low.size() == c.control.size()) {
+    c.control = c.control.cwiseMax(c.contents.action_low).cwiseMin(c.contents.action_high);
+  }
+  return c.control.allFinite();
+}
+
+void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
+  if (!controller_) {
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "controller",
+                                   "controller: joint states arrive but there is no policy yet");
+    return;
+  }
+  try {
+    checkJointState(*msg);
+    observe(*msg);
+  } catch (const std::invalid_argument& error) {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
+                                    "controller: joint state rejected: " << error.what());
+    return;
+  }
+  const ros::Time now = ros::Time::now();
+  const ros::Time stamp_time = msg->header.stamp.isZero() ? now : msg->header.stamp;
+  // Under /use_sim_time the clock reads 0 until the first /clock message: age from the stamp.
+  last_good_state_ = now.isZero() ? stamp_time : now;
+  have_good_state_ = true;
+  if (stale_) {
+    ROS_INFO_STREAM_NAMED("controller", "controller: joint states arriving, controlling");
+    stale_ = false;
+  }
+  const double stamp = stamp_time.toSec();
+  const double period = controller_->period;
+  // Seconds until the next control instant: more than half a period early means this
+  // state falls between two instants (decimated); more than two periods early means the
+  // clock jumped back, and a state more than a period late restarts the schedule.
+  const double early = next_command_ - stamp;
+  const bool scheduled = next_command_ != 0.0 && early <= 2.0 * period;
+  if (scheduled && early > 0.5 * period) return;
+  next_command_ = (scheduled && early > -period ? next_command_ : stamp) + period;
+  if (!computeControl()) {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
+                                    "controller: the policy's action is not finite; no command");
+    return;
+  }
+  publishControl(controller_->control);
+}
+
+void PolicyRos::onWatchdog(const ros::TimerEvent&) {
+  if (!controller_) return;
+  const double age = (ros::Time::now() - last_good_state_).toSec();
+  if (have_good_state_ && age <= settings_.watchdog_timeout) return;
+  if (!stale_) {
+    ROS_WARN_STREAM_NAMED("controller", "controller: no good joint state for "
+                                            << age << " s (watchdog_timeout "
+                                            << settings_.watchdog_timeout
+                                            << " s): commanding zero effort");
+    stale_ = true;
+  }
+  next_command_ = 0.0;
+  controller_->control.setZero();
+  publishControl(controller_->control);
+}
+
+void PolicyRos::publishControl(const Eigen::Ref<const Eigen::VectorXd>& control) {
+  command_.data.assign(control.data(), control.data() + control.size());
+  command_publisher_.publish(command_);
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,71 @@
+#include "trpo_ros/ros/sim_state_conversions.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "trpo_ros/sim/random.h"
+
+namespace trpo_ros {
+namespace {
+
+void checkFinite(const std::vector<double>& values, const char* field) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      throw std::invalid_argument(std::string("SimState message: ") + field + "[" +
+                                  std::to_string(i) + "] is not finite (" +
+                                  std::to_string(values[i]) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+SimStateMsg toMsg(const SimState& state) {
+  SimStateMsg msg;
+  msg.task = state.task;
+  msg.time = state.time;
+  msg.qpos = state.qpos;
+  msg.qvel = state.qvel;
+  msg.act = state.act;
+  msg.ctrl = state.ctrl;
+  msg.qacc_warmstart = state.qacc_warmstart;
+  msg.mocap_pos = state.mocap_pos;
+  msg.mocap_quat = state.mocap_quat;
+  msg.rng_state = state.rng_state;
+  msg.episode_step = state.episode_step;
+  return msg;
+}
+
+SimState fromMsg(const SimStateMsg& msg) {
+  if (!std::isfinite(msg.time)) {
+    throw std::invalid_argument("SimState message: time is not finite");
+  }
+  checkFinite(msg.qpos, "qpos");
+  checkFinite(msg.qvel, "qvel");
+  checkFinite(msg.act, "act");
+  checkFinite(msg.ctrl, "ctrl");
+  checkFinite(msg.qacc_warmstart, "qacc_warmstart");
+  checkFinite(msg.mocap_pos, "mocap_pos");
+  checkFinite(msg.mocap_quat, "mocap_quat");
+  if (msg.rng_state.size() != static_cast<std::size_t>(Rng::kStateWords)) {
+    throw std::invalid_argument("SimState message: rng_state has " +
+                                std::to_string(msg.rng_state.size()) + " words, expected " +
+                                std::to_string(Rng::kStateWords));
+  }
+  SimState state;
+  state.task = msg.task;
+  state.time = msg.time;
+  state.qpos = msg.qpos;
+  state.qvel = msg.qvel;
+  state.act = msg.act;
+  state.ctrl = msg.ctrl;
+  state.qacc_warmstart = msg.qacc_warmstart;
+  state.mocap_pos = msg.mocap_pos;
+  state.mocap_quat = msg.mocap_quat;
+  state.rng_state = msg.rng_state;
+  state.episode_step = msg.episode_step;
+  return state;
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,263 @@
+#include "trpo_ros/ros/simulator_ros.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <mujoco/mujoco.h>
+#include <ros/callback_queue.h>
+#include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Float64.h>
+
+namespace trpo_ros {
+
+SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node) {
+  SimulatorSettings s;
+  private_node.param("task", s.task, s.task);
+  private_node.param("model_directory", s.model_directory, s.model_directory);
+  private_node.param("realtime_factor", s.realtime_factor, s.realtime_factor);
+  private_node.param("auto_reset", s.auto_reset, s.auto_reset);
+  private_node.param("seed", s.seed, s.seed);
+  private_node.param("start_paused", s.start_paused, s.start_paused);
+  private_node.param("wait_for_command", s.wait_for_command, s.wait_for_command);
+  private_node.param("command_timeout", s.command_timeout, s.command_timeout);
+  ros::param::param("/use_sim_time", s.publish_clock, false);
+  if (s.model_directory.empty()) {
+    throw std::invalid_argument(
+        "~model_directory is not set: give the folder of the MuJoCo models (the launch "
+        "files set it to $(find trpo_ros)/urdf)");
+  }
+  if (!std::isfinite(s.realtime_factor) || s.realtime_factor < 0.0) {
+    throw std::invalid_argument("~realtime_factor must be >= 0 (0: as fast as possible), got " +
+                                std::to_string(s.realtime_factor));
+  }
+  if (s.seed < 0) throw std::invalid_argument("~seed must be >= 0");
+  if (!std::isfinite(s.command_timeout) || s.command_timeout <= 0.0) {
+    throw std::invalid_argument("~command_timeout must be > 0 s, got " +
+                                std::to_string(s.command_timeout));
+  }
+  return s;
+}
+
+SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
+    : settings_(readSettings(private_node)) {
+  EnvironmentSettings environment;
+  environment.task = settings_.task;
+  environment.model_directory = settings_.model_directory;
+  environment.seed = static_cast<std::uint64_t>(settings_.seed);
+  environment_ = std::make_unique<Environment>(environment);
+  environment_->reset();
+  command_ = Eigen::VectorXd::Zero(environment_->controlSize());
+  paused_ = settings_.start_paused;
+
+  joint_state_.name = environment_->jointNames();
+  const std::size_t joints = joint_state_.name.size();
+  joint_state_.position.resize(joints);
+  joint_state_.velocity.resize(joints);
+  joint_state_.effort.resize(joints);
+
+  ROS_INFO_STREAM_NAMED("simulator",
+                        "simulator: task " << settings_.task << " (model "
+                            << environment_->modelFile() << "), dt " << environment_->dt()
+                            << " s, " << joints << " joints, " << environment_->controlSize()
+                            << " actuators; realtime_factor " << settings_.realtime_factor
+                            << (settings_.realtime_factor == 0.0 ? " (as fast as possible)" : "")
+                            << ", auto_reset " << settings_.auto_reset << ", seed "
+                            << settings_.seed << ", start_paused " << settings_.start_paused
+                            << ", wait_for_command " << settings_.wait_for_command
+                            << " (timeout " << settings_.command_timeout << " s)"
+                            << ", publish /clock " << settings_.publish_clock);
+
+  joint_state_publisher_ = node.advertise<sensor_msgs::JointState>("joint_states", 10);
+  episode_return_publisher_ = private_node.advertise<std_msgs::Float64>("episode_return", 10);
+  if (settings_.publish_clock) {
+    clock_publisher_ = node.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  }
+  command_subscriber_ = node.subscribe("command", 10, &SimulatorRos::onCommand, this,
+                                       ros::TransportHints().tcpNoDelay());
+  reset_service_ = private_node.advertiseService("reset", &SimulatorRos::onReset, this);
+  pause_service_ = private_node.advertiseService("pause", &SimulatorRos::onPause, this);
+  step_service_ = private_node.advertiseService("step", &SimulatorRos::onStep, this);
+  get_state_service_ = private_node.advertiseService("get_state", &SimulatorRos::onGetState, this);
+  set_state_service_ = private_node.advertiseService("set_state", &SimulatorRos::onSetState, this);
+  publishJointStates();
+}
+
+void SimulatorRos::spin() {
+  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+  const bool as_fast_as_possible = settings_.realtime_factor == 0.0;
+  const ros::WallDuration period(as_fast_as_possible
+                                     ? 0.0
+                                     : environment_->dt() / settings_.realtime_factor);
+  ros::WallTime next = ros::WallTime::now();
+  while (ros::ok()) {
+    if (paused_ || episode_over_) {
+      queue->callAvailable(ros::WallDuration(0.05));
+      next = ros::WallTime::now();
+      continue;
+    }
+    if (as_fast_as_possible) {
+      queue->callAvailable();
+    } else {
+      // Serve callbacks (commands, services) until this step is due.
+      for (ros::WallTime now = ros::WallTime::now(); now < next && ros::ok();
+           now = ros::WallTime::now()) {
+        queue->callAvailable(next - now);
+      }
+      next += period;
+      // After a stall (a long service call, a loaded machine) continue from now rather
+      // than run the missed steps in a burst.
+      const ros::WallTime now = ros::WallTime::now();
+      if (now - next > period * 5.0) next = now + period;
+    }
+    if (awaiting_command_) waitForCommand(queue);
+    if (!paused_ && !episode_over_ && ros::ok()) step();
+  }
+}
+
+void SimulatorRos::waitForCommand(ros::CallbackQueue* queue) {
+  const ros::WallTime deadline = published_at_ + ros::WallDuration(settings_.command_timeout);
+  for (ros::WallTime now = ros::WallTime::now(); awaiting_command_ && now < deadline && ros::ok();
+       now = ros::WallTime::now()) {
+    queue->callAvailable(deadline - now);
+  }
+  if (awaiting_command_) {
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "simulator",
+                                   "simulator: no command " << settings_.command_timeout
+                                       << " s after the joint state; stepping with the held one");
+    awaiting_command_ = false;
+  }
+}
+
+void SimulatorRos::step() {
+  const StepResult result = environment_->stepControl(command_);
+  clock_ += environment_->dt();
+  episode_return_ += result.reward;
+  if (settings_.publish_clock) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(clock_);
+    clock_publisher_.publish(clock);
+  }
+  if (result.done()) {
+    ++episodes_;
+    std_msgs::Float64 episode_return;
+    episode_return.data = episode_return_;
+    episode_return_publisher_.publish(episode_return);
+    ROS_INFO_STREAM_NAMED("simulator", "episode " << episodes_ << " "
+                                           << (result.terminated ? "terminated" : "truncated")
+                                           << " after " << environment_->episodeStep()
+                                           << " steps, return " << episode_return_);
+    // The terminal state is not published when resetting: the controller's next command
+    // must answer the new episode's first state.
+    if (settings_.auto_reset) {
+      resetEpisode();
+    } else {
+      episode_over_ = true;
+      ROS_INFO_STREAM_NAMED("simulator", "simulator: holding the final state; call ~reset");
+    }
+    episode_return_ = 0.0;
+  }
+  publishJointStates();
+}
+
+void SimulatorRos::resetEpisode() {
+  environment_->reset();
+  command_.setZero();
+  episode_return_ = 0.0;
+  episode_over_ = false;
+}
+
+void SimulatorRos::publishJointStates() {
+  const mjModel* model = environment_->model();
+  const mjData* data = environment_->data();
+  const auto positions = environment_->jointPositions();
+  const auto velocities = environment_->jointVelocities();
+  for (std::size_t i = 0; i < joint_state_.name.size(); ++i) {
+    joint_state_.position[i] = positions(static_cast<Eigen::Index>(i));
+    joint_state_.velocity[i] = velocities(static_cast<Eigen::Index>(i));
+    joint_state_.effort[i] = data->qfrc_actuator[model->jnt_dofadr[i]];
+  }
+  joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
+  ++joint_state_.header.seq;
+  joint_state_publisher_.publish(joint_state_);
+  // Lockstep: the next step waits for the command that answers this state, if anyone
+  // listens and commands.
+  awaiting_command_ = settings_.wait_for_command && joint_state_publisher_.getNumSubscribers() > 0 &&
+                      command_subscriber_.getNumPublishers() > 0;
+  published_at_ = ros::WallTime::now();
+}
+
+void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  const std::size_t expected = static_cast<std::size_t>(environment_->controlSize());
+  if (msg->data.size() != expected) {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator",
+                                    "command rejected: " << msg->data.size()
+                                        << " efforts, expected " << expected
+                                        << " (one per actuator); holding the last good command");
+    return;
+  }
+  for (std::size_t i = 0; i < expected; ++i) {
+    if (!std::isfinite(msg->data[i])) {
+      ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator",
+                                      "command rejected: effort " << i << " ("
+                                          << environment_->actuatorNames()[i]
+                                          << ") is not finite; holding the last good command");
+      return;
+    }
+  }
+  for (std::size_t i = 0; i < expected; ++i) command_(static_cast<Eigen::Index>(i)) = msg->data[i];
+  awaiting_command_ = false;
+}
+
+bool SimulatorRos::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  resetEpisode();
+  publishJointStates();
+  response.success = true;
+  response.message = "reset: new episode, command zeroed";
+  ROS_INFO_STREAM_NAMED("simulator", "simulator: " << response.message);
+  return true;
+}
+
+bool SimulatorRos::onPause(std_srvs::SetBool::Request& request,
+                           std_srvs::SetBool::Response& response) {
+  paused_ = request.data;
+  response.success = true;
+  response.message = paused_ ? "paused" : "running";
+  ROS_INFO_STREAM_NAMED("simulator", "simulator: " << response.message);
+  return true;
+}
+
+bool SimulatorRos::onStep(Step::Request& request, Step::Response& response) {
+  if (!paused_) {
+    ROS_ERROR_STREAM_NAMED("simulator",
+                           "~step refused: the simulator is running; call ~pause true first");
+    return false;
+  }
+  for (std::uint32_t i = 0; i < request.steps && ros::ok(); ++i) step();
+  response.state = toMsg(environment_->snapshot());
+  return true;
+}
+
+bool SimulatorRos::onGetState(GetState::Request&, GetState::Response& response) {
+  response.state = toMsg(environment_->snapshot());
+  return true;
+}
+
+bool SimulatorRos::onSetState(SetState::Request& request, SetState::Response& response) {
+  try {
+    environment_->restore(fromMsg(request.state));
+  } catch (const std::invalid_argument& error) {
+    response.success = false;
+    response.message = std::string("set_state rejected: ") + error.what();
+    ROS_ERROR_STREAM_NAMED("simulator", response.message);
+    return true;
+  }
+  // The restored episode's return so far is not part of the state: count from here.
+  episode_return_ = 0.0;
+  episode_over_ = false;
+  publishJointStates();
+  response.success = true;
+  response.message = "state set";
+  return true;
+}
+
+}  // namespace trpo_ros

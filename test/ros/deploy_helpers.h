@@ -1,0 +1,80 @@
+#pragma once
+/// @file deploy_helpers.h
+/// Shared by the simulator / policy-node / deploy rostests: a hand-made cart-pole policy
+/// that balances, waiting with a deadline, and a main() that can also write the policy
+/// file (so a .test file can create it while roslaunch parses, before nodes start:
+/// <param command="rosrun trpo_ros NAME_rostest --write-policy PATH"/>).
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/sim/task.h"
+
+namespace trpo_ros {
+namespace test {
+
+/// Cart-pole linear Gaussian policy (6 parameters: 4 weights, bias, log-std) whose mean
+/// u = 0.2 x + 3 theta + 0.3 xdot + 0.5 thetadot balances the pole through the 500-step
+/// limit from the task's reset distribution (checked by hand: zero force falls after
+/// about 30 steps). Identity normaliser; control range [-1, 1].
+inline PolicyFileContents balancingCartpolePolicy() {
+  const Task task = makeTask("cartpole");
+  PolicyFileContents c;
+  c.task = task.name;
+  c.joint_names = task.observationJoints();
+  c.architecture.distribution = "gaussian";
+  c.architecture.observation_size = task.observationSize();
+  c.architecture.action_size = task.controlSize();
+  c.architecture.hidden_sizes = {};
+  c.architecture.observation_clip = 10.0;
+  c.theta.resize(6);
+  c.theta << 0.2, 3.0, 0.3, 0.5, 0.0, -1.0;
+  c.normalizer.mean = Eigen::VectorXd::Zero(4);
+  c.normalizer.std = Eigen::VectorXd::Ones(4);
+  c.normalizer.count = 0.0;
+  c.normalizer.clip = 10.0;
+  c.action_low = Eigen::VectorXd::Constant(1, -1.0);
+  c.action_high = Eigen::VectorXd::Constant(1, 1.0);
+  c.policy_version = 7;
+  return c;
+}
+
+/// Spins until `done()` or `timeout` wall seconds; returns done().
+template <typename Predicate>
+bool spinUntil(Predicate done, double timeout) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
+  while (!done() && ros::ok() && ros::WallTime::now() < deadline) {
+    ros::spinOnce();
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return done();
+}
+
+/// Spins for `seconds` wall seconds.
+inline void spinFor(double seconds) {
+  spinUntil([] { return false; }, seconds);
+}
+
+/// main() of a rostest gtest node; `--write-policy PATH` writes balancingCartpolePolicy()
+/// to PATH, prints PATH and exits instead.
+inline int testMain(int argc, char** argv, const char* node_name) {
+  if (argc == 3 && std::string(argv[1]) == "--write-policy") {
+    savePolicyFile(argv[2], balancingCartpolePolicy());
+    std::cout << argv[2];
+    return 0;
+  }
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, node_name);
+  ros::NodeHandle node;  // keeps the node up for the whole run
+  return RUN_ALL_TESTS();
+}
+
+}  // namespace test
+}  // namespace trpo_ros
