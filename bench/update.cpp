@@ -3,8 +3,8 @@
 /// surrogate, side by side on the same batch (paper section 6: "only slightly more
 /// expensive than computing the gradient itself"). Hopper-shaped: 25,000 samples,
 /// 11 observations, 3 actions, 64-64 tanh Gaussian policy, 10 CG iterations; the
-/// Fisher-vector product on 10% of the states and on all of them. Single thread;
-/// medians over repeats.
+/// Fisher-vector product on 10% of the states and on all of them, in float (the
+/// default), and in double for comparison. Single thread; medians over repeats.
 
 #include <algorithm>
 #include <chrono>
@@ -22,7 +22,7 @@
 namespace {
 
 using trpo_ros::FisherSettings;
-using trpo_ros::FisherVectorProduct;
+using trpo_ros::FisherVectorProductF;
 using trpo_ros::PolicyArchitecture;
 using trpo_ros::StochasticPolicy;
 using trpo_ros::TrpoBatch;
@@ -92,7 +92,7 @@ int main() {
   FisherSettings fisher;
   fisher.subsample = settings.fvp_subsample;
   fisher.damping = settings.damping;
-  FisherVectorProduct fvp(policy, theta_old, batch, fisher);
+  FisherVectorProductF fvp(policy, theta_old, batch, fisher);  // the default precision
   Eigen::VectorXd product;
   const double fvp_ms = medianMs([&] { fvp.apply(gradient, &product); });
 
@@ -109,6 +109,12 @@ int main() {
   full.fvp_subsample = 1.0;
   const double update_full_ms = update(full);
   const TrpoStats stats_full = stats;
+  // The same two updates with the Fisher-vector products in double, for comparison.
+  TrpoSettings exact = settings;
+  exact.fvp_single_precision = false;
+  const double update_double_ms = update(exact);
+  exact.fvp_subsample = 1.0;
+  const double update_full_double_ms = update(exact);
 
   std::printf("policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; %d repeats, median\n",
               policy.numParameters(), kSamples, kRepeats);
@@ -118,6 +124,8 @@ int main() {
                 name, s.fvp_states, s.accepted, s.cg_iterations, s.line_search_steps, s.mean_kl,
                 s.surrogate_before, s.surrogate_after);
   }
+  std::printf("FVP in double instead of float: update_ms=%.2f update_full_ms=%.2f\n",
+              update_double_ms, update_full_double_ms);
   std::printf("BENCH update samples=%d params=%d grad_ms=%.2f fvp_ms=%.2f update_ms=%.2f "
               "update_full_ms=%.2f update_over_grad=%.2f\n",
               kSamples, policy.numParameters(), grad_ms, fvp_ms, update_ms, update_full_ms,

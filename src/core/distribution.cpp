@@ -15,8 +15,8 @@ void ensureSize(Eigen::PlainObjectBase<Derived>* m, Eigen::Index rows, Eigen::In
   if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
 }
 
-void checkSameShape(const Eigen::Ref<const Eigen::MatrixXd>& a,
-                    const Eigen::Ref<const Eigen::MatrixXd>& b, const char* what) {
+template <typename A, typename B>
+void checkSameShape(const A& a, const B& b, const char* what) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) {
     throw std::invalid_argument(std::string(what) + ": shapes differ (" +
                                 std::to_string(a.rows()) + "x" + std::to_string(a.cols()) +
@@ -34,11 +34,10 @@ double logSumExp(const Column& z) {
 
 }  // namespace
 
-void Distribution::checkParams(const Eigen::Ref<const Eigen::MatrixXd>& params,
-                               const char* what) const {
-  if (params.rows() != paramSize()) {
+void Distribution::checkParamRows(Eigen::Index rows, const char* what) const {
+  if (rows != paramSize()) {
     throw std::invalid_argument(name() + " " + what + ": parameters have " +
-                                std::to_string(params.rows()) + " rows, expected " +
+                                std::to_string(rows) + " rows, expected " +
                                 std::to_string(paramSize()));
   }
 }
@@ -135,15 +134,33 @@ void DiagonalGaussian::klGradient(const Eigen::Ref<const Eigen::MatrixXd>& old_p
   }
 }
 
+namespace {
+
+// M v per column: v_mu / sigma^2 and 2 v_log_sigma.
+template <typename Scalar>
+void gaussianFisherProduct(int d, const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& params,
+                           const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& vectors,
+                           Eigen::Matrix<Scalar, -1, -1>* out) {
+  checkSameShape(params, vectors, "DiagonalGaussian::fisherProduct");
+  ensureSize(out, params.rows(), params.cols());
+  out->topRows(d).array() = vectors.topRows(d).array() * (Scalar(-2) * params.bottomRows(d).array()).exp();
+  out->bottomRows(d) = Scalar(2) * vectors.bottomRows(d);
+}
+
+}  // namespace
+
 void DiagonalGaussian::fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
                                      const Eigen::Ref<const Eigen::MatrixXd>& vectors,
                                      Eigen::MatrixXd* out) const {
-  checkParams(params, "fisherProduct");
-  checkSameShape(params, vectors, "DiagonalGaussian::fisherProduct");
-  const int d = dimension_;
-  ensureSize(out, params.rows(), params.cols());
-  out->topRows(d).array() = vectors.topRows(d).array() * (-2.0 * params.bottomRows(d).array()).exp();
-  out->bottomRows(d) = 2.0 * vectors.bottomRows(d);
+  checkParamRows(params.rows(), "fisherProduct");
+  gaussianFisherProduct<double>(dimension_, params, vectors, out);
+}
+
+void DiagonalGaussian::fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& params,
+                                     const Eigen::Ref<const Eigen::MatrixXf>& vectors,
+                                     Eigen::MatrixXf* out) const {
+  checkParamRows(params.rows(), "fisherProduct");
+  gaussianFisherProduct<float>(dimension_, params, vectors, out);
 }
 
 Eigen::MatrixXd DiagonalGaussian::fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const {
@@ -256,19 +273,37 @@ void Categorical::klGradient(const Eigen::Ref<const Eigen::MatrixXd>& old_params
   }
 }
 
-void Categorical::fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
-                                const Eigen::Ref<const Eigen::MatrixXd>& vectors,
-                                Eigen::MatrixXd* out) const {
-  checkParams(params, "fisherProduct");
+namespace {
+
+// (diag(p) - p p^T) v = p * (v - p.v) per column; p is built in the output column first.
+template <typename Scalar>
+void categoricalFisherProduct(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& params,
+                              const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& vectors,
+                              Eigen::Matrix<Scalar, -1, -1>* out) {
   checkSameShape(params, vectors, "Categorical::fisherProduct");
   ensureSize(out, params.rows(), params.cols());
   for (Eigen::Index n = 0; n < params.cols(); ++n) {
-    // (diag(p) - p p^T) v = p * (v - p.v); p is built in the output column first.
     auto p = out->col(n);
     p = (params.col(n).array() - logSumExp(params.col(n))).exp().matrix();
-    const double p_dot_v = p.dot(vectors.col(n));
+    const Scalar p_dot_v = p.dot(vectors.col(n));
     p.array() *= vectors.col(n).array() - p_dot_v;
   }
+}
+
+}  // namespace
+
+void Categorical::fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
+                                const Eigen::Ref<const Eigen::MatrixXd>& vectors,
+                                Eigen::MatrixXd* out) const {
+  checkParamRows(params.rows(), "fisherProduct");
+  categoricalFisherProduct<double>(params, vectors, out);
+}
+
+void Categorical::fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& params,
+                                const Eigen::Ref<const Eigen::MatrixXf>& vectors,
+                                Eigen::MatrixXf* out) const {
+  checkParamRows(params.rows(), "fisherProduct");
+  categoricalFisherProduct<float>(params, vectors, out);
 }
 
 Eigen::MatrixXd Categorical::fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const {

@@ -30,12 +30,13 @@ std::vector<int> subsampleIndices(int n, double fraction, std::uint64_t seed) {
   return indices;
 }
 
-FisherVectorProduct::FisherVectorProduct(const StochasticPolicy& policy,
-                                         const Eigen::Ref<const Eigen::VectorXd>& theta_old,
-                                         const TrpoBatch& batch, const FisherSettings& settings)
+template <typename Scalar>
+BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
+    const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta_old,
+    const TrpoBatch& batch, const FisherSettings& settings)
     : policy_(policy),
       settings_(settings),
-      theta_old_(theta_old),
+      theta_old_(theta_old.cast<Scalar>()),
       states_(subsampleIndices(batch.numStates(), settings.subsample, settings.seed)),
       actions_per_state_(batch.actions_per_state) {
   if (!(settings.damping >= 0.0)) {
@@ -48,8 +49,8 @@ FisherVectorProduct::FisherVectorProduct(const StochasticPolicy& policy,
                                 std::to_string(policy.observationSize()));
   }
   const int m = static_cast<int>(states_.size());
-  Eigen::MatrixXd observations(batch.observations.rows(), m);
-  for (int i = 0; i < m; ++i) observations.col(i) = batch.observations.col(states_[i]);
+  Matrix observations(batch.observations.rows(), m);
+  for (int i = 0; i < m; ++i) observations.col(i) = batch.observations.col(states_[i]).template cast<Scalar>();
   policy.distributions(theta_old_, observations, &workspace_, &old_params_);
 
   if (settings.kind == FisherKind::kEmpirical) {
@@ -60,41 +61,58 @@ FisherVectorProduct::FisherVectorProduct(const StochasticPolicy& policy,
                                   std::to_string(policy.actionSize()) + "x" +
                                   std::to_string(batch.numStates() * k) + " actions");
     }
+    // Scores in double (the distribution's API), then stored in Scalar.
     Eigen::MatrixXd params(old_params_.rows(), m * k);
     Eigen::MatrixXd actions(batch.actions.rows(), m * k);
     for (int i = 0; i < m; ++i) {
-      params.middleCols(i * k, k) = old_params_.col(i).replicate(1, k);
+      params.middleCols(i * k, k) = old_params_.col(i).template cast<double>().replicate(1, k);
       actions.middleCols(i * k, k) = batch.actions.middleCols(states_[i] * k, k);
     }
-    policy.distribution().logProbGradient(params, actions, &scores_);
+    Eigen::MatrixXd scores;
+    policy.distribution().logProbGradient(params, actions, &scores);
+    scores_ = scores.cast<Scalar>();
   }
+  tangent_.resize(theta_old_.size());
+  product_.resize(theta_old_.size());
   param_tangents_.resize(old_params_.rows(), m);
   metric_tangents_.resize(old_params_.rows(), m);
 }
 
-void FisherVectorProduct::apply(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) {
+template <typename Scalar>
+void BasicFisherVectorProduct<Scalar>::apply(const Eigen::Ref<const Eigen::VectorXd>& v,
+                                             Eigen::VectorXd* out) {
   const double m = static_cast<double>(states_.size());
-  policy_.distributionJvp(theta_old_, v, &workspace_, &param_tangents_);  // J v
+  // A is linear: the product runs on v / max|v_i| and is scaled back, so the float
+  // range (~1e38) never limits the magnitude of v.
+  const double largest = v.cwiseAbs().maxCoeff();
+  const double scale = largest > 0.0 ? largest : 1.0;
+  tangent_ = (v / scale).cast<Scalar>();
+  policy_.distributionJvp(theta_old_, tangent_, &workspace_, &param_tangents_);  // J v
   if (settings_.kind == FisherKind::kAnalytic) {
     policy_.distribution().fisherProduct(old_params_, param_tangents_, &metric_tangents_);
   } else {
-    const int k = actions_per_state_;
     // (1/K) sum_k g_k (g_k . u), one dot product per column: no temporaries.
+    const int k = actions_per_state_;
     metric_tangents_.setZero();
     for (Eigen::Index i = 0; i < param_tangents_.cols(); ++i) {
       for (int j = 0; j < k; ++j) {
         const auto g = scores_.col(i * k + j);
-        metric_tangents_.col(i) += (g.dot(param_tangents_.col(i)) / k) * g;
+        metric_tangents_.col(i) += (g.dot(param_tangents_.col(i)) / Scalar(k)) * g;
       }
     }
   }
-  policy_.distributionVjp(theta_old_, metric_tangents_, &workspace_, out);  // J^T M J v
-  *out /= m;
+  policy_.distributionVjp(theta_old_, metric_tangents_, &workspace_, &product_);  // J^T M J v
+  if (out->size() != v.size()) out->resize(v.size());
+  *out = product_.template cast<double>() * (scale / m);
   out->noalias() += settings_.damping * v;  // damping: A + damping I
 }
 
-LinearOperator FisherVectorProduct::asOperator() {
+template <typename Scalar>
+LinearOperator BasicFisherVectorProduct<Scalar>::asOperator() {
   return [this](const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) { apply(v, out); };
 }
+
+template class BasicFisherVectorProduct<double>;
+template class BasicFisherVectorProduct<float>;
 
 }  // namespace trpo_ros

@@ -10,11 +10,14 @@ namespace trpo_ros {
 
 namespace {
 
-using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXd>;
-using ConstVectorMap = Eigen::Map<const Eigen::VectorXd>;
+template <typename Scalar>
+using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+template <typename Scalar>
+using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
 // Resizes only when the shape changes, so a sized workspace is reused without allocation.
-void ensureSize(Eigen::MatrixXd* m, Eigen::Index rows, Eigen::Index cols) {
+template <typename Scalar>
+void ensureSize(Matrix<Scalar>* m, Eigen::Index rows, Eigen::Index cols) {
   if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
 }
 
@@ -66,15 +69,16 @@ Mlp::Mlp(const MlpLayout& layout) : layout_(layout) {
   }
 }
 
-void Mlp::checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) const {
-  if (theta.size() != num_parameters_) {
-    throw std::invalid_argument("Mlp: theta has " + std::to_string(theta.size()) +
+void Mlp::checkThetaSize(Eigen::Index size) const {
+  if (size != num_parameters_) {
+    throw std::invalid_argument("Mlp: theta has " + std::to_string(size) +
                                 " entries, the network has " + std::to_string(num_parameters_) +
                                 " parameters");
   }
 }
 
-void Mlp::checkCached(const MlpWorkspace& workspace, Eigen::Index columns) const {
+template <typename Scalar>
+void Mlp::checkCached(const BasicMlpWorkspace<Scalar>& workspace, Eigen::Index columns) const {
   if (workspace.batch_size == 0 || static_cast<int>(workspace.layer_inputs.size()) != numLayers() ||
       workspace.layer_inputs[0].rows() != inputSize()) {
     throw std::invalid_argument("Mlp: the workspace holds no forward pass of this network");
@@ -101,10 +105,11 @@ void Mlp::initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* t
   }
 }
 
-void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, MlpWorkspace* workspace,
-                  Eigen::MatrixXd* outputs) const {
-  checkTheta(theta);
+template <typename Scalar>
+void Mlp::forwardImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
+                      const Eigen::Ref<const Matrix<Scalar>>& inputs,
+                      BasicMlpWorkspace<Scalar>* workspace, Matrix<Scalar>* outputs) const {
+  checkThetaSize(theta.size());
   if (inputs.rows() != inputSize()) {
     throw std::invalid_argument("Mlp::forward: inputs have " + std::to_string(inputs.rows()) +
                                 " rows, the network takes " + std::to_string(inputSize()));
@@ -127,27 +132,23 @@ void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
   for (int l = 0; l < layers; ++l) {
     const int rows = layerOutputSize(l);
     const int cols = layerInputSize(l);
-    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
-    const ConstVectorMap b(theta.data() + offsets_[l] + rows * cols, rows);
-    Eigen::MatrixXd& out = (l + 1 == layers) ? *outputs : workspace->layer_inputs[l + 1];
+    const Eigen::Map<const Matrix<Scalar>> w(theta.data() + offsets_[l], rows, cols);
+    const Eigen::Map<const Vector<Scalar>> b(theta.data() + offsets_[l] + rows * cols, rows);
+    Matrix<Scalar>& out = (l + 1 == layers) ? *outputs : workspace->layer_inputs[l + 1];
     out.noalias() = w * workspace->layer_inputs[l];
     out.colwise() += b;
     // tanh(h) = 1 - 2 / (exp(2h) + 1): Eigen vectorises exp but not tanh for double,
     // and this form is 3x faster at an absolute error below 1e-15 (exp overflow gives 1).
-    if (l + 1 < layers) out.array() = 1.0 - 2.0 / ((2.0 * out.array()).exp() + 1.0);
+    if (l + 1 < layers) out.array() = Scalar(1) - Scalar(2) / ((Scalar(2) * out.array()).exp() + Scalar(1));
   }
 }
 
-void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::MatrixXd* outputs) const {
-  MlpWorkspace workspace;
-  forward(theta, inputs, &workspace, outputs);
-}
-
-void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
-              const Eigen::Ref<const Eigen::MatrixXd>& output_cotangents, MlpWorkspace* workspace,
-              Eigen::VectorXd* gradient, Eigen::MatrixXd* input_gradient) const {
-  checkTheta(theta);
+template <typename Scalar>
+void Mlp::vjpImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
+                  const Eigen::Ref<const Matrix<Scalar>>& output_cotangents,
+                  BasicMlpWorkspace<Scalar>* workspace, Vector<Scalar>* gradient,
+                  Matrix<Scalar>* input_gradient) const {
+  checkThetaSize(theta.size());
   checkCached(*workspace, output_cotangents.cols());
   if (output_cotangents.rows() != outputSize()) {
     throw std::invalid_argument("Mlp::vjp: cotangents have " +
@@ -160,27 +161,27 @@ void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
   for (int l = layers - 1; l >= 0; --l) {
     const int rows = layerOutputSize(l);
     const int cols = layerInputSize(l);
-    const Eigen::MatrixXd& delta = workspace->cotangents[l];  // dL/d(pre-activation of l)
-    const Eigen::MatrixXd& x = workspace->layer_inputs[l];
-    Eigen::Map<Eigen::MatrixXd> grad_w(gradient->data() + offsets_[l], rows, cols);
-    Eigen::Map<Eigen::VectorXd> grad_b(gradient->data() + offsets_[l] + rows * cols, rows);
+    const Matrix<Scalar>& delta = workspace->cotangents[l];  // dL/d(pre-activation of l)
+    const Matrix<Scalar>& x = workspace->layer_inputs[l];
+    Eigen::Map<Matrix<Scalar>> grad_w(gradient->data() + offsets_[l], rows, cols);
+    Eigen::Map<Vector<Scalar>> grad_b(gradient->data() + offsets_[l] + rows * cols, rows);
     // dW = delta x^T sums over the batch. Eigen's GEMM takes its packing buffers from the
     // heap once the inner dimension (here N) makes them exceed EIGEN_STACK_ALLOCATION_LIMIT;
     // summing over column chunks keeps them on the stack, so backprop allocates nothing.
     const Eigen::Index chunk = std::max<Eigen::Index>(
-        1, EIGEN_STACK_ALLOCATION_LIMIT / sizeof(double) / std::max(rows, cols));
+        1, EIGEN_STACK_ALLOCATION_LIMIT / sizeof(Scalar) / std::max(rows, cols));
     grad_w.setZero();
     for (Eigen::Index start = 0; start < delta.cols(); start += chunk) {
       const Eigen::Index width = std::min(chunk, delta.cols() - start);
       grad_w.noalias() += delta.middleCols(start, width) * x.middleCols(start, width).transpose();
     }
     grad_b.noalias() = delta.rowwise().sum();
-    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
+    const Eigen::Map<const Matrix<Scalar>> w(theta.data() + offsets_[l], rows, cols);
     if (l > 0) {
       // Through W, then through tanh: d tanh(h) = 1 - tanh(h)^2, tanh(h) cached as x.
-      Eigen::MatrixXd& prev = workspace->cotangents[l - 1];
+      Matrix<Scalar>& prev = workspace->cotangents[l - 1];
       prev.noalias() = w.transpose() * delta;
-      prev.array() *= 1.0 - x.array().square();
+      prev.array() *= Scalar(1) - x.array().square();
     } else if (input_gradient != nullptr) {
       ensureSize(input_gradient, cols, delta.cols());
       input_gradient->noalias() = w.transpose() * delta;
@@ -188,10 +189,11 @@ void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
   }
 }
 
-void Mlp::jvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
-              const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
-              Eigen::MatrixXd* output_tangents) const {
-  checkTheta(theta);
+template <typename Scalar>
+void Mlp::jvpImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
+                  const Eigen::Ref<const Vector<Scalar>>& tangent,
+                  BasicMlpWorkspace<Scalar>* workspace, Matrix<Scalar>* output_tangents) const {
+  checkThetaSize(theta.size());
   checkCached(*workspace, workspace->batch_size);
   if (tangent.size() != num_parameters_) {
     throw std::invalid_argument("Mlp::jvp: tangent has " + std::to_string(tangent.size()) +
@@ -202,19 +204,61 @@ void Mlp::jvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
   for (int l = 0; l < layers; ++l) {
     const int rows = layerOutputSize(l);
     const int cols = layerInputSize(l);
-    const ConstMatrixMap w(theta.data() + offsets_[l], rows, cols);
-    const ConstMatrixMap dw(tangent.data() + offsets_[l], rows, cols);
-    const ConstVectorMap db(tangent.data() + offsets_[l] + rows * cols, rows);
-    Eigen::MatrixXd& dh = (l + 1 == layers) ? *output_tangents : workspace->tangents[l];
+    const Eigen::Map<const Matrix<Scalar>> w(theta.data() + offsets_[l], rows, cols);
+    const Eigen::Map<const Matrix<Scalar>> dw(tangent.data() + offsets_[l], rows, cols);
+    const Eigen::Map<const Vector<Scalar>> db(tangent.data() + offsets_[l] + rows * cols, rows);
+    Matrix<Scalar>& dh = (l + 1 == layers) ? *output_tangents : workspace->tangents[l];
     // d(W x + b) = dW x + W dx + db; dx of layer 0 is zero (inputs are data).
     dh.noalias() = dw * workspace->layer_inputs[l];
     if (l > 0) dh.noalias() += w * workspace->tangents[l - 1];
     dh.colwise() += db;
     if (l + 1 < layers) {
       // Tangent of tanh(h): (1 - tanh(h)^2) dh, tanh(h) cached as the next layer's input.
-      dh.array() *= 1.0 - workspace->layer_inputs[l + 1].array().square();
+      dh.array() *= Scalar(1) - workspace->layer_inputs[l + 1].array().square();
     }
   }
+}
+
+void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, MlpWorkspace* workspace,
+                  Eigen::MatrixXd* outputs) const {
+  forwardImpl<double>(theta, inputs, workspace, outputs);
+}
+
+void Mlp::forward(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                  const Eigen::Ref<const Eigen::MatrixXf>& inputs, MlpWorkspaceF* workspace,
+                  Eigen::MatrixXf* outputs) const {
+  forwardImpl<float>(theta, inputs, workspace, outputs);
+}
+
+void Mlp::forward(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::MatrixXd* outputs) const {
+  MlpWorkspace workspace;
+  forward(theta, inputs, &workspace, outputs);
+}
+
+void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+              const Eigen::Ref<const Eigen::MatrixXd>& output_cotangents, MlpWorkspace* workspace,
+              Eigen::VectorXd* gradient, Eigen::MatrixXd* input_gradient) const {
+  vjpImpl<double>(theta, output_cotangents, workspace, gradient, input_gradient);
+}
+
+void Mlp::vjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+              const Eigen::Ref<const Eigen::MatrixXf>& output_cotangents, MlpWorkspaceF* workspace,
+              Eigen::VectorXf* gradient, Eigen::MatrixXf* input_gradient) const {
+  vjpImpl<float>(theta, output_cotangents, workspace, gradient, input_gradient);
+}
+
+void Mlp::jvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+              const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
+              Eigen::MatrixXd* output_tangents) const {
+  jvpImpl<double>(theta, tangent, workspace, output_tangents);
+}
+
+void Mlp::jvp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+              const Eigen::Ref<const Eigen::VectorXf>& tangent, MlpWorkspaceF* workspace,
+              Eigen::MatrixXf* output_tangents) const {
+  jvpImpl<float>(theta, tangent, workspace, output_tangents);
 }
 
 }  // namespace trpo_ros

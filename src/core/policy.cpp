@@ -43,7 +43,7 @@ StochasticPolicy::StochasticPolicy(const PolicyArchitecture& architecture, std::
 }
 
 void StochasticPolicy::setTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) {
-  checkTheta(theta, "setTheta");
+  checkTheta(theta.size(), "setTheta");
   if (!theta.allFinite()) {
     throw std::invalid_argument("StochasticPolicy::setTheta: theta has a non-finite entry");
   }
@@ -57,30 +57,34 @@ void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXd>& th
   distributions(theta, normalized_observations, &workspace, params);
 }
 
-void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                     const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
-                                     PolicyWorkspace* workspace, Eigen::MatrixXd* params) const {
-  checkTheta(theta, "distributions");
+template <typename Scalar>
+void StochasticPolicy::distributionsImpl(
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& observations,
+    BasicPolicyWorkspace<Scalar>* workspace,
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* params) const {
+  checkTheta(theta.size(), "distributions");
   const int p = network_.numParameters();
   if (isDiscrete()) {
-    network_.forward(theta.head(p), normalized_observations, &workspace->network, params);
+    network_.forward(theta.head(p), observations, &workspace->network, params);
     return;
   }
   const int d = architecture_.action_size;
-  network_.forward(theta.head(p), normalized_observations, &workspace->network,
-                   &workspace->network_output);
-  const Eigen::Index n = normalized_observations.cols();
+  network_.forward(theta.head(p), observations, &workspace->network, &workspace->network_output);
+  const Eigen::Index n = observations.cols();
   if (params->rows() != 2 * d || params->cols() != n) params->resize(2 * d, n);
   params->topRows(d) = workspace->network_output;
   params->bottomRows(d).colwise() = theta.tail(d);
 }
 
-void StochasticPolicy::distributionJvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                       const Eigen::Ref<const Eigen::VectorXd>& tangent,
-                                       PolicyWorkspace* workspace,
-                                       Eigen::MatrixXd* param_tangents) const {
-  checkTheta(theta, "distributionJvp");
-  checkTheta(tangent, "distributionJvp (tangent)");
+template <typename Scalar>
+void StochasticPolicy::distributionJvpImpl(
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& tangent,
+    BasicPolicyWorkspace<Scalar>* workspace,
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* param_tangents) const {
+  checkTheta(theta.size(), "distributionJvp");
+  checkTheta(tangent.size(), "distributionJvp (tangent)");
   const int p = network_.numParameters();
   if (isDiscrete()) {
     network_.jvp(theta.head(p), tangent.head(p), &workspace->network, param_tangents);
@@ -97,11 +101,12 @@ void StochasticPolicy::distributionJvp(const Eigen::Ref<const Eigen::VectorXd>& 
   param_tangents->bottomRows(d).colwise() = tangent.tail(d);
 }
 
-void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                       const Eigen::Ref<const Eigen::MatrixXd>& cotangents,
-                                       PolicyWorkspace* workspace,
-                                       Eigen::VectorXd* gradient) const {
-  checkTheta(theta, "distributionVjp");
+template <typename Scalar>
+void StochasticPolicy::distributionVjpImpl(
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& cotangents,
+    BasicPolicyWorkspace<Scalar>* workspace, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const {
+  checkTheta(theta.size(), "distributionVjp");
   if (cotangents.rows() != distributionSize()) {
     throw std::invalid_argument("StochasticPolicy::distributionVjp: cotangents have " +
                                 std::to_string(cotangents.rows()) + " rows, expected " +
@@ -118,6 +123,44 @@ void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXd>& 
   if (gradient->size() != num_parameters_) gradient->resize(num_parameters_);
   gradient->head(p) = workspace->network_gradient;
   gradient->tail(d) = cotangents.bottomRows(d).rowwise().sum();
+}
+
+void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
+                                     PolicyWorkspace* workspace, Eigen::MatrixXd* params) const {
+  distributionsImpl<double>(theta, normalized_observations, workspace, params);
+}
+
+void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                                     const Eigen::Ref<const Eigen::MatrixXf>& normalized_observations,
+                                     PolicyWorkspaceF* workspace, Eigen::MatrixXf* params) const {
+  distributionsImpl<float>(theta, normalized_observations, workspace, params);
+}
+
+void StochasticPolicy::distributionJvp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                                       const Eigen::Ref<const Eigen::VectorXd>& tangent,
+                                       PolicyWorkspace* workspace,
+                                       Eigen::MatrixXd* param_tangents) const {
+  distributionJvpImpl<double>(theta, tangent, workspace, param_tangents);
+}
+
+void StochasticPolicy::distributionJvp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                                       const Eigen::Ref<const Eigen::VectorXf>& tangent,
+                                       PolicyWorkspaceF* workspace,
+                                       Eigen::MatrixXf* param_tangents) const {
+  distributionJvpImpl<float>(theta, tangent, workspace, param_tangents);
+}
+
+void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& cotangents,
+                                       PolicyWorkspace* workspace, Eigen::VectorXd* gradient) const {
+  distributionVjpImpl<double>(theta, cotangents, workspace, gradient);
+}
+
+void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                                       const Eigen::Ref<const Eigen::MatrixXf>& cotangents,
+                                       PolicyWorkspaceF* workspace, Eigen::VectorXf* gradient) const {
+  distributionVjpImpl<float>(theta, cotangents, workspace, gradient);
 }
 
 void StochasticPolicy::singleForward(const Eigen::Ref<const Eigen::VectorXd>& observation) {
@@ -156,11 +199,10 @@ void StochasticPolicy::meanAction(const Eigen::Ref<const Eigen::VectorXd>& obser
   }
 }
 
-void StochasticPolicy::checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                  const char* what) const {
-  if (theta.size() != num_parameters_) {
+void StochasticPolicy::checkTheta(Eigen::Index size, const char* what) const {
+  if (size != num_parameters_) {
     throw std::invalid_argument(std::string("StochasticPolicy::") + what + ": got " +
-                                std::to_string(theta.size()) + " parameters, expected " +
+                                std::to_string(size) + " parameters, expected " +
                                 std::to_string(num_parameters_));
   }
 }

@@ -50,6 +50,17 @@ KlSummary klSummary(const Distribution& distribution, const Eigen::MatrixXd& old
   return KlSummary{kl.mean(), kl.maxCoeff()};
 }
 
+/// s ~= A^-1 g by CG on the Fisher-vector product in the given precision.
+template <typename Scalar>
+void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& theta_old,
+                     const TrpoBatch& batch, const FisherSettings& fisher,
+                     const ConjugateGradientSettings& cg_settings, const Eigen::VectorXd& g,
+                     ConjugateGradientResult* cg, int* fvp_states) {
+  BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher);
+  *fvp_states = static_cast<int>(fvp.states().size());
+  conjugateGradient(fvp.asOperator(), g, cg_settings, cg);
+}
+
 }  // namespace
 
 double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
@@ -104,13 +115,15 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   fisher.subsample = settings.fvp_subsample;
   fisher.damping = settings.damping;
   fisher.seed = settings.fvp_seed;
-  FisherVectorProduct fvp(policy, theta_old, batch, fisher);
-  stats.fvp_states = static_cast<int>(fvp.states().size());
   ConjugateGradientSettings cg_settings;
   cg_settings.max_iterations = settings.cg_iterations;
   cg_settings.residual_tolerance = settings.cg_residual_tol;
   ConjugateGradientResult cg;
-  conjugateGradient(fvp.asOperator(), g, cg_settings, &cg);
+  if (settings.fvp_single_precision) {
+    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &cg, &stats.fvp_states);
+  } else {
+    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &cg, &stats.fvp_states);
+  }
   stats.cg_iterations = cg.iterations;
   stats.cg_residual = cg.residual_norm;
   stats.shs = cg.x_dot_ax;

@@ -104,6 +104,9 @@ TEST_P(DistributionTest, FisherIsTheHessianOfKlAtItself) {
   for (int n = 0; n < 4; ++n) {
     EXPECT_LT(relativeError(mv.col(n), dist_->fisherMatrix(s.params.col(n)) * v.col(n)), 1e-14);
   }
+  Eigen::MatrixXf mv_f;
+  dist_->fisherProduct(s.params.cast<float>(), v.cast<float>(), &mv_f);
+  EXPECT_LT(relativeError(mv_f.cast<double>(), mv), 1e-6);
 }
 
 TEST_P(DistributionTest, ClosedFormKlAndEntropyAgreeWithMonteCarlo) {

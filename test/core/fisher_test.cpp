@@ -149,6 +149,29 @@ TEST_P(FisherTest, EmpiricalIsTheMeanOuterProductOfPerSampleScores) {
 
 INSTANTIATE_TEST_SUITE_P(BothDistributions, FisherTest, ::testing::Values("gaussian", "categorical"));
 
+TEST_P(FisherTest, SinglePrecisionAgreesWithDoubleAtAnyScaleOfV) {
+  PolicyArchitecture a = architecture(GetParam(), {64, 64});
+  const StochasticPolicy policy(a, 30);
+  const Eigen::VectorXd theta = policy.theta() + randomVector(policy.numParameters(), 31, 0.1);
+  const TrpoBatch batch = batchAt(policy, theta, 400, 2, 32);
+  for (FisherKind kind : {FisherKind::kAnalytic, FisherKind::kEmpirical}) {
+    FisherSettings settings;
+    settings.kind = kind;
+    settings.subsample = 0.5;
+    FisherVectorProduct exact(policy, theta, batch, settings);
+    FisherVectorProductF single(policy, theta, batch, settings);
+    ASSERT_EQ(exact.states(), single.states());
+    const Eigen::VectorXd v = randomVector(policy.numParameters(), 33);
+    Eigen::VectorXd x, y;
+    exact.apply(v, &x);
+    single.apply(v, &y);
+    EXPECT_LT((x - y).norm() / x.norm(), 1e-5);
+    // Far beyond float's range: v / max|v_i| is what runs in float.
+    single.apply(1e200 * v, &y);
+    EXPECT_LT((x - y / 1e200).norm() / x.norm(), 1e-5);
+  }
+}
+
 TEST(Fisher, DampingIsAddedOnceAsDampingTimesV) {
   const StochasticPolicy policy(architecture("gaussian", {5}), 10);
   const TrpoBatch batch = batchAt(policy, policy.theta(), 20, 1, 11);
@@ -203,28 +226,30 @@ TEST(Fisher, ConjugateGradientOverTheProductAllocatesNothingPerIteration) {
   a.action_size = 3;
   const StochasticPolicy policy(a, 16);
   const TrpoBatch batch = batchAt(policy, policy.theta(), 5000, 1, 17);
-  FisherVectorProduct fvp(policy, policy.theta(), batch, FisherSettings{});
+  FisherVectorProduct exact(policy, policy.theta(), batch, FisherSettings{});
+  FisherVectorProductF single(policy, policy.theta(), batch, FisherSettings{});
   const Eigen::VectorXd g = randomVector(policy.numParameters(), 18);
-  Eigen::VectorXd out;
-  fvp.apply(g, &out);  // first call sizes the scratch
-  {
-    AllocationCounter counter;
-    fvp.apply(g, &out);
-    EXPECT_EQ(counter.count(), 0);
-  }
-  const LinearOperator op = fvp.asOperator();
-  ConjugateGradientSettings settings;
-  settings.residual_tolerance = 0.0;
-  ConjugateGradientResult result;
-  conjugateGradient(op, g, settings, &result);
-  long allocations[2];
-  for (int i = 0; i < 2; ++i) {
-    settings.max_iterations = i == 0 ? 1 : 10;
-    AllocationCounter counter;
+  for (const LinearOperator& op : {exact.asOperator(), single.asOperator()}) {
+    Eigen::VectorXd out;
+    op(g, &out);  // first call sizes the scratch
+    {
+      AllocationCounter counter;
+      op(g, &out);
+      EXPECT_EQ(counter.count(), 0);
+    }
+    ConjugateGradientSettings settings;
+    settings.residual_tolerance = 0.0;
+    ConjugateGradientResult result;
     conjugateGradient(op, g, settings, &result);
-    allocations[i] = counter.count();
+    long allocations[2];
+    for (int i = 0; i < 2; ++i) {
+      settings.max_iterations = i == 0 ? 1 : 10;
+      AllocationCounter counter;
+      conjugateGradient(op, g, settings, &result);
+      allocations[i] = counter.count();
+    }
+    EXPECT_EQ(allocations[0], allocations[1]);
   }
-  EXPECT_EQ(allocations[0], allocations[1]);
 }
 
 TEST(Fisher, RejectsBadSettings) {

@@ -142,6 +142,38 @@ INSTANTIATE_TEST_SUITE_P(Layouts, MlpProducts,
                          ::testing::Values(MlpLayout{4, {}, 1}, MlpLayout{3, {5}, 2},
                                            MlpLayout{4, {6, 5}, 3}));
 
+TEST(Mlp, SinglePrecisionAgreesWithDoubleAndAllocatesNothing) {
+  const Mlp mlp(MlpLayout{11, {64, 64}, 3});
+  const Eigen::VectorXd theta = randomVector(mlp.numParameters(), 20, 0.2);
+  const Eigen::VectorXd v = randomVector(mlp.numParameters(), 21);
+  const Eigen::MatrixXd x = randomMatrix(11, 700, 22);
+  const Eigen::MatrixXd c = randomMatrix(3, 700, 23);
+  MlpWorkspace ws;
+  Eigen::MatrixXd y, jv;
+  Eigen::VectorXd g;
+  mlp.forward(theta, x, &ws, &y);
+  mlp.jvp(theta, v, &ws, &jv);
+  mlp.vjp(theta, c, &ws, &g);
+  const Eigen::VectorXf theta_f = theta.cast<float>();
+  const Eigen::VectorXf v_f = v.cast<float>();
+  const Eigen::MatrixXf x_f = x.cast<float>();
+  const Eigen::MatrixXf c_f = c.cast<float>();
+  MlpWorkspaceF ws_f;
+  Eigen::MatrixXf y_f, jv_f;
+  Eigen::VectorXf g_f;
+  mlp.forward(theta_f, x_f, &ws_f, &y_f);
+  mlp.jvp(theta_f, v_f, &ws_f, &jv_f);
+  mlp.vjp(theta_f, c_f, &ws_f, &g_f);
+  EXPECT_LT(relativeError(y_f.cast<double>(), y), 1e-5);
+  EXPECT_LT(relativeError(jv_f.cast<double>(), jv), 1e-5);
+  EXPECT_LT(relativeError(g_f.cast<double>(), g), 1e-5);
+  AllocationCounter counter;
+  mlp.forward(theta_f, x_f, &ws_f, &y_f);
+  mlp.jvp(theta_f, v_f, &ws_f, &jv_f);
+  mlp.vjp(theta_f, c_f, &ws_f, &g_f);
+  EXPECT_EQ(counter.count(), 0);
+}
+
 TEST(Mlp, ProductsNeedAMatchingForwardPass) {
   const Mlp mlp(MlpLayout{3, {4}, 2});
   const Eigen::VectorXd theta = randomVector(mlp.numParameters(), 10);

@@ -109,6 +109,30 @@ TEST_P(PolicyProducts, JvpAndVjpOfDistributionParametersMatchFiniteDifferences) 
   EXPECT_LT(relativeError(jtc, fd), 1e-7);
 }
 
+TEST_P(PolicyProducts, SinglePrecisionProductsAgreeWithDouble) {
+  const StochasticPolicy policy(GetParam(), 6);
+  const Eigen::VectorXd theta = policy.theta() + randomVector(policy.numParameters(), 7, 0.5);
+  const Eigen::MatrixXd obs = randomMatrix(4, 20, 8);
+  const Eigen::VectorXd v = randomVector(policy.numParameters(), 9);
+  const Eigen::MatrixXd c = randomMatrix(policy.distributionSize(), 20, 10);
+  PolicyWorkspace ws;
+  PolicyWorkspaceF ws_f;
+  Eigen::MatrixXd params, jv;
+  Eigen::MatrixXf params_f, jv_f;
+  Eigen::VectorXd jtc;
+  Eigen::VectorXf jtc_f;
+  policy.distributions(theta, obs, &ws, &params);
+  policy.distributionJvp(theta, v, &ws, &jv);
+  policy.distributionVjp(theta, c, &ws, &jtc);
+  const Eigen::VectorXf theta_f = theta.cast<float>();
+  policy.distributions(theta_f, obs.cast<float>(), &ws_f, &params_f);
+  policy.distributionJvp(theta_f, v.cast<float>(), &ws_f, &jv_f);
+  policy.distributionVjp(theta_f, c.cast<float>(), &ws_f, &jtc_f);
+  EXPECT_LT(relativeError(params_f.cast<double>(), params), 1e-5);
+  EXPECT_LT(relativeError(jv_f.cast<double>(), jv), 1e-5);
+  EXPECT_LT(relativeError(jtc_f.cast<double>(), jtc), 1e-5);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothDistributions, PolicyProducts,
                          ::testing::Values(gaussianArchitecture(), categoricalArchitecture()));
 

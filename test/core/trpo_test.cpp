@@ -76,10 +76,12 @@ double surrogateAt(const StochasticPolicy& policy, const TrpoBatch& batch, const
   return surrogateGradient(policy, batch, theta, &g);
 }
 
-/// s = CG(A, g) with the settings' Fisher: the direction every rule starts from.
-Eigen::VectorXd searchDirection(const StochasticPolicy& policy, const TrpoBatch& batch,
-                                const Eigen::VectorXd& theta, const TrpoSettings& settings,
-                                FisherKind kind, double* shs = nullptr) {
+/// s = CG(A, g) with the settings' Fisher, in the settings' precision: the direction
+/// every rule starts from. shs: s^T A s by one more product.
+template <typename Fvp>
+Eigen::VectorXd solveDirection(const StochasticPolicy& policy, const TrpoBatch& batch,
+                               const Eigen::VectorXd& theta, const TrpoSettings& settings,
+                               FisherKind kind, double* shs) {
   Eigen::VectorXd g;
   surrogateGradient(policy, batch, theta, &g);
   FisherSettings fs;
@@ -87,7 +89,7 @@ Eigen::VectorXd searchDirection(const StochasticPolicy& policy, const TrpoBatch&
   fs.subsample = settings.fvp_subsample;
   fs.damping = settings.damping;
   fs.seed = settings.fvp_seed;
-  FisherVectorProduct fvp(policy, theta, batch, fs);
+  Fvp fvp(policy, theta, batch, fs);
   ConjugateGradientSettings cs;
   cs.max_iterations = settings.cg_iterations;
   cs.residual_tolerance = settings.cg_residual_tol;
@@ -99,6 +101,14 @@ Eigen::VectorXd searchDirection(const StochasticPolicy& policy, const TrpoBatch&
     *shs = cg.x.dot(as);
   }
   return cg.x;
+}
+
+Eigen::VectorXd searchDirection(const StochasticPolicy& policy, const TrpoBatch& batch,
+                                const Eigen::VectorXd& theta, const TrpoSettings& settings,
+                                FisherKind kind, double* shs = nullptr) {
+  return settings.fvp_single_precision
+             ? solveDirection<FisherVectorProductF>(policy, batch, theta, settings, kind, shs)
+             : solveDirection<FisherVectorProduct>(policy, batch, theta, settings, kind, shs);
 }
 
 TEST(SurrogateGradient, MatchesFiniteDifferencesInTheta) {
@@ -151,6 +161,7 @@ TEST(TrpoUpdate, StepIsAFractionOfBetaSWithBetaFromShsAndTheFullStepMeetsDelta) 
   // the KL's higher-order terms dominate and the quadratic model fails.
   settings.damping = 1e-3;
   settings.cg_iterations = 50;
+  settings.fvp_single_precision = false;  // exact comparisons below
   Eigen::VectorXd theta = policy.theta();
   const TrpoStats stats = trpoUpdate(policy, batch, settings, &theta);
   ASSERT_TRUE(stats.accepted) << stats.message;

@@ -46,6 +46,10 @@ class Distribution {
   virtual void fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
                              const Eigen::Ref<const Eigen::MatrixXd>& vectors,
                              Eigen::MatrixXd* out) const = 0;
+  /// Single-precision fisherProduct (same contract), for the float Fisher-vector product.
+  virtual void fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& params,
+                             const Eigen::Ref<const Eigen::MatrixXf>& vectors,
+                             Eigen::MatrixXf* out) const = 0;
   /// M(p) as an explicit D x D matrix, for tests.
   virtual Eigen::MatrixXd fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const = 0;
 
@@ -59,7 +63,10 @@ class Distribution {
                     Eigen::Ref<Eigen::VectorXd> action) const = 0;
 
  protected:
-  void checkParams(const Eigen::Ref<const Eigen::MatrixXd>& params, const char* what) const;
+  void checkParams(const Eigen::Ref<const Eigen::MatrixXd>& params, const char* what) const {
+    checkParamRows(params.rows(), what);
+  }
+  void checkParamRows(Eigen::Index rows, const char* what) const;
   void checkActions(const Eigen::Ref<const Eigen::MatrixXd>& params,
                     const Eigen::Ref<const Eigen::MatrixXd>& actions) const;
 };
@@ -97,6 +104,9 @@ class DiagonalGaussian : public Distribution {
   void fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
                      const Eigen::Ref<const Eigen::MatrixXd>& vectors,
                      Eigen::MatrixXd* out) const override;
+  void fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& params,
+                     const Eigen::Ref<const Eigen::MatrixXf>& vectors,
+                     Eigen::MatrixXf* out) const override;
   Eigen::MatrixXd fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const override;
   void sample(const Eigen::Ref<const Eigen::VectorXd>& params,
               const Eigen::Ref<const Eigen::VectorXd>& noise,
@@ -141,6 +151,9 @@ class Categorical : public Distribution {
   void fisherProduct(const Eigen::Ref<const Eigen::MatrixXd>& params,
                      const Eigen::Ref<const Eigen::MatrixXd>& vectors,
                      Eigen::MatrixXd* out) const override;
+  void fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& params,
+                     const Eigen::Ref<const Eigen::MatrixXf>& vectors,
+                     Eigen::MatrixXf* out) const override;
   Eigen::MatrixXd fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const override;
   void sample(const Eigen::Ref<const Eigen::VectorXd>& params,
               const Eigen::Ref<const Eigen::VectorXd>& noise,

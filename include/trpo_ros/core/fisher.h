@@ -38,12 +38,21 @@ struct FisherSettings {
 /// The product above, set up once per update: the states are subsampled and the network
 /// is run forward at theta_old at construction; apply() reuses that pass and allocates
 /// nothing, so a CG loop over it allocates nothing.
-class FisherVectorProduct {
+///
+/// Scalar is the precision of the products J v, M u, J^T w: double, or float for half
+/// the time (the references compute everything in float32). v and A v stay double, the
+/// 1/m average and the damping are applied in double.
+template <typename Scalar>
+class BasicFisherVectorProduct {
  public:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
   /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1] or
   /// negative damping.
-  FisherVectorProduct(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta_old,
-                      const TrpoBatch& batch, const FisherSettings& settings);
+  BasicFisherVectorProduct(const StochasticPolicy& policy,
+                           const Eigen::Ref<const Eigen::VectorXd>& theta_old, const TrpoBatch& batch,
+                           const FisherSettings& settings);
 
   /// out = A v (numParameters(), resized once). Not thread-safe (internal scratch).
   void apply(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out);
@@ -56,15 +65,20 @@ class FisherVectorProduct {
  private:
   const StochasticPolicy& policy_;
   FisherSettings settings_;
-  Eigen::VectorXd theta_old_;
+  Vector theta_old_;
   std::vector<int> states_;
   int actions_per_state_;
-  PolicyWorkspace workspace_;     ///< forward pass at theta_old on the subsample
-  Eigen::MatrixXd old_params_;    ///< D x m
-  Eigen::MatrixXd scores_;        ///< kEmpirical: D x (m K), grad log pi_old per sample
-  Eigen::MatrixXd param_tangents_;
-  Eigen::MatrixXd metric_tangents_;
+  BasicPolicyWorkspace<Scalar> workspace_;  ///< forward pass at theta_old on the subsample
+  Matrix old_params_;                       ///< D x m
+  Matrix scores_;                           ///< kEmpirical: D x (m K), grad log pi_old per sample
+  Vector tangent_;                          ///< v in Scalar
+  Matrix param_tangents_;                   ///< J v, D x m
+  Matrix metric_tangents_;                  ///< M J v, D x m
+  Vector product_;                          ///< J^T M J v
 };
+
+using FisherVectorProduct = BasicFisherVectorProduct<double>;
+using FisherVectorProductF = BasicFisherVectorProduct<float>;
 
 /// Indices of round(fraction * n) of 0..n-1 (at least 1), ascending, chosen uniformly
 /// without replacement from `seed`; all of them when fraction >= 1.

@@ -20,15 +20,20 @@ struct MlpLayout {
 
 /// Buffers of one batch: the forward pass's activations, kept so that vjp and jvp reuse
 /// them, and the scratch those products need. Sized by Mlp::forward for a batch of N
-/// columns; a later call with the same N allocates nothing.
-struct MlpWorkspace {
+/// columns; a later call with the same N allocates nothing. Scalar: double, or float
+/// for the single-precision Fisher-vector products (fisher.h).
+template <typename Scalar>
+struct BasicMlpWorkspace {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   /// layer_inputs[l]: input of affine layer l (in_l x N); [0] is a copy of the batch,
   /// [l > 0] = tanh of the previous layer's pre-activation.
-  std::vector<Eigen::MatrixXd> layer_inputs;
-  std::vector<Eigen::MatrixXd> cotangents;  ///< backprop scratch, out_l x N per layer
-  std::vector<Eigen::MatrixXd> tangents;    ///< forward-mode scratch, out_l x N per layer
-  int batch_size = 0;                       ///< N of the cached forward pass (0: none yet)
+  std::vector<Matrix> layer_inputs;
+  std::vector<Matrix> cotangents;  ///< backprop scratch, out_l x N per layer
+  std::vector<Matrix> tangents;    ///< forward-mode scratch, out_l x N per layer
+  int batch_size = 0;              ///< N of the cached forward pass (0: none yet)
 };
+using MlpWorkspace = BasicMlpWorkspace<double>;
+using MlpWorkspaceF = BasicMlpWorkspace<float>;
 
 /// y = W_L tanh(... tanh(W_0 x + b_0) ...) + b_L.
 ///
@@ -77,14 +82,43 @@ class Mlp {
            const Eigen::Ref<const Eigen::VectorXd>& tangent, MlpWorkspace* workspace,
            Eigen::MatrixXd* output_tangents) const;
 
+  /// Single-precision versions of forward, vjp and jvp (same contracts), for the
+  /// Fisher-vector product: float halves the time of its matrix products.
+  void forward(const Eigen::Ref<const Eigen::VectorXf>& theta,
+               const Eigen::Ref<const Eigen::MatrixXf>& inputs, MlpWorkspaceF* workspace,
+               Eigen::MatrixXf* outputs) const;
+  void vjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+           const Eigen::Ref<const Eigen::MatrixXf>& output_cotangents, MlpWorkspaceF* workspace,
+           Eigen::VectorXf* gradient, Eigen::MatrixXf* input_gradient = nullptr) const;
+  void jvp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+           const Eigen::Ref<const Eigen::VectorXf>& tangent, MlpWorkspaceF* workspace,
+           Eigen::MatrixXf* output_tangents) const;
+
   /// Offset of W_l in theta; b_l follows at weightOffset(l) + out_l * in_l.
   int weightOffset(int layer) const { return offsets_[layer]; }
   int layerInputSize(int layer) const { return sizes_[layer]; }
   int layerOutputSize(int layer) const { return sizes_[layer + 1]; }
 
  private:
-  void checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) const;
-  void checkCached(const MlpWorkspace& workspace, Eigen::Index columns) const;
+  // One implementation for both scalar types (mlp.cpp instantiates double and float).
+  template <typename Scalar>
+  void forwardImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+                   const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& inputs,
+                   BasicMlpWorkspace<Scalar>* workspace,
+                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* outputs) const;
+  template <typename Scalar>
+  void vjpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+               const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& output_cotangents,
+               BasicMlpWorkspace<Scalar>* workspace, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient,
+               Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* input_gradient) const;
+  template <typename Scalar>
+  void jvpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+               const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& tangent,
+               BasicMlpWorkspace<Scalar>* workspace,
+               Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* output_tangents) const;
+  void checkThetaSize(Eigen::Index size) const;
+  template <typename Scalar>
+  void checkCached(const BasicMlpWorkspace<Scalar>& workspace, Eigen::Index columns) const;
 
   MlpLayout layout_;
   std::vector<int> sizes_;    ///< input, hidden..., output

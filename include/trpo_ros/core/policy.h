@@ -32,11 +32,14 @@ struct PolicyArchitecture {
 /// Buffers of one batch for StochasticPolicy's J products: the network's cached forward
 /// pass and the scratch that maps network outputs to distribution parameters. Sized by
 /// the first distributions() call with a workspace; reused without allocation after.
-struct PolicyWorkspace {
-  MlpWorkspace network;
-  Eigen::MatrixXd network_output;    ///< network outputSize() x N
-  Eigen::VectorXd network_gradient;  ///< numNetworkParameters()
+template <typename Scalar>
+struct BasicPolicyWorkspace {
+  BasicMlpWorkspace<Scalar> network;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> network_output;  ///< outputSize() x N
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> network_gradient;  ///< numNetworkParameters()
 };
+using PolicyWorkspace = BasicPolicyWorkspace<double>;
+using PolicyWorkspaceF = BasicPolicyWorkspace<float>;  ///< single precision (fisher.h)
 
 /// Network + distribution + normaliser, owning the current theta.
 ///
@@ -91,6 +94,18 @@ class StochasticPolicy {
                        const Eigen::Ref<const Eigen::MatrixXd>& cotangents,
                        PolicyWorkspace* workspace, Eigen::VectorXd* gradient) const;
 
+  /// Single-precision versions of the three calls above (same contracts), for the
+  /// Fisher-vector product; theta here is a float copy of the parameters.
+  void distributions(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                     const Eigen::Ref<const Eigen::MatrixXf>& normalized_observations,
+                     PolicyWorkspaceF* workspace, Eigen::MatrixXf* params) const;
+  void distributionJvp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                       const Eigen::Ref<const Eigen::VectorXf>& tangent, PolicyWorkspaceF* workspace,
+                       Eigen::MatrixXf* param_tangents) const;
+  void distributionVjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
+                       const Eigen::Ref<const Eigen::MatrixXf>& cotangents,
+                       PolicyWorkspaceF* workspace, Eigen::VectorXf* gradient) const;
+
   /// One RAW observation -> normalise -> distribution parameters (distributionSize())
   /// and a sampled action (actionSize()) with explicit noise (noiseSize()), at theta().
   /// Not thread-safe; allocation-free.
@@ -105,7 +120,23 @@ class StochasticPolicy {
  private:
   /// Normalises one raw observation and runs the network on it into single_output_.
   void singleForward(const Eigen::Ref<const Eigen::VectorXd>& observation);
-  void checkTheta(const Eigen::Ref<const Eigen::VectorXd>& theta, const char* what) const;
+  void checkTheta(Eigen::Index size, const char* what) const;
+  // One implementation of the batch calls for both scalar types (policy.cpp).
+  template <typename Scalar>
+  void distributionsImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+                         const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& observations,
+                         BasicPolicyWorkspace<Scalar>* workspace,
+                         Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* params) const;
+  template <typename Scalar>
+  void distributionJvpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+                           const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& tangent,
+                           BasicPolicyWorkspace<Scalar>* workspace,
+                           Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* param_tangents) const;
+  template <typename Scalar>
+  void distributionVjpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+                           const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& cotangents,
+                           BasicPolicyWorkspace<Scalar>* workspace,
+                           Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const;
 
   PolicyArchitecture architecture_;
   Mlp network_;

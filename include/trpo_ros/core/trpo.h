@@ -44,6 +44,9 @@ struct TrpoSettings {
   double damping = 0.1;             ///< A + damping I (references: 0.1)
   double fvp_subsample = 0.1;       ///< fraction of states in the Fisher product (paper: 10%)
   std::uint64_t fvp_seed = 0;       ///< picks that subsample (vary it per iteration)
+  /// Fisher-vector products in float (FisherVectorProductF): about half the time, at
+  /// ~1e-6 relative error in A v; CG, the step and the line search stay double.
+  bool fvp_single_precision = true;
   double backtrack_ratio = 0.8;     ///< step fraction shrink per line-search step
   int max_backtracks = 10;          ///< candidate steps tried: fractions ratio^j, j < this
   double natural_step_size = 0.1;   ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)
