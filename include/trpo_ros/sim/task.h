@@ -12,6 +12,19 @@
 ///   walker2d_paper                v_x - 1e-5 |u|^2 (+1 per non-terminal step for the
 ///                                 hopper and walker; walker: foot impact penalty)
 ///
+/// Observation layouts (joint positions p(.) in m or rad, velocities v(.) in m/s or
+/// rad/s; "clip" = clipped to [-10, 10]):
+///   cartpole(_discrete)  4: p(cart_joint) p(pole_joint) v(cart_joint) v(pole_joint)
+///   swimmer              8: p(free_body_rot motor1_rot motor2_rot),
+///                           v(slider1 slider2 free_body_rot motor1_rot motor2_rot)
+///   swimmer_paper       10: p and v of slider1 slider2 free_body_rot motor1_rot motor2_rot
+///   hopper              11: p(rootz rooty thigh_joint leg_joint foot_joint),
+///                           clip v(rootx rootz rooty thigh_joint leg_joint foot_joint)
+///   hopper_paper        12: p and v of rootx rootz rooty thigh_joint leg_joint foot_joint
+///   walker2d            17: p(rootz rooty thigh_joint leg_joint foot_joint thigh_left_joint
+///                           leg_left_joint foot_left_joint), clip v(rootx + those 8)
+///   walker2d_paper      18: p and v of rootx rootz rooty and the six leg joints
+///
 /// Reward of one environment step (dt = frame_skip * timestep seconds), u = the applied
 /// (clamped) control, x = position of the task's forward joint:
 ///   r = forward_weight (x_after - x_before) / dt - control_cost_weight |u|^2

@@ -1,0 +1,143 @@
+// ./trpo bench sampler [--task T] [--steps N] [--repeats R]
+//
+// Environment steps per second on one thread, measured side by side in one run:
+//   raw      mj_step x frame skip, nothing else, replaying the random controls (clamped)
+//            of a sampler batch with mj_resetData at its episode boundaries, so both
+//            simulate the same kind of motion (the same controls, episodes as long);
+//   sampler  SinglePathSampler with a 64-64 tanh Gaussian policy in the loop
+//            (observation, policy, sampling, reward, termination, resets);
+//   vine     VineSampler (trunks + branches), simulator steps per second.
+// Each is run `repeats` times, interleaved; the best run of each counts (the machine is
+// shared, and interference only ever slows a run down).
+// Last line: BENCH sampler task=<T> raw_steps_per_s=<x> sampler_steps_per_s=<x> ratio=<x>
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "trpo_ros/sim/samplers.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+[[noreturn]] void usage(const char* problem) {
+  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R]\n",
+               problem);
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string task = "hopper";
+  int steps = 20000;
+  int repeats = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
+    if (arg == "--task") {
+      task = argv[++i];
+    } else if (arg == "--steps") {
+      steps = std::atoi(argv[++i]);
+    } else if (arg == "--repeats") {
+      repeats = std::atoi(argv[++i]);
+    } else {
+      usage(("unknown argument " + arg).c_str());
+    }
+  }
+  if (steps < 1 || repeats < 1) usage("--steps and --repeats must be positive");
+
+  trpo_ros::EnvironmentSettings settings;
+  settings.task = task;
+  settings.model_directory = TRPO_SOURCE_DIR "/urdf";
+  trpo_ros::Environment env(settings);
+  trpo_ros::PolicyArchitecture architecture;
+  architecture.distribution = env.isDiscrete() ? "categorical" : "gaussian";
+  architecture.observation_size = env.observationSize();
+  architecture.action_size = env.isDiscrete() ? env.numActions() : env.controlSize();
+  architecture.hidden_sizes = {64, 64};
+  trpo_ros::StochasticPolicy policy(architecture, 1);
+
+  trpo_ros::SinglePathSettings path_settings;
+  path_settings.num_steps = steps;
+  trpo_ros::SinglePathSampler sampler(&env, path_settings);
+  trpo_ros::PathBatch batch;
+  sampler.sample(&policy, &batch);  // warm-up; its controls and episodes drive the raw loop
+  Eigen::MatrixXd controls(env.controlSize(), steps);
+  std::vector<char> reset_before(static_cast<std::size_t>(steps), 0);
+  for (int t = 0; t < steps; ++t) {
+    env.task().controlFromAction(batch.actions.col(t), controls.col(t));
+    controls.col(t) = controls.col(t).cwiseMax(env.controlLow()).cwiseMin(env.controlHigh());
+  }
+  reset_before[0] = 1;
+  for (const int end : batch.segment_ends) {
+    if (end < steps) reset_before[static_cast<std::size_t>(end)] = 1;
+  }
+  const std::size_t episodes = batch.segment_ends.size();
+
+  trpo_ros::VineSettings vine_settings;
+  vine_settings.num_trunks = 2;
+  vine_settings.trunk_length = std::max(1, steps / 20);
+  vine_settings.q_values_per_batch = std::max(4, steps / 40);
+  vine_settings.actions_per_state = env.isDiscrete() ? env.numActions() : 4;
+  vine_settings.rollout_length = 100;
+  trpo_ros::VineSampler vine(&env, vine_settings);
+  trpo_ros::ExperienceBatch vine_batch;
+
+  const mjModel* model = env.model();
+  mjData* data = env.data();
+  const int frame_skip = env.task().frame_skip;
+
+  // The policy alone, on the batch's observations: its share of a sampler step.
+  Eigen::VectorXd noise = Eigen::VectorXd::Zero(policy.noiseSize());
+  Eigen::VectorXd distribution(policy.distributionSize()), action(policy.actionSize());
+  double best_policy_us = 1e30;
+
+  double best_raw = 0.0, best_sampler = 0.0, best_vine = 0.0;
+  for (int r = 0; r < repeats; ++r) {
+    Clock::time_point start = Clock::now();
+    for (int t = 0; t < steps; ++t) {
+      if (reset_before[static_cast<std::size_t>(t)]) mj_resetData(model, data);
+      for (int u = 0; u < model->nu; ++u) data->ctrl[u] = controls(u, t);
+      for (int k = 0; k < frame_skip; ++k) mj_step(model, data);
+    }
+    best_raw = std::max(best_raw, steps / secondsSince(start));
+
+    start = Clock::now();
+    sampler.sample(&policy, &batch);
+    best_sampler = std::max(best_sampler, batch.numSteps() / secondsSince(start));
+
+    start = Clock::now();
+    for (int t = 0; t < steps; ++t) policy.act(batch.observations.col(t), noise, distribution, action);
+    best_policy_us = std::min(best_policy_us, 1e6 * secondsSince(start) / steps);
+
+    start = Clock::now();
+    vine.sample(&policy, &vine_batch);
+    best_vine = std::max(best_vine, vine_batch.paths.simulator_steps / secondsSince(start));
+  }
+  const double ratio = best_sampler / best_raw;
+  std::printf("task %s, %d environment steps per run (frame skip %d), best of %d runs, one thread\n",
+              task.c_str(), steps, frame_skip, repeats);
+  std::printf("raw MuJoCo (mj_step x %d, the sampler's random controls, %zu episodes): %.0f env steps/s\n",
+              frame_skip, episodes, best_raw);
+  std::printf("single-path sampler (64-64 tanh Gaussian policy): %.0f env steps/s\n", best_sampler);
+  std::printf("of which the policy (act: normalise, 64-64 tanh network, sample): %.2f us per step\n",
+              best_policy_us);
+  std::printf("vine sampler (%d trunks x %d, %d states x %d branches x %d steps): %.0f simulator steps/s\n",
+              vine_settings.num_trunks, vine_settings.trunk_length, vine.numStates(),
+              vine_settings.actions_per_state, vine_settings.rollout_length, best_vine);
+  std::printf("BENCH sampler task=%s raw_steps_per_s=%.0f sampler_steps_per_s=%.0f ratio=%.3f\n",
+              task.c_str(), best_raw, best_sampler, ratio);
+  return 0;
+}
