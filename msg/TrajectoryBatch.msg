@@ -1,6 +1,7 @@
 # One batch of experience from one rollout worker, sampled with one policy version.
 # Matrices are flattened one sample after another (sample-major), dimensions given.
 uint32 policy_version
+uint32 request_id             # the learner's SampleRequest this batch answers
 string worker
 string task
 uint32 observation_size

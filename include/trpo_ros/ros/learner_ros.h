@@ -1,0 +1,185 @@
+#pragma once
+/// @file learner_ros.h
+/// LearnerRos (`learner_node`, default name /learner): the TRPO learner of the training
+/// graph. It owns a core Trainer (trainer.h) and, per iteration:
+///  1. gathers experience of the current policy version: it publishes (latched) a
+///     trpo_ros/SampleRequest on `~sample_request` asking each rollout worker for an
+///     equal share of the batch, and collects the trpo_ros/TrajectoryBatch answers on
+///     `trajectories` until the batch size is reached (single path: environment steps;
+///     vine: Q-values). While data is missing it asks again for the rest, split over the
+///     workers that answered: when all asked workers answered (a share is capped at
+///     ~max_request_steps), or when some answered and the others are late by more than
+///     max(1 s, twice the first answer's time) (a killed worker stays registered with the
+///     master, so lateness, not the publisher count, says it is gone). So workers may
+///     join or leave at any time. Batches of another version are dropped;
+///  2. runs ONE Trainer::update on the batches (sorted by request and worker, so the
+///     result does not depend on arrival order);
+///  3. appends a row to `<output>/progress.csv`, writes `<output>/checkpoint.bin` and
+///     `<output>/policy.trpo` (both atomically: a crash leaves the old file or the new
+///     one), then publishes the new policy on `policy` (latched) and the stats on
+///     `~stats`.
+/// An iteration fails, changing nothing, when no batch arrives for ~timeout seconds.
+///
+/// Services: `~update` (trpo_ros/Update: run N iterations now), `~save_policy`
+/// (trpo_ros/SavePolicy: write the current policy file anywhere). With ~auto the node
+/// trains until ~iterations are done, then shuts down (train.launch marks it required,
+/// so the launch ends with it).
+///
+/// Resume: when <output>/checkpoint.bin exists at start, the trainer is restored from it
+/// (bit-identical policy, value function, normaliser and counters), progress.csv is cut
+/// back to the checkpoint's iteration, and training continues from there.
+///
+/// Threads: services and the auto-training thread never block the trajectory
+/// subscriber, which has its own callback queue and spinner.
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+
+#include <trpo_ros/SampleRequest.h>
+#include <trpo_ros/SavePolicy.h>
+#include <trpo_ros/TrainingStats.h>
+#include <trpo_ros/TrajectoryBatch.h>
+#include <trpo_ros/Update.h>
+
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/core/trainer.h"
+#include "trpo_ros/ros/batch_conversions.h"
+
+namespace trpo_ros {
+
+/// Parameters of the learner, read once at start (private namespace; the config/*.yaml
+/// files document each knob).
+struct LearnerSettings {
+  std::string task = "cartpole";     ///< ~task: one of taskNames()
+  std::string model_directory;       ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  std::string mode = "single_path";  ///< ~mode: "single_path" or "vine"
+  int seed = 0;                      ///< ~seed: policy and value initialisation, FVP subsamples
+  bool auto_train = false;           ///< ~auto: train ~iterations by itself, then shut down
+  int iterations = 0;                ///< ~iterations: total; 0 = ceil(~total_steps / steps per iteration)
+  double total_steps = 1e6;          ///< ~total_steps: budget in environment steps when ~iterations is 0
+  std::string output;                ///< ~output: folder of progress.csv, policy and checkpoint ("": none)
+  double timeout = 60.0;             ///< ~timeout: seconds without any batch before an iteration fails
+  /// ~workers: rollout workers expected (train.launch sets it), over which the first
+  /// request is split; 0: the workers registered on the topic.
+  int workers = 0;
+
+  // Policy (~policy/...).
+  std::vector<int> hidden_sizes = {64, 64};  ///< ~policy/hidden_sizes: tanh layers; [] = linear
+  double initial_log_std = 0.0;              ///< ~policy/initial_log_std
+  double output_scale = 0.01;                ///< ~policy/output_scale: initial output-layer row norm
+  double observation_clip = 5.0;             ///< ~policy/observation_clip: normaliser clip
+
+  // Single path.
+  int batch_steps = 25000;         ///< ~batch_steps: environment steps per iteration
+  int max_request_steps = 50000;   ///< ~max_request_steps: most steps asked of one worker at once
+
+  // Vine (~vine/..., paper Table 2).
+  int vine_trunks = 16;             ///< ~vine/trunks: trunk rollouts per iteration
+  int vine_trunk_length = 1000;     ///< ~vine/trunk_length: environment steps per trunk
+  int vine_q_values = 2500;         ///< ~vine/q_values: rollout-set states x K per iteration
+  int vine_actions_per_state = 4;   ///< ~vine/actions_per_state: K (discrete: number of actions)
+  int vine_rollout_length = 100;    ///< ~vine/rollout_length: environment steps per branch
+
+  TrainerSettings trainer;  ///< ~gamma, ~gae_lambda, ~trpo/..., ~value_function/...
+};
+
+/// The learner node.
+class LearnerRos {
+ public:
+  /// Reads the settings, builds (or resumes) the trainer, publishes the current policy,
+  /// starts the trajectory spinner and, with ~auto, the training thread.
+  /// @throws std::invalid_argument, ModelError or PolicyFileError on bad settings or an
+  ///         unusable output folder (a checkpoint that does not fit is never overwritten).
+  LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node);
+  /// Stops the training thread and the spinner.
+  ~LearnerRos();
+  LearnerRos(const LearnerRos&) = delete;
+  LearnerRos& operator=(const LearnerRos&) = delete;
+
+  const LearnerSettings& settings() const { return settings_; }
+
+  /// One iteration: gather, update, write, publish. Serialised with other calls.
+  /// @return false with *error set (and nothing changed) if it failed.
+  bool runIteration(TrainingStats* stats, std::string* error);
+
+ private:
+  static LearnerSettings readSettings(const ros::NodeHandle& private_node);
+
+  /// Loads the checkpoint of ~output if there is one and cuts progress.csv to it.
+  void resumeOrStart();
+  /// The current policy as a file, with task, joints, bounds and version.
+  PolicyFileContents currentPolicy() const;
+  void publishPolicy();
+  void writeOutputs(const TrainingStats& stats);
+
+  /// Asks the workers for a batch of the current version and waits for it.
+  /// @return false with *error explaining why (timeout, shutdown) if it failed.
+  bool gather(std::vector<ExperienceBatch>* batches, double* seconds, std::string* error);
+  /// Publishes request `request_id` for `amount` (steps or Q-values) split over
+  /// `workers` (>= 1) workers. Caller holds data_mutex_.
+  void requestLocked(std::uint32_t request_id, std::uint64_t amount, std::uint64_t workers);
+  void publishIdle();
+  /// Environment steps (single path) or Q-values (vine) a batch contributes.
+  std::uint64_t amountOf(const TrajectoryBatch& msg) const;
+  std::uint64_t batchAmount() const;
+
+  void onTrajectories(const TrajectoryBatch::ConstPtr& msg);
+  bool onUpdate(Update::Request& request, Update::Response& response);
+  bool onSavePolicy(SavePolicy::Request& request, SavePolicy::Response& response);
+  void autoTrain();
+
+  LearnerSettings settings_;
+  BatchShape shape_;
+  std::vector<std::string> joint_names_;
+  Eigen::VectorXd action_low_, action_high_;
+  std::string progress_path_, checkpoint_path_, policy_path_;
+
+  std::mutex train_mutex_;  ///< one iteration at a time; guards trainer_ and the files
+  std::unique_ptr<Trainer> trainer_;
+  double wall_offset_ = 0.0;  ///< wall_seconds of the last row of a resumed run
+  ros::WallTime start_time_;
+
+  std::mutex policy_mutex_;  ///< guards policy_
+  PolicyFileContents policy_;  ///< the published policy, for ~save_policy
+
+  // The collection in progress, under data_mutex_.
+  std::mutex data_mutex_;
+  std::condition_variable data_arrived_;
+  bool collecting_ = false;
+  std::uint32_t collect_version_ = 0;
+  std::uint32_t request_id_ = 0;        ///< current request of this version
+  std::uint64_t collected_ = 0;         ///< amount gathered so far
+  std::vector<std::pair<std::pair<std::uint32_t, std::string>, ExperienceBatch>> batches_;
+  std::set<std::pair<std::uint32_t, std::string>> answered_;  ///< (request, worker)
+  ros::WallTime request_time_;             ///< when request_id_ was published
+  std::uint64_t expected_answers_ = 1;     ///< workers request_id_ was split over
+  std::uint64_t answers_this_request_ = 0;
+  double first_answer_seconds_ = 0.0;      ///< latency of the first answer to request_id_
+  ros::WallTime last_batch_time_;
+  std::uint64_t last_workers_ = 0;         ///< workers that answered the last gathering
+  std::uint64_t dropped_ = 0;  ///< batches of other versions or requests
+
+  std::thread auto_thread_;
+  bool stopping_ = false;
+
+  ros::CallbackQueue trajectory_queue_;
+  std::unique_ptr<ros::AsyncSpinner> trajectory_spinner_;
+  ros::Publisher policy_publisher_;
+  ros::Publisher request_publisher_;
+  ros::Publisher stats_publisher_;
+  ros::Subscriber trajectory_subscriber_;
+  ros::ServiceServer update_service_;
+  ros::ServiceServer save_policy_service_;
+};
+
+}  // namespace trpo_ros

@@ -1,0 +1,118 @@
+#pragma once
+/// @file rollout_ros.h
+/// RolloutRos (`rollout_node`, default names /rollout_0 ... /rollout_<N-1>): a rollout
+/// worker with its own MuJoCo instance, stepped in-process (a ROS round trip per
+/// simulator step would cost milliseconds; a MuJoCo step costs microseconds).
+///
+/// Protocol with the learner (learner_ros.h):
+///  - `policy` (trpo_ros/PolicyParams, latched by the learner): the policy to sample with.
+///  - `learner/sample_request` (trpo_ros/SampleRequest, latched): what to sample. Each
+///    request (policy_version, request_id) whose version equals the worker's policy is
+///    answered once, by ONE trpo_ros/TrajectoryBatch on `trajectories` (single path or
+///    vine, as the request says, sized by it). A new policy message forgets what was
+///    answered, so a restarted learner is served again.
+///  - `~rollout_from_state` (trpo_ros/RolloutFromState): K actions of the current policy
+///    at a saved state and their branch returns with common random numbers; the same
+///    request (state, K, horizon, seed) gives the same answer.
+///
+/// Seeds: batch b of a worker uses the sampler seed mix(~seed, policy_version,
+/// request_id) and the worker id as its noise stream, so workers never share noise and a
+/// run is reproducible given the learner's requests.
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <ros/ros.h>
+
+#include "trpo_ros/ros/sim_state_conversions.h"  // before the services using SimState
+#include <trpo_ros/PolicyParams.h>
+#include <trpo_ros/RolloutFromState.h>
+#include <trpo_ros/SampleRequest.h>
+#include <trpo_ros/TrajectoryBatch.h>
+
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/sim/environment.h"
+#include "trpo_ros/sim/samplers.h"
+
+namespace trpo_ros {
+
+/// Parameters of a rollout node, read once at start (private namespace).
+struct RolloutSettings {
+  std::string task = "cartpole";  ///< ~task: one of taskNames(); policies of another task are rejected
+  std::string model_directory;    ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  int seed = 0;                   ///< ~seed: base seed of every noise stream
+  int worker_id = 0;              ///< ~worker_id: noise stream of this worker (>= 0, unique per worker)
+  double gamma = 0.99;            ///< ~gamma: discount of ~rollout_from_state's branch returns
+  /// ~max_rollout_steps: bound on K x horizon of one ~rollout_from_state call.
+  int max_rollout_steps = 10000000;
+};
+
+/// The rollout node. Callbacks run in the thread that spins the global queue; sampling
+/// runs in a thread of its own, so a batch in progress never delays a callback.
+class RolloutRos {
+ public:
+  /// Reads the settings, loads the task's model (twice: one for batches, one for the
+  /// service) and starts the sampling thread.
+  /// @throws std::invalid_argument or ModelError (environment.h) on bad settings.
+  RolloutRos(ros::NodeHandle node, ros::NodeHandle private_node);
+  /// Stops and joins the sampling thread.
+  ~RolloutRos();
+  RolloutRos(const RolloutRos&) = delete;
+  RolloutRos& operator=(const RolloutRos&) = delete;
+
+  const RolloutSettings& settings() const { return settings_; }
+
+  /// Sampler seed of the batch answering (policy_version, request_id).
+  static std::uint64_t batchSeed(std::uint64_t seed, std::uint32_t policy_version,
+                                 std::uint32_t request_id);
+
+ private:
+  static RolloutSettings readSettings(const ros::NodeHandle& private_node);
+
+  void onPolicy(const PolicyParams::ConstPtr& msg);
+  void onSampleRequest(const SampleRequest::ConstPtr& msg);
+  bool onRolloutFromState(RolloutFromState::Request& request,
+                          RolloutFromState::Response& response);
+
+  /// Waits for requests and answers them until stop_ is set.
+  void samplingLoop();
+  /// One batch for `request` with `policy` into `msg`.
+  void sampleBatch(const SampleRequest& request, StochasticPolicy* policy,
+                   TrajectoryBatch* msg);
+  /// Throws std::invalid_argument unless `contents` is a policy for this task's
+  /// observation and action sizes.
+  void checkPolicyFits(const PolicyFileContents& contents) const;
+
+  RolloutSettings settings_;
+  std::string worker_name_;  ///< the node's name, sent with every batch
+
+  // Shared between the callbacks and the sampling thread, under mutex_.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::shared_ptr<const PolicyFileContents> policy_;  ///< latest policy received
+  std::uint64_t policy_serial_ = 0;                   ///< counts policy messages
+  SampleRequest request_;                             ///< latest request
+  bool answered_ = false;  ///< request_ was answered since the last policy message
+  bool stop_ = false;
+
+  // Sampling thread only.
+  std::unique_ptr<Environment> environment_;
+  std::thread sampling_thread_;
+
+  // ~rollout_from_state only (its own model, so it never disturbs a batch).
+  std::unique_ptr<Environment> service_environment_;
+  std::unique_ptr<VineSampler> service_sampler_;
+  std::unique_ptr<StochasticPolicy> service_policy_;
+  std::uint64_t service_policy_serial_ = 0;
+
+  ros::Publisher trajectory_publisher_;
+  ros::Subscriber policy_subscriber_;
+  ros::Subscriber request_subscriber_;
+  ros::ServiceServer rollout_service_;
+};
+
+}  // namespace trpo_ros

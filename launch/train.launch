@@ -1,0 +1,57 @@
+<launch>
+  <!-- Trains a policy with TRPO through the ROS graph (DESIGN.md): rollout nodes
+       /rollout_0 ... /rollout_N-1 send /trajectories to /learner, which publishes the
+       new /policy (latched) after every iteration.
+       roslaunch trpo_ros train.launch task:=cartpole iterations:=50 output:=/tmp/cartpole
+       rosservice call /learner/update "iterations: 1"     (with auto:=false)
+       Paper settings (Table 2): task:=hopper_paper mode:=vine
+         config:=$(rospack find trpo_ros)/config/paper_hopper_vine.yaml -->
+  <arg name="task" default="hopper"/>
+  <!-- single_path or vine (paper section 5) -->
+  <arg name="mode" default="single_path"/>
+  <arg name="workers" default="2"/>
+  <!-- true: the learner trains `iterations` iterations by itself, then the launch ends;
+       false: it waits for /learner/update calls. -->
+  <arg name="auto" default="true"/>
+  <!-- 0: the config's iterations -->
+  <arg name="iterations" default="0"/>
+  <!-- progress.csv, policy.trpo and checkpoint.trpo go here; an existing checkpoint
+       in it is resumed. -->
+  <arg name="output" default="$(optenv HOME /tmp)/trpo_ros/$(arg task)_$(arg mode)"/>
+  <arg name="seed" default="1"/>
+  <!-- Task and algorithm parameters, documented knob by knob. -->
+  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml"/>
+  <!-- true: also a simulator, a controller following /policy, robot_state_publisher
+       and rviz, to watch the latest policy while it trains. -->
+  <arg name="rviz" default="false"/>
+
+  <!-- The learner ends the launch when auto training is done (or fails to start). -->
+  <node pkg="trpo_ros" type="learner_node" name="learner" required="true" output="screen">
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="task" value="$(arg task)"/>
+    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="auto" value="$(arg auto)"/>
+    <param if="$(eval int(arg('iterations')) > 0)" name="iterations" value="$(arg iterations)"/>
+    <param name="output" value="$(arg output)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="workers" value="$(arg workers)"/>
+  </node>
+
+  <include file="$(dirname)/rollout_workers.launch">
+    <arg name="count" value="$(arg workers)"/>
+    <arg name="config" value="$(arg config)"/>
+    <arg name="task" value="$(arg task)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <group if="$(arg rviz)">
+    <include file="$(dirname)/sim.launch">
+      <arg name="task" value="$(arg task)"/>
+      <arg name="rviz" value="true"/>
+    </include>
+    <node pkg="trpo_ros" type="policy_node" name="controller" output="screen">
+      <param name="follow_topic" value="true"/>
+    </node>
+  </group>
+</launch>

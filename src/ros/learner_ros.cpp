@@ -1,0 +1,681 @@
+#include "trpo_ros/ros/learner_ros.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "trpo_ros/ros/parameters.h"
+#include "trpo_ros/ros/policy_conversions.h"
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+namespace {
+
+constexpr char kLog[] = "learner";
+
+// progress.csv columns, in order (docs: config/README.md).
+constexpr char kProgressHeader[] =
+    "iteration,policy_version,env_steps,episodes,wall_seconds,mean_return,kl,max_kl,entropy,"
+    "surrogate_before,surrogate_after,surrogate_improvement,expected_improvement,cg_iterations,"
+    "cg_residual,line_search_steps,step_accepted,value_loss,sampling_seconds,update_seconds";
+
+std::string join(const std::vector<int>& values) {
+  std::ostringstream out;
+  out << "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out << (i ? ", " : "") << values[i];
+  out << "]";
+  return out.str();
+}
+
+StepRule parseStepRule(const std::string& name) {
+  if (name == "trpo") return StepRule::kTrpo;
+  if (name == "natural_gradient") return StepRule::kNaturalGradientFixedStep;
+  if (name == "empirical_fisher") return StepRule::kEmpiricalFisher;
+  if (name == "max_kl") return StepRule::kMaxKl;
+  throw std::invalid_argument("~trpo/step_rule '" + name +
+                              "' is unknown: trpo, natural_gradient, empirical_fisher or max_kl");
+}
+
+void require(bool condition, const std::string& message) {
+  if (!condition) throw std::invalid_argument(message);
+}
+
+std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
+
+// "%.17g" keeps every double exact in the CSV.
+std::string number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+  return buffer;
+}
+
+std::string progressRow(const TrainingStats& s, double wall_seconds) {
+  std::ostringstream row;
+  row << s.iteration << ',' << s.policy_version << ',' << s.env_steps << ',' << s.episodes << ','
+      << number(wall_seconds) << ',' << number(s.mean_return) << ',' << number(s.kl) << ','
+      << number(s.max_kl) << ',' << number(s.entropy) << ',' << number(s.surrogate_before) << ','
+      << number(s.surrogate_after) << ',' << number(s.surrogate_improvement) << ','
+      << number(s.expected_improvement) << ',' << s.cg_iterations << ','
+      << number(s.cg_residual) << ',' << s.line_search_steps << ',' << (s.step_accepted ? 1 : 0)
+      << ',' << number(s.value_loss) << ',' << number(s.sampling_seconds) << ','
+      << number(s.update_seconds) << '\n';
+  return row.str();
+}
+
+// Appends `text` to `path` and forces it to disk; a header first if the file is new.
+void appendDurably(const std::string& path, const std::string& header, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw PolicyFileError(path + ": cannot open for appending");
+  std::string data = text;
+  if (::lseek(fd, 0, SEEK_END) == 0) data = header + "\n" + text;
+  const char* p = data.data();
+  std::size_t left = data.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd, p, left);
+    if (written <= 0) {
+      ::close(fd);
+      throw PolicyFileError(path + ": write failed");
+    }
+    p += written;
+    left -= static_cast<std::size_t>(written);
+  }
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!synced) throw PolicyFileError(path + ": fsync failed");
+}
+
+TrainingStats toStats(const IterationResult& r, double sampling_seconds) {
+  TrainingStats s;
+  s.iteration = static_cast<std::uint32_t>(r.iteration);
+  s.policy_version = r.policy_version;
+  s.env_steps = r.env_steps;
+  s.episodes = static_cast<std::uint32_t>(r.episodes);
+  s.mean_return = r.mean_return;
+  s.kl = r.trpo.mean_kl;
+  s.max_kl = r.trpo.max_kl;
+  s.entropy = r.trpo.entropy;
+  s.surrogate_before = r.trpo.surrogate_before;
+  s.surrogate_after = r.trpo.surrogate_after;
+  s.surrogate_improvement = r.trpo.actual_improvement;
+  s.expected_improvement = r.trpo.expected_improvement;
+  s.cg_iterations = static_cast<std::uint32_t>(r.trpo.cg_iterations);
+  s.cg_residual = r.trpo.cg_residual;
+  s.line_search_steps = static_cast<std::uint32_t>(r.trpo.line_search_steps);
+  s.step_accepted = r.trpo.accepted;
+  s.value_loss = r.value_loss;
+  s.sampling_seconds = sampling_seconds;
+  s.update_seconds = r.update_seconds;
+  return s;
+}
+
+}  // namespace
+
+LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
+  LearnerSettings s;
+  ParameterReader p(private_node);
+  p.read("task", &s.task);
+  p.read("model_directory", &s.model_directory);
+  p.read("mode", &s.mode);
+  p.read("seed", &s.seed);
+  p.read("auto", &s.auto_train);
+  p.read("iterations", &s.iterations);
+  p.read("total_steps", &s.total_steps);
+  p.read("output", &s.output);
+  p.read("timeout", &s.timeout);
+  p.read("workers", &s.workers);
+  p.read("policy/hidden_sizes", &s.hidden_sizes);
+  p.read("policy/initial_log_std", &s.initial_log_std);
+  p.read("policy/output_scale", &s.output_scale);
+  p.read("policy/observation_clip", &s.observation_clip);
+  p.read("batch_steps", &s.batch_steps);
+  p.read("max_request_steps", &s.max_request_steps);
+  p.read("vine/trunks", &s.vine_trunks);
+  p.read("vine/trunk_length", &s.vine_trunk_length);
+  p.read("vine/q_values", &s.vine_q_values);
+  p.read("vine/actions_per_state", &s.vine_actions_per_state);
+  p.read("vine/rollout_length", &s.vine_rollout_length);
+
+  TrainerSettings& t = s.trainer;
+  p.read("gamma", &t.gamma);
+  p.read("gae_lambda", &t.gae_lambda);
+  p.read("standardize_advantages", &t.standardize_advantages);
+  p.read("normalize_observations", &t.normalize_observations);
+  std::string step_rule = "trpo";
+  p.read("trpo/step_rule", &step_rule);
+  t.trpo.step_rule = parseStepRule(step_rule);
+  p.read("trpo/max_kl", &t.trpo.max_kl);
+  p.read("trpo/cg_iterations", &t.trpo.cg_iterations);
+  p.read("trpo/cg_residual_tol", &t.trpo.cg_residual_tol);
+  p.read("trpo/damping", &t.trpo.damping);
+  p.read("trpo/fvp_subsample", &t.trpo.fvp_subsample);
+  p.read("trpo/backtrack_ratio", &t.trpo.backtrack_ratio);
+  p.read("trpo/max_backtracks", &t.trpo.max_backtracks);
+  p.read("trpo/natural_step_size", &t.trpo.natural_step_size);
+  ValueFunctionSettings& v = t.value_function;
+  p.read("value_function/hidden_sizes", &v.hidden_sizes);
+  p.read("value_function/epochs", &v.epochs);
+  p.read("value_function/minibatch_size", &v.minibatch_size);
+  p.read("value_function/learning_rate", &v.learning_rate);
+
+  require(!s.model_directory.empty(),
+          "~model_directory is not set: give the folder of the MuJoCo models (the launch files "
+          "set it to $(find trpo_ros)/urdf)");
+  require(s.mode == "single_path" || s.mode == "vine",
+          "~mode must be single_path or vine, got '" + s.mode + "'");
+  require(s.seed >= 0, "~seed must be >= 0");
+  require(s.iterations >= 0, "~iterations must be >= 0 (0: from ~total_steps)");
+  require(std::isfinite(s.total_steps) && s.total_steps > 0.0, "~total_steps must be > 0");
+  require(std::isfinite(s.timeout) && s.timeout > 0.0, "~timeout must be > 0 seconds");
+  require(s.workers >= 0, "~workers must be >= 0 (0: those registered)");
+  require(s.batch_steps >= 1, "~batch_steps must be >= 1");
+  require(s.max_request_steps >= 1, "~max_request_steps must be >= 1");
+  require(s.vine_trunks >= 1 && s.vine_trunk_length >= 1 && s.vine_rollout_length >= 1 &&
+              s.vine_actions_per_state >= 1 && s.vine_q_values >= s.vine_actions_per_state,
+          "~vine/trunks, trunk_length, rollout_length and actions_per_state must be >= 1 and "
+          "~vine/q_values >= actions_per_state");
+  require(static_cast<double>(s.vine_q_values) / s.vine_actions_per_state <=
+              static_cast<double>(s.vine_trunks) * s.vine_trunk_length,
+          "~vine/q_values / actions_per_state (the rollout set) must not exceed the trunk "
+          "states, trunks x trunk_length");
+  for (int h : s.hidden_sizes) require(h >= 1, "~policy/hidden_sizes entries must be >= 1");
+  for (const std::string& name : p.unread()) {
+    ROS_WARN_STREAM_NAMED(kLog, "learner: parameter " << name << " is not a learner setting "
+                                                      << "(ignored; a typo in the config?)");
+  }
+  return s;
+}
+
+LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
+    : settings_(readSettings(private_node)), start_time_(ros::WallTime::now()) {
+  EnvironmentSettings environment_settings;
+  environment_settings.task = settings_.task;
+  environment_settings.model_directory = settings_.model_directory;
+  const Environment environment(environment_settings);
+  const Task& task = environment.task();
+  joint_names_ = task.observationJoints();
+  action_low_ = environment.controlLow();
+  action_high_ = environment.controlHigh();
+
+  PolicyArchitecture architecture;
+  architecture.distribution = environment.isDiscrete() ? "categorical" : "gaussian";
+  architecture.observation_size = environment.observationSize();
+  architecture.action_size =
+      environment.isDiscrete() ? environment.numActions() : environment.actionSize();
+  architecture.hidden_sizes = settings_.hidden_sizes;
+  architecture.initial_log_std = settings_.initial_log_std;
+  architecture.output_scale = settings_.output_scale;
+  architecture.observation_clip = settings_.observation_clip;
+  if (settings_.mode == "vine" && environment.isDiscrete()) {
+    require(settings_.vine_actions_per_state == environment.numActions(),
+            "~vine/actions_per_state must equal the " + std::to_string(environment.numActions()) +
+                " actions of task " + settings_.task + " (eq. 15: one branch per action)");
+  }
+  trainer_ = std::make_unique<Trainer>(architecture, settings_.trainer,
+                                       static_cast<std::uint64_t>(settings_.seed));
+  shape_.observation_size = trainer_->policy().observationSize();
+  shape_.action_size = trainer_->policy().actionSize();
+  shape_.distribution_size = trainer_->policy().distributionSize();
+
+  if (settings_.iterations == 0) {
+    const double per_iteration =
+        settings_.mode == "single_path"
+            ? settings_.batch_steps
+            : static_cast<double>(settings_.vine_trunks) * settings_.vine_trunk_length +
+                  static_cast<double>(settings_.vine_q_values) * settings_.vine_rollout_length;
+    settings_.iterations = static_cast<int>(std::ceil(settings_.total_steps / per_iteration));
+  }
+
+  ROS_INFO_STREAM_NAMED(
+      kLog, "learner: task " << settings_.task << " (" << architecture.distribution << ", "
+                             << architecture.observation_size << " observations, "
+                             << architecture.action_size << " actions), mode " << settings_.mode
+                             << ", seed " << settings_.seed << ", auto " << settings_.auto_train
+                             << ", iterations " << settings_.iterations << ", workers "
+                             << settings_.workers << ", output '"
+                             << settings_.output << "', timeout " << settings_.timeout << " s");
+  ROS_INFO_STREAM_NAMED(
+      kLog, "learner: policy hidden_sizes " << join(settings_.hidden_sizes) << " ("
+                                            << trainer_->policy().numParameters()
+                                            << " parameters), initial_log_std "
+                                            << settings_.initial_log_std << ", observation_clip "
+                                            << settings_.observation_clip);
+  if (settings_.mode == "single_path") {
+    ROS_INFO_STREAM_NAMED(kLog, "learner: batch_steps " << settings_.batch_steps
+                                                        << ", max_request_steps "
+                                                        << settings_.max_request_steps);
+  } else {
+    ROS_INFO_STREAM_NAMED(
+        kLog, "learner: vine trunks " << settings_.vine_trunks << " x "
+                                      << settings_.vine_trunk_length << " steps, q_values "
+                                      << settings_.vine_q_values << ", actions_per_state "
+                                      << settings_.vine_actions_per_state << ", rollout_length "
+                                      << settings_.vine_rollout_length);
+  }
+  const TrainerSettings& t = settings_.trainer;
+  ROS_INFO_STREAM_NAMED(
+      kLog, "learner: gamma " << t.gamma << ", gae_lambda " << t.gae_lambda << ", max_kl "
+                              << t.trpo.max_kl << ", cg_iterations " << t.trpo.cg_iterations
+                              << ", damping " << t.trpo.damping << ", fvp_subsample "
+                              << t.trpo.fvp_subsample << ", backtrack_ratio "
+                              << t.trpo.backtrack_ratio << ", max_backtracks "
+                              << t.trpo.max_backtracks << ", standardize_advantages "
+                              << t.standardize_advantages << ", normalize_observations "
+                              << t.normalize_observations << ", value_function hidden_sizes "
+                              << join(t.value_function.hidden_sizes) << ", epochs "
+                              << t.value_function.epochs);
+
+  resumeOrStart();
+
+  policy_publisher_ = node.advertise<PolicyParams>("policy", 1, true);
+  request_publisher_ = private_node.advertise<SampleRequest>("sample_request", 1, true);
+  stats_publisher_ = private_node.advertise<TrainingStats>("stats", 100);
+  publishIdle();
+  publishPolicy();
+
+  ros::NodeHandle trajectory_node(node);
+  trajectory_node.setCallbackQueue(&trajectory_queue_);
+  trajectory_subscriber_ =
+      trajectory_node.subscribe("trajectories", 16, &LearnerRos::onTrajectories, this);
+  trajectory_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &trajectory_queue_);
+  trajectory_spinner_->start();
+
+  update_service_ = private_node.advertiseService("update", &LearnerRos::onUpdate, this);
+  save_policy_service_ =
+      private_node.advertiseService("save_policy", &LearnerRos::onSavePolicy, this);
+  if (settings_.auto_train) auto_thread_ = std::thread(&LearnerRos::autoTrain, this);
+}
+
+LearnerRos::~LearnerRos() {
+  {
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    stopping_ = true;
+  }
+  data_arrived_.notify_all();
+  if (auto_thread_.joinable()) auto_thread_.join();
+  trajectory_spinner_->stop();
+}
+
+void LearnerRos::resumeOrStart() {
+  if (settings_.output.empty()) {
+    ROS_WARN_STREAM_NAMED(kLog, "learner: ~output is empty: no progress.csv, policy file or "
+                                "checkpoint will be written (use ~save_policy)");
+    return;
+  }
+  std::filesystem::create_directories(settings_.output);
+  const std::filesystem::path folder(settings_.output);
+  progress_path_ = (folder / "progress.csv").string();
+  checkpoint_path_ = (folder / "checkpoint.bin").string();
+  policy_path_ = (folder / "policy.trpo").string();
+
+  if (std::filesystem::exists(checkpoint_path_)) {
+    trainer_->loadCheckpoint(checkpoint_path_);
+    ROS_INFO_STREAM_NAMED(kLog, "learner: resumed from " << checkpoint_path_ << " at iteration "
+                                                         << trainer_->iteration()
+                                                         << ", policy version "
+                                                         << trainer_->policyVersion() << ", "
+                                                         << trainer_->envSteps()
+                                                         << " environment steps");
+  }
+  // Rows after the checkpoint's iteration (written just before a crash) are redone.
+  std::ifstream in(progress_path_);
+  if (in) {
+    std::string line, kept;
+    bool header = true, changed = false;
+    while (std::getline(in, line)) {
+      if (header) {
+        kept += line + "\n";
+        header = false;
+        continue;
+      }
+      if (in.eof()) {  // a last line without its newline was cut by a crash
+        changed = true;
+        break;
+      }
+      const std::uint64_t iteration = std::strtoull(line.c_str(), nullptr, 10);
+      if (iteration == 0 || iteration > trainer_->iteration()) {
+        changed = true;
+        continue;
+      }
+      kept += line + "\n";
+      std::istringstream fields(line);
+      std::string field;
+      for (int column = 0; column < 5 && std::getline(fields, field, ','); ++column) {
+        if (column == 4) wall_offset_ = std::strtod(field.c_str(), nullptr);
+      }
+    }
+    in.close();
+    if (changed) {
+      writeFileAtomically(progress_path_, std::vector<std::uint8_t>(kept.begin(), kept.end()));
+      ROS_INFO_STREAM_NAMED(kLog, "learner: cut " << progress_path_ << " back to iteration "
+                                                  << trainer_->iteration());
+    }
+  }
+  if (trainer_->iteration() > 0) savePolicyFile(policy_path_, currentPolicy());
+}
+
+PolicyFileContents LearnerRos::currentPolicy() const {
+  PolicyFileContents contents = policyFileContents(trainer_->policy());
+  contents.task = settings_.task;
+  contents.joint_names = joint_names_;
+  contents.action_low = action_low_;
+  contents.action_high = action_high_;
+  contents.policy_version = trainer_->policyVersion();
+  return contents;
+}
+
+void LearnerRos::publishPolicy() {
+  PolicyFileContents contents = currentPolicy();
+  policy_publisher_.publish(toMsg(contents));
+  std::lock_guard<std::mutex> lock(policy_mutex_);
+  policy_ = std::move(contents);
+}
+
+void LearnerRos::writeOutputs(const TrainingStats& stats) {
+  if (settings_.output.empty()) return;
+  const double wall = wall_offset_ + (ros::WallTime::now() - start_time_).toSec();
+  // Order matters for resume: the row first (cut back if the checkpoint never came),
+  // then the checkpoint, then the policy file (rewritten from the checkpoint on resume).
+  appendDurably(progress_path_, kProgressHeader, progressRow(stats, wall));
+  trainer_->saveCheckpoint(checkpoint_path_);
+  savePolicyFile(policy_path_, currentPolicy());
+}
+
+std::uint64_t LearnerRos::batchAmount() const {
+  return settings_.mode == "single_path" ? static_cast<std::uint64_t>(settings_.batch_steps)
+                                         : static_cast<std::uint64_t>(settings_.vine_q_values);
+}
+
+std::uint64_t LearnerRos::amountOf(const TrajectoryBatch& msg) const {
+  return settings_.mode == "single_path"
+             ? msg.num_steps
+             : static_cast<std::uint64_t>(msg.vine_states) * msg.vine_actions_per_state;
+}
+
+void LearnerRos::requestLocked(std::uint32_t request_id, std::uint64_t amount,
+                               std::uint64_t workers) {
+  SampleRequest request;
+  request.policy_version = collect_version_;
+  request.request_id = request_id;
+  request.mode = settings_.mode;
+  if (settings_.mode == "single_path") {
+    request.steps = static_cast<std::uint32_t>(
+        std::min<std::uint64_t>(settings_.max_request_steps, ceilDiv(amount, workers)));
+  } else {
+    const std::uint64_t k = settings_.vine_actions_per_state;
+    const std::uint64_t q = ceilDiv(ceilDiv(amount, workers), k) * k;
+    std::uint64_t trunks = std::max<std::uint64_t>(
+        1, ceilDiv(static_cast<std::uint64_t>(settings_.vine_trunks) * q, settings_.vine_q_values));
+    trunks = std::max(trunks, ceilDiv(q / k, settings_.vine_trunk_length));
+    request.vine_trunks = static_cast<std::uint32_t>(trunks);
+    request.vine_trunk_length = static_cast<std::uint32_t>(settings_.vine_trunk_length);
+    request.vine_q_values = static_cast<std::uint32_t>(q);
+    request.vine_actions_per_state = static_cast<std::uint32_t>(k);
+    request.vine_rollout_length = static_cast<std::uint32_t>(settings_.vine_rollout_length);
+    request.vine_gamma = settings_.trainer.gamma;
+  }
+  request_id_ = request_id;
+  request_time_ = ros::WallTime::now();
+  expected_answers_ = workers;
+  answers_this_request_ = 0;
+  first_answer_seconds_ = 0.0;
+  request_publisher_.publish(request);
+  ROS_DEBUG_STREAM_NAMED(kLog, "learner: version " << collect_version_ << " request "
+                                                   << request_id << " to " << workers
+                                                   << " workers for " << amount);
+}
+
+void LearnerRos::publishIdle() {
+  SampleRequest idle;
+  idle.policy_version = trainer_->policyVersion();
+  request_publisher_.publish(idle);
+}
+
+bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
+                        std::string* error) {
+  const ros::WallTime start = ros::WallTime::now();
+  const std::uint64_t needed = batchAmount();
+  const char* unit = settings_.mode == "single_path" ? "environment steps" : "Q-values";
+  bool ok = false;
+  {
+    std::unique_lock<std::mutex> lock(data_mutex_);
+    collecting_ = true;
+    collect_version_ = trainer_->policyVersion();
+    collected_ = 0;
+    batches_.clear();
+    answered_.clear();
+    dropped_ = 0;
+    last_batch_time_ = start;
+    // The master keeps listing a worker that was killed, so the registered publishers
+    // may overcount; the workers that answered last time are the better estimate.
+    const std::uint64_t publishers = std::max(1U, trajectory_subscriber_.getNumPublishers());
+    std::uint64_t workers = publishers;
+    if (last_workers_ > 0) {
+      workers = std::min(last_workers_, publishers);
+    } else if (settings_.workers > 0) {
+      workers = static_cast<std::uint64_t>(settings_.workers);
+    }
+    requestLocked(1, needed, workers);
+    while (true) {
+      if (collected_ >= needed) {
+        ok = true;
+        break;
+      }
+      if (stopping_ || !ros::ok()) {
+        *error = "the learner is shutting down";
+        break;
+      }
+      const ros::WallTime now = ros::WallTime::now();
+      if ((now - last_batch_time_).toSec() >= settings_.timeout) {
+        std::ostringstream message;
+        message << "no experience arrived for policy version " << collect_version_ << " within "
+                << settings_.timeout << " s (~timeout): got " << collected_ << " of " << needed
+                << " " << unit << " in " << batches_.size() << " batches; "
+                << trajectory_subscriber_.getNumPublishers()
+                << " rollout workers registered on " << trajectory_subscriber_.getTopic();
+        if (dropped_ > 0) message << "; " << dropped_ << " batches of other versions dropped";
+        if (trajectory_subscriber_.getNumPublishers() == 0) {
+          message << ". Start rollout nodes for task " << settings_.task
+                  << " (roslaunch trpo_ros train.launch starts them)";
+        }
+        *error = message.str();
+        break;
+      }
+      // Ask again for what is missing when every asked worker answered (a request is
+      // capped at ~max_request_steps), or when some answered and the others are late by
+      // more than twice the first answer's time: those are presumed gone, and their
+      // answers still count if they come.
+      const bool all_answered = answers_this_request_ >= expected_answers_;
+      const double straggler_wait = std::max(1.0, 2.0 * first_answer_seconds_);
+      const bool stalled = answers_this_request_ > 0 &&
+                           (now - last_batch_time_).toSec() >= straggler_wait;
+      if (all_answered || stalled) {
+        requestLocked(request_id_ + 1, needed - collected_, answers_this_request_);
+      }
+      data_arrived_.wait_for(lock, std::chrono::milliseconds(20));
+    }
+    collecting_ = false;
+    std::set<std::string> workers_seen;
+    for (const auto& entry : answered_) workers_seen.insert(entry.second);
+    last_workers_ = workers_seen.size();
+    std::sort(batches_.begin(), batches_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    batches->clear();
+    for (auto& entry : batches_) batches->push_back(std::move(entry.second));
+    batches_.clear();
+  }
+  publishIdle();
+  *seconds = (ros::WallTime::now() - start).toSec();
+  return ok;
+}
+
+void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
+  const auto key = std::make_pair(msg->request_id, msg->worker);
+  {
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    if (!collecting_ || msg->policy_version != collect_version_ || msg->request_id == 0 ||
+        msg->request_id > request_id_ || answered_.count(key)) {
+      ++dropped_;
+      ROS_DEBUG_STREAM_NAMED(kLog, "learner: dropped a batch of " << msg->worker << " (version "
+                                                                  << msg->policy_version
+                                                                  << ", request "
+                                                                  << msg->request_id << ")");
+      return;
+    }
+  }
+  ExperienceBatch batch;
+  try {
+    if (msg->task != settings_.task) {
+      throw std::invalid_argument("task is '" + msg->task + "', the learner trains '" +
+                                  settings_.task + "'");
+    }
+    checkShape(*msg, shape_);
+    const bool vine = settings_.mode == "vine";
+    if (vine && (msg->vine_states == 0 ||
+                 msg->vine_actions_per_state !=
+                     static_cast<std::uint32_t>(settings_.vine_actions_per_state))) {
+      throw std::invalid_argument("mode vine needs vine states with " +
+                                  std::to_string(settings_.vine_actions_per_state) +
+                                  " actions each");
+    }
+    if (!vine && (msg->vine_states != 0 || msg->num_steps == 0)) {
+      throw std::invalid_argument("mode single_path needs steps and no vine data");
+    }
+    batch = fromMsg(*msg);
+  } catch (const std::invalid_argument& error) {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(5.0, kLog, "learner: rejected a batch of " << msg->worker
+                                                                            << ": "
+                                                                            << error.what());
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    if (!collecting_ || msg->policy_version != collect_version_ || answered_.count(key)) return;
+    answered_.insert(key);
+    last_batch_time_ = ros::WallTime::now();
+    if (msg->request_id == request_id_ && answers_this_request_++ == 0) {
+      first_answer_seconds_ = (last_batch_time_ - request_time_).toSec();
+    }
+    collected_ += amountOf(*msg);
+    batches_.emplace_back(key, std::move(batch));
+  }
+  data_arrived_.notify_all();
+}
+
+bool LearnerRos::runIteration(TrainingStats* stats, std::string* error) {
+  std::lock_guard<std::mutex> lock(train_mutex_);
+  std::vector<ExperienceBatch> batches;
+  double sampling_seconds = 0.0;
+  if (!gather(&batches, &sampling_seconds, error)) return false;
+  IterationResult result;
+  try {
+    result = trainer_->update(batches);
+  } catch (const std::invalid_argument& e) {
+    *error = std::string("the update rejected the batch: ") + e.what();
+    return false;
+  }
+  *stats = toStats(result, sampling_seconds);
+  bool ok = true;
+  try {
+    writeOutputs(*stats);
+  } catch (const std::invalid_argument& e) {  // PolicyFileError: I/O
+    *error = std::string("iteration done, but writing the output failed: ") + e.what();
+    ok = false;
+  }
+  publishPolicy();
+  stats_publisher_.publish(*stats);
+  ROS_INFO_STREAM_NAMED(kLog, "learner: iteration " << stats->iteration << ": return "
+                                                    << stats->mean_return << " ("
+                                                    << stats->episodes << " episodes), kl "
+                                                    << stats->kl << ", entropy "
+                                                    << stats->entropy << ", "
+                                                    << (stats->step_accepted ? "accepted"
+                                                                             : "rejected")
+                                                    << ", " << stats->env_steps
+                                                    << " steps, sampling "
+                                                    << stats->sampling_seconds << " s, update "
+                                                    << stats->update_seconds << " s");
+  return ok;
+}
+
+bool LearnerRos::onUpdate(Update::Request& request, Update::Response& response) {
+  const std::uint32_t iterations = std::max<std::uint32_t>(1, request.iterations);
+  response.success = true;
+  for (std::uint32_t i = 0; i < iterations; ++i) {
+    TrainingStats stats;
+    std::string error;
+    if (!runIteration(&stats, &error)) {
+      response.success = false;
+      response.message = "iteration " + std::to_string(i + 1) + " of " +
+                         std::to_string(iterations) + " failed: " + error;
+      ROS_ERROR_STREAM_NAMED(kLog, "learner: update: " << response.message);
+      return true;
+    }
+    response.stats.push_back(stats);
+  }
+  const TrainingStats& last = response.stats.back();
+  std::ostringstream message;
+  message << iterations << " iteration" << (iterations > 1 ? "s" : "") << " done: policy version "
+          << last.policy_version << ", mean return " << last.mean_return << ", "
+          << last.env_steps << " environment steps";
+  response.message = message.str();
+  return true;
+}
+
+bool LearnerRos::onSavePolicy(SavePolicy::Request& request, SavePolicy::Response& response) {
+  response.success = false;
+  if (request.path.empty()) {
+    response.message = "path is empty";
+    return true;
+  }
+  PolicyFileContents contents;
+  {
+    std::lock_guard<std::mutex> lock(policy_mutex_);
+    contents = policy_;
+  }
+  try {
+    savePolicyFile(request.path, contents);
+    response.success = true;
+    response.message = "saved policy version " + std::to_string(contents.policy_version) +
+                       " to " + request.path;
+  } catch (const std::invalid_argument& error) {
+    response.message = error.what();
+    ROS_ERROR_STREAM_NAMED(kLog, "learner: save_policy: " << error.what());
+  }
+  return true;
+}
+
+void LearnerRos::autoTrain() {
+  while (ros::ok()) {
+    {
+      std::lock_guard<std::mutex> lock(data_mutex_);
+      if (stopping_) return;
+    }
+    std::uint64_t done = 0;
+    {
+      std::lock_guard<std::mutex> lock(train_mutex_);
+      done = trainer_->iteration();
+    }
+    if (done >= static_cast<std::uint64_t>(settings_.iterations)) {
+      ROS_INFO_STREAM_NAMED(kLog, "learner: trained " << done << " iterations; policy in '"
+                                                      << policy_path_ << "'; shutting down");
+      ros::requestShutdown();
+      return;
+    }
+    TrainingStats stats;
+    std::string error;
+    if (!runIteration(&stats, &error)) {
+      ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying");
+    }
+  }
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,69 @@
+// The training graph of train.launch on cart-pole (2 rollout nodes, learner by hand):
+// /learner/update trains (the return improves, the policy version advances), and after
+// a rollout node is killed the next update still succeeds with the one left.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <trpo_ros/PolicyParams.h>
+#include <trpo_ros/TrainingStats.h>
+
+#include "deploy_helpers.h"
+#include "train_helpers.h"
+
+namespace trpo_ros {
+namespace {
+
+TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
+  ros::NodeHandle node;
+  ASSERT_TRUE(ros::service::waitForService("/learner/update", ros::Duration(30.0)));
+
+  std::vector<PolicyParams> policies;
+  ros::Subscriber policy_subscriber = node.subscribe<PolicyParams>(
+      "/policy", 10, [&](const PolicyParams::ConstPtr& msg) { policies.push_back(*msg); });
+  ASSERT_TRUE(test::spinUntil([&] { return !policies.empty(); }, 10.0));
+  EXPECT_EQ(policies.back().version, 0U);
+  EXPECT_EQ(policies.back().task, "cartpole");
+
+  // Several calls of two iterations each.
+  std::vector<TrainingStats> stats;
+  for (int call = 0; call < 4; ++call) {
+    Update update;
+    ASSERT_TRUE(test::callUpdate(2, &update));
+    ASSERT_TRUE(update.response.success) << update.response.message;
+    ASSERT_EQ(update.response.stats.size(), 2U);
+    for (const TrainingStats& s : update.response.stats) stats.push_back(s);
+  }
+  for (std::size_t i = 0; i < stats.size(); ++i) {
+    EXPECT_EQ(stats[i].iteration, i + 1);
+    EXPECT_EQ(stats[i].policy_version, i + 1);
+    EXPECT_EQ(stats[i].env_steps, 4000U * (i + 1));  // batch_steps of config/cartpole.yaml
+    EXPECT_GT(stats[i].episodes, 0U);
+    EXPECT_TRUE(std::isfinite(stats[i].mean_return));
+    EXPECT_LE(stats[i].kl, 0.01 * (1 + 1e-9));  // max_kl of the config
+  }
+  // A random linear policy balances for about 20 steps; 8 iterations of TRPO several
+  // times longer (500 is the episode limit).
+  EXPECT_GT(stats.back().mean_return, 3.0 * stats.front().mean_return)
+      << "first " << stats.front().mean_return << ", last " << stats.back().mean_return;
+  ASSERT_TRUE(test::spinUntil([&] { return policies.back().version == 8U; }, 5.0));
+
+  // A worker dies without unregistering; the next update uses the other one.
+  ASSERT_TRUE(test::killNode("/rollout_1"));
+  for (int call = 0; call < 2; ++call) {
+    Update update;
+    ASSERT_TRUE(test::callUpdate(1, &update));
+    ASSERT_TRUE(update.response.success) << update.response.message;
+    ASSERT_EQ(update.response.stats.size(), 1U);
+    EXPECT_EQ(update.response.stats[0].policy_version, 9U + call);
+    EXPECT_EQ(update.response.stats[0].env_steps, 4000U * (9 + call));
+  }
+  ASSERT_TRUE(test::spinUntil([&] { return policies.back().version == 10U; }, 5.0));
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) { return trpo_ros::test::testMain(argc, argv, "train_graph_test"); }
