@@ -38,7 +38,8 @@ double medianMs(const std::function<void()>& run, int repeats = kRepeats) {
   for (int i = 0; i < repeats; ++i) {
     const auto start = std::chrono::steady_clock::now();
     run();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
@@ -51,7 +52,9 @@ TrpoBatch hopperBatch(const StochasticPolicy& policy, const Eigen::VectorXd& the
   std::normal_distribution<double> normal;
   TrpoBatch batch;
   batch.observations.resize(policy.observationSize(), kSamples);
-  for (Eigen::Index j = 0; j < batch.observations.size(); ++j) batch.observations.data()[j] = normal(engine);
+  for (Eigen::Index j = 0; j < batch.observations.size(); ++j) {
+    batch.observations.data()[j] = normal(engine);
+  }
   policy.distributions(theta, batch.observations, &batch.old_distributions);
   batch.actions.resize(policy.actionSize(), kSamples);
   batch.advantages.resize(kSamples);
@@ -86,7 +89,8 @@ int main() {
   const TrpoBatch batch = hopperBatch(policy, theta_old);
 
   Eigen::VectorXd gradient;
-  const double grad_ms = medianMs([&] { trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient); });
+  const double grad_ms =
+      medianMs([&] { trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient); });
 
   TrpoSettings settings;  // paper defaults: delta 0.01, 10 CG iterations, 10% FVP
   FisherSettings fisher;
@@ -116,19 +120,23 @@ int main() {
   exact.fvp_subsample = 1.0;
   const double update_full_double_ms = update(exact);
 
-  std::printf("policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; %d repeats, median\n",
-              policy.numParameters(), kSamples, kRepeats);
-  for (const auto& [name, s] : {std::make_pair("10%", stats_sub), std::make_pair("full", stats_full)}) {
-    std::printf("update (FVP on %s, %d states): accepted=%d cg_iterations=%d line_search_steps=%d "
-                "kl=%.5f surrogate %+.5f -> %+.5f\n",
-                name, s.fvp_states, s.accepted, s.cg_iterations, s.line_search_steps, s.mean_kl,
-                s.surrogate_before, s.surrogate_after);
+  std::printf(
+      "policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; %d repeats, median\n",
+      policy.numParameters(), kSamples, kRepeats);
+  for (const auto& [name, s] :
+       {std::make_pair("10%", stats_sub), std::make_pair("full", stats_full)}) {
+    std::printf(
+        "update (FVP on %s, %d states): accepted=%d cg_iterations=%d line_search_steps=%d "
+        "kl=%.5f surrogate %+.5f -> %+.5f\n",
+        name, s.fvp_states, s.accepted, s.cg_iterations, s.line_search_steps, s.mean_kl,
+        s.surrogate_before, s.surrogate_after);
   }
   std::printf("FVP in double instead of float: update_ms=%.2f update_full_ms=%.2f\n",
               update_double_ms, update_full_double_ms);
-  std::printf("BENCH update samples=%d params=%d grad_ms=%.2f fvp_ms=%.2f update_ms=%.2f "
-              "update_full_ms=%.2f update_over_grad=%.2f\n",
-              kSamples, policy.numParameters(), grad_ms, fvp_ms, update_ms, update_full_ms,
-              update_ms / grad_ms);
+  std::printf(
+      "BENCH update samples=%d params=%d grad_ms=%.2f fvp_ms=%.2f update_ms=%.2f "
+      "update_full_ms=%.2f update_over_grad=%.2f\n",
+      kSamples, policy.numParameters(), grad_ms, fvp_ms, update_ms, update_full_ms,
+      update_ms / grad_ms);
   return 0;
 }

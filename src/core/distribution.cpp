@@ -18,10 +18,9 @@ void ensureSize(Eigen::PlainObjectBase<Derived>* m, Eigen::Index rows, Eigen::In
 template <typename A, typename B>
 void checkSameShape(const A& a, const B& b, const char* what) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) {
-    throw std::invalid_argument(std::string(what) + ": shapes differ (" +
-                                std::to_string(a.rows()) + "x" + std::to_string(a.cols()) +
-                                " vs " + std::to_string(b.rows()) + "x" +
-                                std::to_string(b.cols()) + ")");
+    throw std::invalid_argument(std::string(what) + ": shapes differ (" + std::to_string(a.rows()) +
+                                "x" + std::to_string(a.cols()) + " vs " + std::to_string(b.rows()) +
+                                "x" + std::to_string(b.cols()) + ")");
   }
 }
 
@@ -36,9 +35,8 @@ double logSumExp(const Column& z) {
 
 void Distribution::checkParamRows(Eigen::Index rows, const char* what) const {
   if (rows != paramSize()) {
-    throw std::invalid_argument(name() + " " + what + ": parameters have " +
-                                std::to_string(rows) + " rows, expected " +
-                                std::to_string(paramSize()));
+    throw std::invalid_argument(name() + " " + what + ": parameters have " + std::to_string(rows) +
+                                " rows, expected " + std::to_string(paramSize()));
   }
 }
 
@@ -46,10 +44,9 @@ void Distribution::checkActions(const Eigen::Ref<const Eigen::MatrixXd>& params,
                                 const Eigen::Ref<const Eigen::MatrixXd>& actions) const {
   checkParams(params, "logProb");
   if (actions.rows() != actionSize() || actions.cols() != params.cols()) {
-    throw std::invalid_argument(name() + ": actions are " + std::to_string(actions.rows()) +
-                                "x" + std::to_string(actions.cols()) + ", expected " +
-                                std::to_string(actionSize()) + "x" +
-                                std::to_string(params.cols()));
+    throw std::invalid_argument(name() + ": actions are " + std::to_string(actions.rows()) + "x" +
+                                std::to_string(actions.cols()) + ", expected " +
+                                std::to_string(actionSize()) + "x" + std::to_string(params.cols()));
   }
 }
 
@@ -143,7 +140,8 @@ void gaussianFisherProduct(int d, const Eigen::Ref<const Eigen::Matrix<Scalar, -
                            Eigen::Matrix<Scalar, -1, -1>* out) {
   checkSameShape(params, vectors, "DiagonalGaussian::fisherProduct");
   ensureSize(out, params.rows(), params.cols());
-  out->topRows(d).array() = vectors.topRows(d).array() * (Scalar(-2) * params.bottomRows(d).array()).exp();
+  out->topRows(d).array() =
+      vectors.topRows(d).array() * (Scalar(-2) * params.bottomRows(d).array()).exp();
   out->bottomRows(d) = Scalar(2) * vectors.bottomRows(d);
 }
 
@@ -163,7 +161,8 @@ void DiagonalGaussian::fisherProduct(const Eigen::Ref<const Eigen::MatrixXf>& pa
   gaussianFisherProduct<float>(dimension_, params, vectors, out);
 }
 
-Eigen::MatrixXd DiagonalGaussian::fisherMatrix(const Eigen::Ref<const Eigen::VectorXd>& params) const {
+Eigen::MatrixXd DiagonalGaussian::fisherMatrix(
+    const Eigen::Ref<const Eigen::VectorXd>& params) const {
   checkParams(params, "fisherMatrix");
   const int d = dimension_;
   Eigen::VectorXd diagonal(2 * d);
@@ -178,10 +177,9 @@ void DiagonalGaussian::sample(const Eigen::Ref<const Eigen::VectorXd>& params,
   checkParams(params, "sample");
   const int d = dimension_;
   if (noise.size() != d || action.size() != d) {
-    throw std::invalid_argument("DiagonalGaussian::sample: noise and action need " +
-                                std::to_string(d) + " entries, got " +
-                                std::to_string(noise.size()) + " and " +
-                                std::to_string(action.size()));
+    throw std::invalid_argument(
+        "DiagonalGaussian::sample: noise and action need " + std::to_string(d) + " entries, got " +
+        std::to_string(noise.size()) + " and " + std::to_string(action.size()));
   }
   action.array() = params.head(d).array() + params.tail(d).array().exp() * noise.array();
 }

@@ -44,13 +44,15 @@ BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
                                 std::to_string(settings.damping));
   }
   if (batch.observations.rows() != policy.observationSize()) {
-    throw std::invalid_argument("FisherVectorProduct: observations have " +
-                                std::to_string(batch.observations.rows()) + " rows, the policy takes " +
-                                std::to_string(policy.observationSize()));
+    throw std::invalid_argument(
+        "FisherVectorProduct: observations have " + std::to_string(batch.observations.rows()) +
+        " rows, the policy takes " + std::to_string(policy.observationSize()));
   }
   const int m = static_cast<int>(states_.size());
   Matrix observations(batch.observations.rows(), m);
-  for (int i = 0; i < m; ++i) observations.col(i) = batch.observations.col(states_[i]).template cast<Scalar>();
+  for (int i = 0; i < m; ++i) {
+    observations.col(i) = batch.observations.col(states_[i]).template cast<Scalar>();
+  }
   policy.distributions(theta_old_, observations, &workspace_, &old_params_);
 
   if (settings.kind == FisherKind::kEmpirical) {
@@ -109,7 +111,8 @@ void BasicFisherVectorProduct<Scalar>::apply(const Eigen::Ref<const Eigen::Vecto
 
 template <typename Scalar>
 LinearOperator BasicFisherVectorProduct<Scalar>::asOperator() {
-  return [this](const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) { apply(v, out); };
+  return
+      [this](const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) { apply(v, out); };
 }
 
 template class BasicFisherVectorProduct<double>;

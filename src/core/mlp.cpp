@@ -58,8 +58,9 @@ Mlp::Mlp(const MlpLayout& layout) : layout_(layout) {
   }
   sizes_.push_back(layout.input_size);
   for (int h : layout.hidden_sizes) {
-    if (h < 1) throw std::invalid_argument("Mlp: hidden layer size must be positive, got " +
-                                           std::to_string(h));
+    if (h < 1)
+      throw std::invalid_argument("Mlp: hidden layer size must be positive, got " +
+                                  std::to_string(h));
     sizes_.push_back(h);
   }
   sizes_.push_back(layout.output_size);
@@ -116,14 +117,10 @@ void Mlp::forwardImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
   }
   const Eigen::Index n = inputs.cols();
   const int layers = numLayers();
+  // Only the activations here: vjp and jvp size their own scratch on first use, so a
+  // forward-only pass (the line search) touches a third of the memory.
   workspace->layer_inputs.resize(layers);
-  workspace->cotangents.resize(layers);
-  workspace->tangents.resize(layers);
-  for (int l = 0; l < layers; ++l) {
-    ensureSize(&workspace->layer_inputs[l], layerInputSize(l), n);
-    ensureSize(&workspace->cotangents[l], layerOutputSize(l), n);
-    ensureSize(&workspace->tangents[l], layerOutputSize(l), n);
-  }
+  for (int l = 0; l < layers; ++l) ensureSize(&workspace->layer_inputs[l], layerInputSize(l), n);
   workspace->batch_size = static_cast<int>(n);
   ensureSize(outputs, outputSize(), n);
   if (n == 0) return;
@@ -139,7 +136,8 @@ void Mlp::forwardImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
     out.colwise() += b;
     // tanh(h) = 1 - 2 / (exp(2h) + 1): Eigen vectorises exp but not tanh for double,
     // and this form is 3x faster at an absolute error below 1e-15 (exp overflow gives 1).
-    if (l + 1 < layers) out.array() = Scalar(1) - Scalar(2) / ((Scalar(2) * out.array()).exp() + Scalar(1));
+    if (l + 1 < layers)
+      out.array() = Scalar(1) - Scalar(2) / ((Scalar(2) * out.array()).exp() + Scalar(1));
   }
 }
 
@@ -157,6 +155,10 @@ void Mlp::vjpImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
   }
   if (gradient->size() != num_parameters_) gradient->resize(num_parameters_);
   const int layers = numLayers();
+  workspace->cotangents.resize(layers);
+  for (int l = 0; l < layers; ++l) {
+    ensureSize(&workspace->cotangents[l], layerOutputSize(l), workspace->batch_size);
+  }
   workspace->cotangents[layers - 1] = output_cotangents;
   for (int l = layers - 1; l >= 0; --l) {
     const int rows = layerOutputSize(l);
@@ -201,6 +203,10 @@ void Mlp::jvpImpl(const Eigen::Ref<const Vector<Scalar>>& theta,
   }
   const int layers = numLayers();
   ensureSize(output_tangents, outputSize(), workspace->batch_size);
+  workspace->tangents.resize(layers - 1);  // the last layer's tangent is output_tangents
+  for (int l = 0; l + 1 < layers; ++l) {
+    ensureSize(&workspace->tangents[l], layerOutputSize(l), workspace->batch_size);
+  }
   for (int l = 0; l < layers; ++l) {
     const int rows = layerOutputSize(l);
     const int cols = layerInputSize(l);

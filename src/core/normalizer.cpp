@@ -71,9 +71,8 @@ void ObservationNormalizer::normalizeBatch(const Eigen::Ref<const Eigen::MatrixX
                                 std::to_string(size()));
   }
   out->resize(raw.rows(), raw.cols());
-  out->array() = ((raw.colwise() - mean_).array().colwise() * inv_scale_.array())
-                     .max(-clip_)
-                     .min(clip_);
+  out->array() =
+      ((raw.colwise() - mean_).array().colwise() * inv_scale_.array()).max(-clip_).min(clip_);
 }
 
 NormalizerState ObservationNormalizer::state() const {
@@ -93,8 +92,9 @@ void ObservationNormalizer::setState(const NormalizerState& state) {
                                 std::to_string(state.std.size()));
   }
   if (!state.mean.allFinite() || !state.std.allFinite() || (state.std.array() < 0.0).any()) {
-    throw std::invalid_argument("ObservationNormalizer::setState: mean and std must be finite, "
-                                "std non-negative");
+    throw std::invalid_argument(
+        "ObservationNormalizer::setState: mean and std must be finite, "
+        "std non-negative");
   }
   if (!(state.count >= 0.0) || !(state.clip > 0.0)) {
     throw std::invalid_argument("ObservationNormalizer::setState: count must be >= 0 and clip > 0");

@@ -50,9 +50,10 @@ void StochasticPolicy::setTheta(const Eigen::Ref<const Eigen::VectorXd>& theta) 
   theta_ = theta;
 }
 
-void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                     const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
-                                     Eigen::MatrixXd* params) const {
+void StochasticPolicy::distributions(
+    const Eigen::Ref<const Eigen::VectorXd>& theta,
+    const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
+    Eigen::MatrixXd* params) const {
   PolicyWorkspace workspace;
   distributions(theta, normalized_observations, &workspace, params);
 }
@@ -105,7 +106,8 @@ template <typename Scalar>
 void StochasticPolicy::distributionVjpImpl(
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& cotangents,
-    BasicPolicyWorkspace<Scalar>* workspace, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const {
+    BasicPolicyWorkspace<Scalar>* workspace,
+    Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const {
   checkTheta(theta.size(), "distributionVjp");
   if (cotangents.rows() != distributionSize()) {
     throw std::invalid_argument("StochasticPolicy::distributionVjp: cotangents have " +
@@ -125,15 +127,17 @@ void StochasticPolicy::distributionVjpImpl(
   gradient->tail(d) = cotangents.bottomRows(d).rowwise().sum();
 }
 
-void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXd>& theta,
-                                     const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations,
-                                     PolicyWorkspace* workspace, Eigen::MatrixXd* params) const {
+void StochasticPolicy::distributions(
+    const Eigen::Ref<const Eigen::VectorXd>& theta,
+    const Eigen::Ref<const Eigen::MatrixXd>& normalized_observations, PolicyWorkspace* workspace,
+    Eigen::MatrixXd* params) const {
   distributionsImpl<double>(theta, normalized_observations, workspace, params);
 }
 
-void StochasticPolicy::distributions(const Eigen::Ref<const Eigen::VectorXf>& theta,
-                                     const Eigen::Ref<const Eigen::MatrixXf>& normalized_observations,
-                                     PolicyWorkspaceF* workspace, Eigen::MatrixXf* params) const {
+void StochasticPolicy::distributions(
+    const Eigen::Ref<const Eigen::VectorXf>& theta,
+    const Eigen::Ref<const Eigen::MatrixXf>& normalized_observations, PolicyWorkspaceF* workspace,
+    Eigen::MatrixXf* params) const {
   distributionsImpl<float>(theta, normalized_observations, workspace, params);
 }
 
@@ -153,13 +157,15 @@ void StochasticPolicy::distributionJvp(const Eigen::Ref<const Eigen::VectorXf>& 
 
 void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXd>& theta,
                                        const Eigen::Ref<const Eigen::MatrixXd>& cotangents,
-                                       PolicyWorkspace* workspace, Eigen::VectorXd* gradient) const {
+                                       PolicyWorkspace* workspace,
+                                       Eigen::VectorXd* gradient) const {
   distributionVjpImpl<double>(theta, cotangents, workspace, gradient);
 }
 
 void StochasticPolicy::distributionVjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
                                        const Eigen::Ref<const Eigen::MatrixXf>& cotangents,
-                                       PolicyWorkspaceF* workspace, Eigen::VectorXf* gradient) const {
+                                       PolicyWorkspaceF* workspace,
+                                       Eigen::VectorXf* gradient) const {
   distributionVjpImpl<float>(theta, cotangents, workspace, gradient);
 }
 

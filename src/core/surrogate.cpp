@@ -56,11 +56,12 @@ Surrogate::Surrogate(const Distribution& distribution, const TrpoBatch& batch)
     }
   }
   Eigen::MatrixXd storage;
-  distribution.logProb(perSample(batch.old_distributions, &storage), batch.actions, &old_log_probs_);
+  distribution.logProb(perSample(batch.old_distributions, &storage), batch.actions,
+                       &old_log_probs_);
 }
 
-Eigen::Ref<const Eigen::MatrixXd> Surrogate::perSample(const Eigen::Ref<const Eigen::MatrixXd>& params,
-                                                       Eigen::MatrixXd* storage) const {
+Eigen::Ref<const Eigen::MatrixXd> Surrogate::perSample(
+    const Eigen::Ref<const Eigen::MatrixXd>& params, Eigen::MatrixXd* storage) const {
   const int k = batch_.actions_per_state;
   if (k == 1) return params;
   storage->resize(params.rows(), params.cols() * k);

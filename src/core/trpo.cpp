@@ -19,9 +19,9 @@ void checkTheta(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::Ve
   }
   if (!theta.allFinite()) throw std::invalid_argument("trpoUpdate: theta has a non-finite entry");
   if (batch.observations.rows() != policy.observationSize()) {
-    throw std::invalid_argument("trpoUpdate: observations have " +
-                                std::to_string(batch.observations.rows()) +
-                                " rows, the policy takes " + std::to_string(policy.observationSize()));
+    throw std::invalid_argument(
+        "trpoUpdate: observations have " + std::to_string(batch.observations.rows()) +
+        " rows, the policy takes " + std::to_string(policy.observationSize()));
   }
   if (!batch.observations.allFinite()) {
     throw std::invalid_argument("trpoUpdate: the batch has a non-finite observation");
@@ -64,7 +64,8 @@ void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& thet
 }  // namespace
 
 double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
-                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient) {
+                         const Eigen::Ref<const Eigen::VectorXd>& theta,
+                         Eigen::VectorXd* gradient) {
   checkTheta(policy, theta, batch);
   const Surrogate surrogate(policy.distribution(), batch);
   PolicyWorkspace workspace;
@@ -120,9 +121,11 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   cg_settings.residual_tolerance = settings.cg_residual_tol;
   ConjugateGradientResult cg;
   if (settings.fvp_single_precision) {
-    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &cg, &stats.fvp_states);
+    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &cg,
+                           &stats.fvp_states);
   } else {
-    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &cg, &stats.fvp_states);
+    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &cg,
+                            &stats.fvp_states);
   }
   stats.cg_iterations = cg.iterations;
   stats.cg_residual = cg.residual_norm;
@@ -133,7 +136,6 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
     return stats;
   }
 
-  Eigen::VectorXd full_step;
   int max_tries = settings.max_backtracks;
   if (settings.step_rule == StepRule::kNaturalGradientFixedStep) {
     stats.step_size = settings.natural_step_size;
@@ -145,7 +147,7 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
     }
     stats.step_size = std::sqrt(2.0 * settings.max_kl / stats.shs);
   }
-  full_step = stats.step_size * s;
+  const Eigen::VectorXd full_step = stats.step_size * s;
   const double expected_full = g.dot(full_step);
   const bool bound_max = settings.step_rule == StepRule::kMaxKl;
 
@@ -161,7 +163,8 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
     const bool finite = std::isfinite(value) && std::isfinite(kl.max);
     bool ok = finite;
     if (settings.step_rule != StepRule::kNaturalGradientFixedStep) {
-      ok = ok && (bound_max ? kl.max : kl.mean) <= settings.max_kl && value > stats.surrogate_before;
+      ok =
+          ok && (bound_max ? kl.max : kl.mean) <= settings.max_kl && value > stats.surrogate_before;
     }
     if (ok) {
       *theta = candidate;

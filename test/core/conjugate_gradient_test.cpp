@@ -2,8 +2,8 @@
 
 #include <stdexcept>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "numerical_checks.h"
 
@@ -15,7 +15,9 @@ using testing::randomMatrix;
 using testing::randomVector;
 
 LinearOperator matrixOperator(const Eigen::MatrixXd& a) {
-  return [&a](const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) { out->noalias() = a * v; };
+  return [&a](const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out) {
+    out->noalias() = a * v;
+  };
 }
 
 Eigen::MatrixXd randomSpd(int n, std::uint64_t seed) {
@@ -71,7 +73,8 @@ TEST(ConjugateGradient, ConvergesInAsManyStepsAsDistinctEigenvalues) {
 TEST(ConjugateGradient, ZeroRightHandSideAndIndefiniteMatrices) {
   const Eigen::MatrixXd a = randomSpd(5, 6);
   ConjugateGradientResult result;
-  conjugateGradient(matrixOperator(a), Eigen::VectorXd::Zero(5), ConjugateGradientSettings{}, &result);
+  conjugateGradient(matrixOperator(a), Eigen::VectorXd::Zero(5), ConjugateGradientSettings{},
+                    &result);
   EXPECT_EQ(result.iterations, 0);
   EXPECT_EQ(result.x, Eigen::VectorXd::Zero(5));
   EXPECT_EQ(result.x_dot_ax, 0.0);
@@ -108,7 +111,7 @@ TEST(ConjugateGradient, TheIterationLoopAllocatesNothing) {
     EXPECT_EQ(result.iterations, iterations[i]);
   }
   EXPECT_EQ(allocations[0], allocations[1]);  // the per-call work vectors only
-  EXPECT_LE(allocations[1], 3);  // r, p, A p
+  EXPECT_LE(allocations[1], 3);               // r, p, A p
 }
 
 }  // namespace

@@ -120,7 +120,9 @@ TEST_P(DistributionTest, ClosedFormKlAndEntropyAgreeWithMonteCarlo) {
   Eigen::MatrixXd actions(dist_->actionSize(), samples);
   Eigen::VectorXd noise(dist_->noiseSize());
   for (int j = 0; j < samples; ++j) {
-    for (int i = 0; i < noise.size(); ++i) noise(i) = dist_->isDiscrete() ? uniform(engine) : normal(engine);
+    for (int i = 0; i < noise.size(); ++i) {
+      noise(i) = dist_->isDiscrete() ? uniform(engine) : normal(engine);
+    }
     dist_->sample(p, noise, actions.col(j));
   }
   Eigen::VectorXd log_p, log_q, kl, entropy;

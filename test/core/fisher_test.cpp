@@ -41,7 +41,9 @@ TrpoBatch batchAt(const StochasticPolicy& policy, const Eigen::VectorXd& theta, 
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   Eigen::VectorXd noise(policy.noiseSize());
   for (int j = 0; j < states * k; ++j) {
-    for (int i = 0; i < noise.size(); ++i) noise(i) = policy.isDiscrete() ? uniform(engine) : normal(engine);
+    for (int i = 0; i < noise.size(); ++i) {
+      noise(i) = policy.isDiscrete() ? uniform(engine) : normal(engine);
+    }
     policy.distribution().sample(batch.old_distributions.col(j / k), noise, batch.actions.col(j));
   }
   batch.advantages = randomVector(states * k, seed + 2);
@@ -49,13 +51,14 @@ TrpoBatch batchAt(const StochasticPolicy& policy, const Eigen::VectorXd& theta, 
 }
 
 /// J_n (D x P) of the distribution parameters at state n, one column per unit tangent.
-std::vector<Eigen::MatrixXd> explicitJacobians(const StochasticPolicy& policy, const Eigen::VectorXd& theta,
+std::vector<Eigen::MatrixXd> explicitJacobians(const StochasticPolicy& policy,
+                                               const Eigen::VectorXd& theta,
                                                const Eigen::MatrixXd& observations) {
   PolicyWorkspace ws;
   Eigen::MatrixXd params, jv;
   policy.distributions(theta, observations, &ws, &params);
-  std::vector<Eigen::MatrixXd> jacobians(observations.cols(),
-                                         Eigen::MatrixXd(policy.distributionSize(), policy.numParameters()));
+  std::vector<Eigen::MatrixXd> jacobians(
+      observations.cols(), Eigen::MatrixXd(policy.distributionSize(), policy.numParameters()));
   for (int i = 0; i < policy.numParameters(); ++i) {
     policy.distributionJvp(theta, Eigen::VectorXd::Unit(policy.numParameters(), i), &ws, &jv);
     for (Eigen::Index n = 0; n < observations.cols(); ++n) jacobians[n].col(i) = jv.col(n);
@@ -87,7 +90,8 @@ TEST_P(FisherTest, EqualsExplicitJTransposeMJ) {
   const std::vector<Eigen::MatrixXd> j = explicitJacobians(policy, theta, batch.observations);
   Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(p, p);
   for (int n = 0; n < 6; ++n) {
-    expected += j[n].transpose() * policy.distribution().fisherMatrix(batch.old_distributions.col(n)) * j[n];
+    expected += j[n].transpose() *
+                policy.distribution().fisherMatrix(batch.old_distributions.col(n)) * j[n];
   }
   expected /= 6.0;
   EXPECT_LT(relativeError(applyAll(&fvp, p), expected), 1e-12);
@@ -147,7 +151,8 @@ TEST_P(FisherTest, EmpiricalIsTheMeanOuterProductOfPerSampleScores) {
   EXPECT_LT(relativeError(applyAll(&fvp, p), expected), 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothDistributions, FisherTest, ::testing::Values("gaussian", "categorical"));
+INSTANTIATE_TEST_SUITE_P(BothDistributions, FisherTest,
+                         ::testing::Values("gaussian", "categorical"));
 
 TEST_P(FisherTest, SinglePrecisionAgreesWithDoubleAtAnyScaleOfV) {
   PolicyArchitecture a = architecture(GetParam(), {64, 64});

@@ -26,7 +26,8 @@ TEST(Mlp, ParameterCountsOfThePaperAndReferenceNetworks) {
   EXPECT_EQ(linear.numParameters(), 5);
   EXPECT_EQ(linear.numLayers(), 1);
   // 64-64 tanh on Hopper-v4 sizes.
-  EXPECT_EQ(Mlp(MlpLayout{11, {64, 64}, 3}).numParameters(), 11 * 64 + 64 + 64 * 64 + 64 + 64 * 3 + 3);
+  EXPECT_EQ(Mlp(MlpLayout{11, {64, 64}, 3}).numParameters(),
+            11 * 64 + 64 + 64 * 64 + 64 + 64 * 3 + 3);
 }
 
 TEST(Mlp, RejectsBadSizes) {
@@ -37,8 +38,9 @@ TEST(Mlp, RejectsBadSizes) {
   Eigen::MatrixXd out;
   EXPECT_THROW(mlp.forward(Eigen::VectorXd::Zero(5), Eigen::MatrixXd::Zero(3, 2), &out),
                std::invalid_argument);
-  EXPECT_THROW(mlp.forward(Eigen::VectorXd::Zero(mlp.numParameters()), Eigen::MatrixXd::Zero(2, 2), &out),
-               std::invalid_argument);
+  EXPECT_THROW(
+      mlp.forward(Eigen::VectorXd::Zero(mlp.numParameters()), Eigen::MatrixXd::Zero(2, 2), &out),
+      std::invalid_argument);
 }
 
 TEST(Mlp, ForwardMatchesTheFormulaByHand) {
@@ -105,7 +107,8 @@ TEST_P(MlpProducts, VjpMatchesFiniteDifferences) {
   const Eigen::VectorXd fd_x = finiteDifferenceGradient(
       [&](const Eigen::VectorXd& flat) {
         Eigen::MatrixXd out;
-        mlp.forward(theta, Eigen::Map<const Eigen::MatrixXd>(flat.data(), x.rows(), x.cols()), &out);
+        mlp.forward(theta, Eigen::Map<const Eigen::MatrixXd>(flat.data(), x.rows(), x.cols()),
+                    &out);
         return (out.array() * c.array()).sum();
       },
       x_flat);

@@ -36,13 +36,14 @@ TEST(ObservationNormalizer, BatchMergesEqualOnePassOverAllData) {
   const Eigen::VectorXd std =
       ((data.colwise() - mean).rowwise().squaredNorm() / 1000.0).cwiseSqrt();
   EXPECT_EQ(merged.count(), 1000.0);
-  EXPECT_LT((merged.mean() - mean).cwiseQuotient(mean.cwiseAbs() + std).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((merged.mean() - mean).cwiseQuotient(mean.cwiseAbs() + std).cwiseAbs().maxCoeff(),
+            1e-12);
   EXPECT_LT((merged.stddev() - std).cwiseQuotient(std).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(ObservationNormalizer, NormalizesAndClips) {
   Eigen::MatrixXd data(2, 4);
-  data << 1, 2, 3, 4,   //
+  data << 1, 2, 3, 4,  //
       10, 10, 10, 10;  // constant: std 0 must map to 0, not NaN
   ObservationNormalizer normalizer(2, 1.0);
   normalizer.update(data);

@@ -16,8 +16,9 @@ namespace trpo_ros {
 namespace testing {
 
 /// Central finite-difference gradient of a scalar function: (f(x + h e_i) - f(x - h e_i)) / 2h.
-inline Eigen::VectorXd finiteDifferenceGradient(const std::function<double(const Eigen::VectorXd&)>& f,
-                                                const Eigen::VectorXd& x, double h = 1e-6) {
+inline Eigen::VectorXd finiteDifferenceGradient(
+    const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
+    double h = 1e-6) {
   Eigen::VectorXd g(x.size());
   Eigen::VectorXd probe = x;
   for (Eigen::Index i = 0; i < x.size(); ++i) {

@@ -34,7 +34,9 @@ TrpoBatch makeBatch(const Distribution& dist, SurrogateKind kind, int states, in
       batch.actions(0, j) = j % k;  // every action once per state
       continue;
     }
-    for (int i = 0; i < noise.size(); ++i) noise(i) = dist.isDiscrete() ? uniform(engine) : normal(engine);
+    for (int i = 0; i < noise.size(); ++i) {
+      noise(i) = dist.isDiscrete() ? uniform(engine) : normal(engine);
+    }
     dist.sample(batch.old_distributions.col(j / k), noise, batch.actions.col(j));
   }
   batch.advantages = randomVector(states * k, seed + 2, 2.0);
@@ -54,36 +56,41 @@ TEST_P(SurrogateGradient, MatchesFiniteDifferencesAwayFromTheOldPolicy) {
   const auto dist = makeDistribution(c.distribution, 3);
   const TrpoBatch batch = makeBatch(*dist, c.kind, 7, c.k, 11);
   const Surrogate surrogate(*dist, batch);
-  const Eigen::MatrixXd params = batch.old_distributions + randomMatrix(dist->paramSize(), 7, 12, 0.3);
+  const Eigen::MatrixXd params =
+      batch.old_distributions + randomMatrix(dist->paramSize(), 7, 12, 0.3);
   Eigen::MatrixXd gradient;
   const double value = surrogate.valueAndGradient(params, &gradient);
   EXPECT_DOUBLE_EQ(value, surrogate.value(params));
   const Eigen::Map<const Eigen::VectorXd> flat(params.data(), params.size());
   const Eigen::VectorXd fd = finiteDifferenceGradient(
       [&](const Eigen::VectorXd& p) {
-        return surrogate.value(Eigen::Map<const Eigen::MatrixXd>(p.data(), params.rows(), params.cols()));
+        return surrogate.value(
+            Eigen::Map<const Eigen::MatrixXd>(p.data(), params.rows(), params.cols()));
       },
       flat);
-  EXPECT_LT(relativeError(Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size()), fd), 1e-8);
+  EXPECT_LT(relativeError(Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size()), fd),
+            1e-8);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllKinds, SurrogateGradient,
-    ::testing::Values(Case{"gaussian", SurrogateKind::kSinglePath, 1},
-                      Case{"categorical", SurrogateKind::kSinglePath, 1},
-                      Case{"categorical", SurrogateKind::kVineAllActions, 3},
-                      Case{"gaussian", SurrogateKind::kVineSelfNormalized, 4},
-                      Case{"categorical", SurrogateKind::kVineSelfNormalized, 4}));
+INSTANTIATE_TEST_SUITE_P(AllKinds, SurrogateGradient,
+                         ::testing::Values(Case{"gaussian", SurrogateKind::kSinglePath, 1},
+                                           Case{"categorical", SurrogateKind::kSinglePath, 1},
+                                           Case{"categorical", SurrogateKind::kVineAllActions, 3},
+                                           Case{"gaussian", SurrogateKind::kVineSelfNormalized, 4},
+                                           Case{"categorical", SurrogateKind::kVineSelfNormalized,
+                                                4}));
 
 TEST(Surrogate, ValuesAtTheOldPolicyAreTheEstimatorsByHand) {
   const DiagonalGaussian gaussian(2);
   const TrpoBatch single = makeBatch(gaussian, SurrogateKind::kSinglePath, 9, 1, 20);
   // Eq. 14: every ratio is 1, so L = mean advantage.
-  EXPECT_NEAR(Surrogate(gaussian, single).value(single.old_distributions), single.advantages.mean(), 1e-14);
+  EXPECT_NEAR(Surrogate(gaussian, single).value(single.old_distributions), single.advantages.mean(),
+              1e-14);
 
   const TrpoBatch vine = makeBatch(gaussian, SurrogateKind::kVineSelfNormalized, 5, 4, 21);
   // Eq. 16: equal weights, so L_s = mean_k Q_{s,k}, and L = mean of all Q.
-  EXPECT_NEAR(Surrogate(gaussian, vine).value(vine.old_distributions), vine.advantages.mean(), 1e-14);
+  EXPECT_NEAR(Surrogate(gaussian, vine).value(vine.old_distributions), vine.advantages.mean(),
+              1e-14);
 
   const Categorical categorical(3);
   const TrpoBatch all = makeBatch(categorical, SurrogateKind::kVineAllActions, 4, 3, 22);
@@ -92,7 +99,9 @@ TEST(Surrogate, ValuesAtTheOldPolicyAreTheEstimatorsByHand) {
   for (int s = 0; s < 4; ++s) {
     const Eigen::VectorXd z = all.old_distributions.col(s);
     const Eigen::VectorXd pi = z.array().exp() / z.array().exp().sum();
-    for (int k = 0; k < 3; ++k) expected += pi(static_cast<int>(all.actions(0, 3 * s + k))) * all.advantages(3 * s + k);
+    for (int k = 0; k < 3; ++k) {
+      expected += pi(static_cast<int>(all.actions(0, 3 * s + k))) * all.advantages(3 * s + k);
+    }
   }
   EXPECT_NEAR(Surrogate(categorical, all).value(all.old_distributions), expected / 4, 1e-14);
 }

@@ -29,7 +29,8 @@ PolicyArchitecture gaussianArchitecture() {
 /// Samples from pi_theta at random states; the advantage rewards actions near a
 /// state-dependent target, so a better policy exists.
 TrpoBatch syntheticBatch(const StochasticPolicy& policy, const Eigen::VectorXd& theta, int states,
-                         std::uint64_t seed, SurrogateKind kind = SurrogateKind::kSinglePath, int k = 1) {
+                         std::uint64_t seed, SurrogateKind kind = SurrogateKind::kSinglePath,
+                         int k = 1) {
   TrpoBatch batch;
   batch.surrogate = kind;
   batch.actions_per_state = k;
@@ -46,13 +47,16 @@ TrpoBatch syntheticBatch(const StochasticPolicy& policy, const Eigen::VectorXd& 
     if (kind == SurrogateKind::kVineAllActions) {
       batch.actions(0, j) = j % k;
     } else {
-      for (int i = 0; i < noise.size(); ++i) noise(i) = policy.isDiscrete() ? uniform(engine) : normal(engine);
+      for (int i = 0; i < noise.size(); ++i) {
+        noise(i) = policy.isDiscrete() ? uniform(engine) : normal(engine);
+      }
       policy.distribution().sample(batch.old_distributions.col(s), noise, batch.actions.col(j));
     }
     const double target = std::sin(batch.observations(0, s)) + 0.5 * batch.observations(1, s);
-    batch.advantages(j) = policy.isDiscrete()
-                              ? (static_cast<int>(batch.actions(0, j)) == (target > 0 ? 2 : 0) ? 1.0 : -0.5)
-                              : -(batch.actions.col(j).array() - target).square().sum();
+    batch.advantages(j) =
+        policy.isDiscrete()
+            ? (static_cast<int>(batch.actions(0, j)) == (target > 0 ? 2 : 0) ? 1.0 : -0.5)
+            : -(batch.actions.col(j).array() - target).square().sum();
   }
   if (kind == SurrogateKind::kSinglePath) {
     batch.advantages.array() -= batch.advantages.mean();
@@ -71,7 +75,8 @@ double meanKl(const StochasticPolicy& policy, const TrpoBatch& batch, const Eige
   return kl.mean();
 }
 
-double surrogateAt(const StochasticPolicy& policy, const TrpoBatch& batch, const Eigen::VectorXd& theta) {
+double surrogateAt(const StochasticPolicy& policy, const TrpoBatch& batch,
+                   const Eigen::VectorXd& theta) {
   Eigen::VectorXd g;
   return surrogateGradient(policy, batch, theta, &g);
 }
@@ -166,7 +171,8 @@ TEST(TrpoUpdate, StepIsAFractionOfBetaSWithBetaFromShsAndTheFullStepMeetsDelta) 
   const TrpoStats stats = trpoUpdate(policy, batch, settings, &theta);
   ASSERT_TRUE(stats.accepted) << stats.message;
   double shs = 0.0;
-  const Eigen::VectorXd s = searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic, &shs);
+  const Eigen::VectorXd s =
+      searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic, &shs);
   EXPECT_NEAR(stats.shs, shs, 1e-8 * shs);
   const double beta = std::sqrt(2 * settings.max_kl / shs);
   EXPECT_NEAR(stats.step_size, beta, 1e-6 * beta);
@@ -177,7 +183,8 @@ TEST(TrpoUpdate, StepIsAFractionOfBetaSWithBetaFromShsAndTheFullStepMeetsDelta) 
   EXPECT_LT(relativeError(theta - policy.theta(), stats.step_fraction * beta * s), 1e-10);
   // Full-batch Fisher, small damping, small delta: the quadratic model of the KL is
   // accurate, so the full step lands on delta.
-  EXPECT_NEAR(meanKl(policy, batch, policy.theta() + beta * s), settings.max_kl, 0.02 * settings.max_kl);
+  EXPECT_NEAR(meanKl(policy, batch, policy.theta() + beta * s), settings.max_kl,
+              0.02 * settings.max_kl);
 }
 
 TEST(TrpoUpdate, LineSearchNeverAcceptsKlAboveDeltaOrAWorseSurrogate) {
@@ -190,7 +197,8 @@ TEST(TrpoUpdate, LineSearchNeverAcceptsKlAboveDeltaOrAWorseSurrogate) {
       a.action_size = 3;
     }
     const StochasticPolicy policy(a, 100 + trial);
-    const Eigen::VectorXd theta_old = policy.theta() + randomVector(policy.numParameters(), 200 + trial, 0.5);
+    const Eigen::VectorXd theta_old =
+        policy.theta() + randomVector(policy.numParameters(), 200 + trial, 0.5);
     const TrpoBatch batch = syntheticBatch(policy, theta_old, 300, 300 + trial);
     TrpoSettings settings;
     settings.max_kl = deltas[trial % 5];
@@ -202,7 +210,8 @@ TEST(TrpoUpdate, LineSearchNeverAcceptsKlAboveDeltaOrAWorseSurrogate) {
     if (stats.accepted) {
       ++accepted;
       EXPECT_LE(meanKl(policy, batch, theta), settings.max_kl) << "trial " << trial;
-      EXPECT_GT(surrogateAt(policy, batch, theta), surrogateAt(policy, batch, theta_old)) << "trial " << trial;
+      EXPECT_GT(surrogateAt(policy, batch, theta), surrogateAt(policy, batch, theta_old))
+          << "trial " << trial;
       if (stats.line_search_steps > 1) ++backtracked;
     } else {
       ++rejected;
@@ -284,7 +293,8 @@ TEST(TrpoUpdate, FixedStepNaturalGradientIsStepTimesTheCgSolution) {
   const TrpoStats stats = trpoUpdate(policy, batch, settings, &theta);
   ASSERT_TRUE(stats.accepted) << stats.message;
   EXPECT_EQ(stats.line_search_steps, 1);
-  const Eigen::VectorXd s = searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic);
+  const Eigen::VectorXd s =
+      searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic);
   EXPECT_LT(relativeError(theta - policy.theta(), 0.3 * s), 1e-12);
   // It is unconstrained: a large step size goes far past delta and is still taken.
   settings.natural_step_size = 30.0;
@@ -303,12 +313,15 @@ TEST(TrpoUpdate, EmpiricalFisherStepFollowsTheScoreCovariance) {
   const TrpoStats stats = trpoUpdate(policy, batch, settings, &theta);
   ASSERT_TRUE(stats.accepted) << stats.message;
   double shs = 0.0;
-  const Eigen::VectorXd s = searchDirection(policy, batch, policy.theta(), settings, FisherKind::kEmpirical, &shs);
-  EXPECT_LT(relativeError(theta - policy.theta(), stats.step_fraction * stats.step_size * s), 1e-10);
+  const Eigen::VectorXd s =
+      searchDirection(policy, batch, policy.theta(), settings, FisherKind::kEmpirical, &shs);
+  EXPECT_LT(relativeError(theta - policy.theta(), stats.step_fraction * stats.step_size * s),
+            1e-10);
   EXPECT_NEAR(stats.step_size, std::sqrt(2 * settings.max_kl / shs), 1e-6 * stats.step_size);
   EXPECT_LE(stats.mean_kl, settings.max_kl);
   // A different matrix: the analytic direction is not parallel to it.
-  const Eigen::VectorXd analytic = searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic);
+  const Eigen::VectorXd analytic =
+      searchDirection(policy, batch, policy.theta(), settings, FisherKind::kAnalytic);
   EXPECT_LT(std::abs(analytic.normalized().dot(s.normalized())), 0.999);
 }
 
@@ -339,7 +352,8 @@ TEST(TrpoUpdate, MaxKlRuleBoundsTheWorstStateWhereTheMeanRuleDoesNot) {
 TEST(TrpoUpdate, VineBatchesImproveTheirSurrogates) {
   {
     const StochasticPolicy policy(gaussianArchitecture(), 18);
-    const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 300, 19, SurrogateKind::kVineSelfNormalized, 4);
+    const TrpoBatch batch =
+        syntheticBatch(policy, policy.theta(), 300, 19, SurrogateKind::kVineSelfNormalized, 4);
     Eigen::VectorXd theta = policy.theta();
     const TrpoStats stats = trpoUpdate(policy, batch, TrpoSettings{}, &theta);
     ASSERT_TRUE(stats.accepted) << stats.message;
@@ -351,7 +365,8 @@ TEST(TrpoUpdate, VineBatchesImproveTheirSurrogates) {
     a.distribution = "categorical";
     a.action_size = 3;
     const StochasticPolicy policy(a, 20);
-    const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 300, 21, SurrogateKind::kVineAllActions, 3);
+    const TrpoBatch batch =
+        syntheticBatch(policy, policy.theta(), 300, 21, SurrogateKind::kVineAllActions, 3);
     Eigen::VectorXd theta = policy.theta();
     const TrpoStats stats = trpoUpdate(policy, batch, TrpoSettings{}, &theta);
     ASSERT_TRUE(stats.accepted) << stats.message;

@@ -14,8 +14,8 @@ using LinearOperator =
     std::function<void(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out)>;
 
 struct ConjugateGradientSettings {
-  int max_iterations = 10;           ///< k, products with A at most (paper: 10)
-  double residual_tolerance = 1e-10; ///< stop once |r|^2 = |b - A x|^2 falls below this
+  int max_iterations = 10;            ///< k, products with A at most (paper: 10)
+  double residual_tolerance = 1e-10;  ///< stop once |r|^2 = |b - A x|^2 falls below this
 };
 
 struct ConjugateGradientResult {

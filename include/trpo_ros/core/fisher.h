@@ -51,8 +51,8 @@ class BasicFisherVectorProduct {
   /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1] or
   /// negative damping.
   BasicFisherVectorProduct(const StochasticPolicy& policy,
-                           const Eigen::Ref<const Eigen::VectorXd>& theta_old, const TrpoBatch& batch,
-                           const FisherSettings& settings);
+                           const Eigen::Ref<const Eigen::VectorXd>& theta_old,
+                           const TrpoBatch& batch, const FisherSettings& settings);
 
   /// out = A v (numParameters(), resized once). Not thread-safe (internal scratch).
   void apply(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out);

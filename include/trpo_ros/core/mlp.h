@@ -19,8 +19,9 @@ struct MlpLayout {
 };
 
 /// Buffers of one batch: the forward pass's activations, kept so that vjp and jvp reuse
-/// them, and the scratch those products need. Sized by Mlp::forward for a batch of N
-/// columns; a later call with the same N allocates nothing. Scalar: double, or float
+/// them, and the scratch those products need. Sized by Mlp::forward (activations) and
+/// the first vjp / jvp (their scratch) for a batch of N columns; later calls with the
+/// same N allocate nothing. Scalar: double, or float
 /// for the single-precision Fisher-vector products (fisher.h).
 template <typename Scalar>
 struct BasicMlpWorkspace {
@@ -29,7 +30,7 @@ struct BasicMlpWorkspace {
   /// [l > 0] = tanh of the previous layer's pre-activation.
   std::vector<Matrix> layer_inputs;
   std::vector<Matrix> cotangents;  ///< backprop scratch, out_l x N per layer
-  std::vector<Matrix> tangents;    ///< forward-mode scratch, out_l x N per layer
+  std::vector<Matrix> tangents;    ///< forward-mode scratch, out_l x N per hidden layer
   int batch_size = 0;              ///< N of the cached forward pass (0: none yet)
 };
 using MlpWorkspace = BasicMlpWorkspace<double>;
@@ -102,14 +103,17 @@ class Mlp {
  private:
   // One implementation for both scalar types (mlp.cpp instantiates double and float).
   template <typename Scalar>
-  void forwardImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
-                   const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& inputs,
-                   BasicMlpWorkspace<Scalar>* workspace,
-                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* outputs) const;
+  void forwardImpl(
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& inputs,
+      BasicMlpWorkspace<Scalar>* workspace,
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* outputs) const;
   template <typename Scalar>
   void vjpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
-               const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& output_cotangents,
-               BasicMlpWorkspace<Scalar>* workspace, Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient,
+               const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>&
+                   output_cotangents,
+               BasicMlpWorkspace<Scalar>* workspace,
+               Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient,
                Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* input_gradient) const;
   template <typename Scalar>
   void jvpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,

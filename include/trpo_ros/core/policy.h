@@ -36,7 +36,7 @@ template <typename Scalar>
 struct BasicPolicyWorkspace {
   BasicMlpWorkspace<Scalar> network;
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> network_output;  ///< outputSize() x N
-  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> network_gradient;  ///< numNetworkParameters()
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> network_gradient;             ///< numNetworkParameters()
 };
 using PolicyWorkspace = BasicPolicyWorkspace<double>;
 using PolicyWorkspaceF = BasicPolicyWorkspace<float>;  ///< single precision (fisher.h)
@@ -100,8 +100,8 @@ class StochasticPolicy {
                      const Eigen::Ref<const Eigen::MatrixXf>& normalized_observations,
                      PolicyWorkspaceF* workspace, Eigen::MatrixXf* params) const;
   void distributionJvp(const Eigen::Ref<const Eigen::VectorXf>& theta,
-                       const Eigen::Ref<const Eigen::VectorXf>& tangent, PolicyWorkspaceF* workspace,
-                       Eigen::MatrixXf* param_tangents) const;
+                       const Eigen::Ref<const Eigen::VectorXf>& tangent,
+                       PolicyWorkspaceF* workspace, Eigen::MatrixXf* param_tangents) const;
   void distributionVjp(const Eigen::Ref<const Eigen::VectorXf>& theta,
                        const Eigen::Ref<const Eigen::MatrixXf>& cotangents,
                        PolicyWorkspaceF* workspace, Eigen::VectorXf* gradient) const;
@@ -110,8 +110,8 @@ class StochasticPolicy {
   /// and a sampled action (actionSize()) with explicit noise (noiseSize()), at theta().
   /// Not thread-safe; allocation-free.
   void act(const Eigen::Ref<const Eigen::VectorXd>& observation,
-           const Eigen::Ref<const Eigen::VectorXd>& noise,
-           Eigen::Ref<Eigen::VectorXd> distribution, Eigen::Ref<Eigen::VectorXd> action);
+           const Eigen::Ref<const Eigen::VectorXd>& noise, Eigen::Ref<Eigen::VectorXd> distribution,
+           Eigen::Ref<Eigen::VectorXd> action);
   /// One RAW observation -> the mean action (Gaussian) or argmax (categorical).
   /// Not thread-safe; allocation-free.
   void meanAction(const Eigen::Ref<const Eigen::VectorXd>& observation,
@@ -123,20 +123,23 @@ class StochasticPolicy {
   void checkTheta(Eigen::Index size, const char* what) const;
   // One implementation of the batch calls for both scalar types (policy.cpp).
   template <typename Scalar>
-  void distributionsImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
-                         const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& observations,
-                         BasicPolicyWorkspace<Scalar>* workspace,
-                         Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* params) const;
+  void distributionsImpl(
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& observations,
+      BasicPolicyWorkspace<Scalar>* workspace,
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* params) const;
   template <typename Scalar>
-  void distributionJvpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
-                           const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& tangent,
-                           BasicPolicyWorkspace<Scalar>* workspace,
-                           Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* param_tangents) const;
+  void distributionJvpImpl(
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& tangent,
+      BasicPolicyWorkspace<Scalar>* workspace,
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* param_tangents) const;
   template <typename Scalar>
-  void distributionVjpImpl(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
-                           const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& cotangents,
-                           BasicPolicyWorkspace<Scalar>* workspace,
-                           Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const;
+  void distributionVjpImpl(
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta,
+      const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& cotangents,
+      BasicPolicyWorkspace<Scalar>* workspace,
+      Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* gradient) const;
 
   PolicyArchitecture architecture_;
   Mlp network_;

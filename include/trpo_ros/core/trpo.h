@@ -38,39 +38,39 @@ enum class StepRule {
 struct TrpoSettings {
   using StepRule = ::trpo_ros::StepRule;
   StepRule step_rule = StepRule::kTrpo;
-  double max_kl = 0.01;             ///< delta, nats (paper: 0.01)
-  int cg_iterations = 10;           ///< k, products with A (paper: 10)
-  double cg_residual_tol = 1e-10;   ///< CG stops once |g - A s|^2 is below this
-  double damping = 0.1;             ///< A + damping I (references: 0.1)
-  double fvp_subsample = 0.1;       ///< fraction of states in the Fisher product (paper: 10%)
-  std::uint64_t fvp_seed = 0;       ///< picks that subsample (vary it per iteration)
+  double max_kl = 0.01;            ///< delta, nats (paper: 0.01)
+  int cg_iterations = 10;          ///< k, products with A (paper: 10)
+  double cg_residual_tol = 1e-10;  ///< CG stops once |g - A s|^2 is below this
+  double damping = 0.1;            ///< A + damping I (references: 0.1)
+  double fvp_subsample = 0.1;      ///< fraction of states in the Fisher product (paper: 10%)
+  std::uint64_t fvp_seed = 0;      ///< picks that subsample (vary it per iteration)
   /// Fisher-vector products in float (FisherVectorProductF): about half the time, at
   /// ~1e-6 relative error in A v; CG, the step and the line search stay double.
   bool fvp_single_precision = true;
-  double backtrack_ratio = 0.8;     ///< step fraction shrink per line-search step
-  int max_backtracks = 10;          ///< candidate steps tried: fractions ratio^j, j < this
-  double natural_step_size = 0.1;   ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)
+  double backtrack_ratio = 0.8;    ///< step fraction shrink per line-search step
+  int max_backtracks = 10;         ///< candidate steps tried: fractions ratio^j, j < this
+  double natural_step_size = 0.1;  ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)
 };
 
 /// What an update did. KL and surrogate values are of the theta returned.
 struct TrpoStats {
-  bool accepted = false;          ///< theta changed
-  std::string message;            ///< "accepted", or why theta was left unchanged
-  double surrogate_before = 0.0;  ///< L(theta_old)
-  double surrogate_after = 0.0;   ///< L(returned theta)
+  bool accepted = false;              ///< theta changed
+  std::string message;                ///< "accepted", or why theta was left unchanged
+  double surrogate_before = 0.0;      ///< L(theta_old)
+  double surrogate_after = 0.0;       ///< L(returned theta)
   double expected_improvement = 0.0;  ///< g^T (theta_new - theta_old); 0 when rejected
   double actual_improvement = 0.0;    ///< surrogate_after - surrogate_before
-  double mean_kl = 0.0;           ///< mean over the batch's states of KL(old || returned)
-  double max_kl = 0.0;            ///< max over states of the same
-  double entropy = 0.0;           ///< mean entropy of pi_old over the batch's states, nats
-  double gradient_norm = 0.0;     ///< |g|
+  double mean_kl = 0.0;               ///< mean over the batch's states of KL(old || returned)
+  double max_kl = 0.0;                ///< max over states of the same
+  double entropy = 0.0;               ///< mean entropy of pi_old over the batch's states, nats
+  double gradient_norm = 0.0;         ///< |g|
   int cg_iterations = 0;
-  double cg_residual = 0.0;       ///< |g - A s|
-  double shs = 0.0;               ///< s^T A s
-  double step_size = 0.0;         ///< beta (or natural_step_size) multiplying s
-  double step_fraction = 0.0;     ///< fraction of beta s taken (backtrack_ratio^j); 0 if rejected
-  int line_search_steps = 0;      ///< candidate steps evaluated
-  int fvp_states = 0;             ///< states in the Fisher-vector product
+  double cg_residual = 0.0;    ///< |g - A s|
+  double shs = 0.0;            ///< s^T A s
+  double step_size = 0.0;      ///< beta (or natural_step_size) multiplying s
+  double step_fraction = 0.0;  ///< fraction of beta s taken (backtrack_ratio^j); 0 if rejected
+  int line_search_steps = 0;   ///< candidate steps evaluated
+  int fvp_states = 0;          ///< states in the Fisher-vector product
 };
 
 /// L(theta) of the batch's surrogate and dL/dtheta (numParameters(), resized): one
