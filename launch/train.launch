@@ -50,8 +50,9 @@
       <arg name="task" value="$(arg task)"/>
       <arg name="rviz" value="true"/>
     </include>
+    <!-- No ~policy file: the controller runs each policy the learner publishes. -->
     <node pkg="trpo_ros" type="policy_node" name="controller" output="screen">
-      <param name="follow_topic" value="true"/>
+      <param name="model_directory" value="$(find trpo_ros)/urdf"/>
     </node>
   </group>
 </launch>

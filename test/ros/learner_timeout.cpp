@@ -1,0 +1,131 @@
+// /learner without workers: an update fails after ~timeout (2 s here) with a message
+// naming the cause, never hangs; ~save_policy is served while an update waits; a
+// malformed batch is rejected and the node keeps serving.
+#include <unistd.h>
+
+#include <chrono>
+#include <future>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <rosgraph_msgs/Log.h>
+#include <trpo_ros/SampleRequest.h>
+#include <trpo_ros/SavePolicy.h>
+#include <trpo_ros/TrajectoryBatch.h>
+
+#include "deploy_helpers.h"
+#include "train_helpers.h"
+#include "trpo_ros/core/policy_file.h"
+
+namespace trpo_ros {
+namespace {
+
+std::string tempPath(const std::string& name) {
+  return "/tmp/trpo_learner_timeout_" + std::to_string(::getpid()) + "_" + name;
+}
+
+TEST(LearnerTimeout, UpdateWithoutDataFailsWithAReason) {
+  ASSERT_TRUE(ros::service::waitForService("/learner/update", ros::Duration(30.0)));
+  for (int attempt = 0; attempt < 2; ++attempt) {  // and again: nothing stuck after a failure
+    Update update;
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_TRUE(test::callUpdate(1, &update));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_FALSE(update.response.success);
+    EXPECT_TRUE(update.response.stats.empty());
+    const std::string& message = update.response.message;
+    EXPECT_NE(message.find("no experience arrived for policy version 0 within 2 s (~timeout)"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("got 0 of 4000 environment steps"), std::string::npos) << message;
+    EXPECT_NE(message.find("Start rollout nodes for task cartpole"), std::string::npos) << message;
+    EXPECT_GE(seconds, 2.0);
+    EXPECT_LT(seconds, 30.0);  // failed by the timeout, did not hang
+  }
+}
+
+TEST(LearnerTimeout, SavePolicyIsServedWhileAnUpdateWaits) {
+  ASSERT_TRUE(ros::service::waitForService("/learner/save_policy", ros::Duration(30.0)));
+  std::future<Update> pending = std::async(std::launch::async, [] {
+    Update update;
+    test::callUpdate(1, &update);
+    return update;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  SavePolicy save;
+  save.request.path = tempPath("policy.trpo");
+  ASSERT_TRUE(ros::service::call("/learner/save_policy", save));
+  EXPECT_TRUE(save.response.success) << save.response.message;
+  // The save came back while the update is still waiting for data.
+  EXPECT_EQ(pending.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
+  const PolicyFileContents saved = loadPolicyFile(save.request.path);
+  EXPECT_EQ(saved.task, "cartpole");
+  EXPECT_EQ(saved.policy_version, 0U);
+  EXPECT_EQ(saved.theta.size(), 6);  // the paper's linear cart-pole policy
+  EXPECT_FALSE(pending.get().response.success);
+
+  SavePolicy empty;
+  ASSERT_TRUE(ros::service::call("/learner/save_policy", empty));
+  EXPECT_FALSE(empty.response.success);
+  EXPECT_EQ(empty.response.message, "path is empty");
+  ::unlink(save.request.path.c_str());
+}
+
+TEST(LearnerTimeout, MalformedBatchIsRejected) {
+  ros::NodeHandle node;
+  ros::Publisher trajectories = node.advertise<TrajectoryBatch>("/trajectories", 1);
+  std::string rejection;
+  ros::Subscriber log = node.subscribe<rosgraph_msgs::Log>(
+      "/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& msg) {
+        if (msg->name == "/learner" && msg->msg.find("/impostor") != std::string::npos) {
+          rejection = msg->msg;
+        }
+      });
+  SampleRequest request;
+  ros::Subscriber requests = node.subscribe<SampleRequest>(
+      "/learner/sample_request", 1, [&](const SampleRequest::ConstPtr& msg) { request = *msg; });
+  std::future<Update> pending = std::async(std::launch::async, [] {
+    Update update;
+    test::callUpdate(1, &update);
+    return update;
+  });
+  // Answer the learner's request with a batch whose arrays do not fit its sizes.
+  ASSERT_TRUE(test::spinUntil([&] { return !request.mode.empty(); }, 10.0));
+  ASSERT_TRUE(test::spinUntil([&] { return trajectories.getNumSubscribers() > 0; }, 10.0));
+  TrajectoryBatch bad;
+  bad.policy_version = request.policy_version;
+  bad.request_id = request.request_id;
+  bad.worker = "/impostor";
+  bad.task = "cartpole";
+  bad.observation_size = 4;
+  bad.action_size = 1;
+  bad.distribution_size = 2;
+  bad.num_steps = 4000;
+  bad.observations.assign(10, 0.0);  // should be 16000
+  trajectories.publish(bad);
+  ASSERT_TRUE(test::spinUntil([&] { return !rejection.empty(); }, 10.0));
+  EXPECT_NE(rejection.find("rejected a batch of /impostor: TrajectoryBatch.observations: has 10 "
+                           "values, expected 16000"),
+            std::string::npos)
+      << rejection;
+  const Update update = pending.get();
+  EXPECT_FALSE(update.response.success);
+  EXPECT_NE(update.response.message.find("got 0 of 4000"), std::string::npos)
+      << update.response.message;
+  // Still serving.
+  SavePolicy save;
+  save.request.path = tempPath("after.trpo");
+  ASSERT_TRUE(ros::service::call("/learner/save_policy", save));
+  EXPECT_TRUE(save.response.success) << save.response.message;
+  ::unlink(save.request.path.c_str());
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  return trpo_ros::test::testMain(argc, argv, "learner_timeout_test");
+}
