@@ -50,8 +50,9 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
     try {
       setPolicy(loadPolicyFile(settings_.policy));
     } catch (const std::invalid_argument& error) {
-      ROS_ERROR_STREAM_NAMED("controller", "controller: policy file rejected: "
-                                               << error.what() << "; waiting for a policy on "
+      policy_error_ = std::string("policy file rejected: ") + error.what();
+      ROS_ERROR_STREAM_NAMED("controller", "controller: " << policy_error_
+                                               << "; waiting for a policy on "
                                                << node.resolveName("policy"));
     }
   }
@@ -131,6 +132,7 @@ void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
   try {
     setPolicy(fromMsg(*msg));
   } catch (const std::invalid_argument& error) {
+    if (!controller_) policy_error_ = std::string("policy message rejected: ") + error.what();
     ROS_ERROR_STREAM_NAMED("controller", "controller: policy message version "
                                              << msg->version << " rejected: " << error.what()
                                              << (controller_ ? "; keeping the running policy"
@@ -191,8 +193,14 @@ bool PolicyRos::computeControl() {
 
 void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
   if (!controller_) {
-    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "controller",
-                                   "controller: joint states arrive but there is no policy yet");
+    // Repeated (throttled) so that the reason reaches whoever starts listening later.
+    if (policy_error_.empty()) {
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "controller",
+                                     "controller: joint states arrive but there is no policy yet");
+    } else {
+      ROS_ERROR_STREAM_THROTTLE_NAMED(5.0, "controller",
+                                      "controller: no policy to run: " << policy_error_);
+    }
     return;
   }
   try {

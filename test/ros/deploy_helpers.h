@@ -10,9 +10,11 @@
 #include <iostream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/sim/task.h"
@@ -57,16 +59,51 @@ bool spinUntil(Predicate done, double timeout) {
   return done();
 }
 
+/// Collects the log messages of every node from /rosout.
+class LogCollector {
+ public:
+  explicit LogCollector(ros::NodeHandle& node)
+      : subscriber_(node.subscribe("/rosout", 1000, &LogCollector::onLog, this)) {}
+
+  /// True if node `name` logged a message at `level` (rosgraph_msgs::Log::ERROR, ...)
+  /// containing every one of `parts`.
+  bool has(const std::string& name, std::uint8_t level, const std::vector<std::string>& parts) const {
+    for (const rosgraph_msgs::Log& log : logs_) {
+      if (log.name != name || log.level != level) continue;
+      bool all = true;
+      for (const std::string& part : parts) all = all && log.msg.find(part) != std::string::npos;
+      if (all) return true;
+    }
+    return false;
+  }
+  std::size_t size() const { return logs_.size(); }
+  const ros::Subscriber& subscriber() const { return subscriber_; }
+
+ private:
+  void onLog(const rosgraph_msgs::Log::ConstPtr& log) { logs_.push_back(*log); }
+
+  ros::Subscriber subscriber_;
+  std::vector<rosgraph_msgs::Log> logs_;
+};
+
 /// Spins for `seconds` wall seconds.
 inline void spinFor(double seconds) {
   spinUntil([] { return false; }, seconds);
 }
 
-/// main() of a rostest gtest node; `--write-policy PATH` writes balancingCartpolePolicy()
-/// to PATH, prints PATH and exits instead.
+/// main() of a rostest gtest node. Instead of testing, `--write-policy PATH` writes
+/// balancingCartpolePolicy() to PATH, and `--write-truncated-policy PATH` the same file
+/// without its last 10 bytes (a malformed file); both print PATH and exit.
 inline int testMain(int argc, char** argv, const char* node_name) {
   if (argc == 3 && std::string(argv[1]) == "--write-policy") {
     savePolicyFile(argv[2], balancingCartpolePolicy());
+    std::cout << argv[2];
+    return 0;
+  }
+  if (argc == 3 && std::string(argv[1]) == "--write-truncated-policy") {
+    std::vector<std::uint8_t> bytes = encodePolicyFile(balancingCartpolePolicy());
+    bytes.resize(bytes.size() - 10);
+    writeFileAtomically(argv[2], bytes);
     std::cout << argv[2];
     return 0;
   }

@@ -103,6 +103,7 @@ class PolicyRos {
   ros::Time last_good_state_;  ///< receipt time of the last accepted joint state
   bool have_good_state_ = false;
   bool stale_ = true;          ///< watchdog state, for logging transitions once
+  std::string policy_error_;   ///< why there is no policy (repeated while joint states arrive)
 
   std_msgs::Float64MultiArray command_;  ///< reused message
   ros::NodeHandle node_;
