@@ -1,0 +1,313 @@
+/// @file controller.cpp
+/// `./trpo bench controller`: latency of the policy node as a controller over loopback,
+/// from publishing a sensor_msgs/JointState to receiving the std_msgs/Float64MultiArray
+/// command it answers, against the policy's own inference time (observation + mean
+/// action) in-process, in one run. Hopper, 64-64 tanh Gaussian policy.
+///
+/// The bench starts what it needs: a rosmaster if none answers at ROS_MASTER_URI, and a
+/// policy_node under a name and topics of its own (so a running graph is not disturbed);
+/// it stops both and removes its policy file at the end. Round trips are one at a time,
+/// 1 ms apart (a controller's joint states come periodically, not back to back).
+
+#include <netdb.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64MultiArray.h>
+
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/sim/task.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int kWarmup = 200;
+constexpr int kRoundTrips = 5000;
+constexpr int kInferenceCalls = 20000;
+
+double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+double percentile(std::vector<double> values, double p) {
+  std::sort(values.begin(), values.end());
+  const std::size_t index = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5);
+  return values[index];
+}
+
+/// Host and port of a ROS_MASTER_URI such as http://localhost:11311/.
+void parseMasterUri(const std::string& uri, std::string* host, std::string* port) {
+  std::string rest = uri.substr(uri.find("://") == std::string::npos ? 0 : uri.find("://") + 3);
+  rest = rest.substr(0, rest.find('/'));
+  const std::size_t colon = rest.rfind(':');
+  *host = colon == std::string::npos ? rest : rest.substr(0, colon);
+  *port = colon == std::string::npos ? "11311" : rest.substr(colon + 1);
+}
+
+bool accepts(const std::string& host, const std::string& port) {
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* result = nullptr;
+  if (getaddrinfo(host.c_str(), port.c_str(), &hints, &result) != 0) return false;
+  bool ok = false;
+  for (addrinfo* a = result; a != nullptr && !ok; a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (fd < 0) continue;
+    ok = connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+    close(fd);
+  }
+  freeaddrinfo(result);
+  return ok;
+}
+
+/// A child process started with fork/exec, stopped with SIGINT (then SIGKILL) when
+/// this object goes away.
+class Child {
+ public:
+  Child(const std::string& what, const std::vector<std::string>& argv) : what_(what) {
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    std::fflush(nullptr);  // or the child would write this process's buffered output again
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed for " + what);
+    if (pid_ == 0) {
+      // Quiet child: its stdout (ROS INFO lines) would interleave with the results.
+      if (freopen("/dev/null", "w", stdout) == nullptr) _exit(127);
+      execv(args[0], args.data());
+      std::perror(args[0]);
+      _exit(127);
+    }
+  }
+  ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+
+  void stop() {
+    if (pid_ <= 0) return;
+    for (int signal_number : {SIGINT, SIGKILL}) {
+      kill(pid_, signal_number);
+      for (int i = 0; i < 100; ++i) {
+        int status = 0;
+        if (waitpid(pid_, &status, WNOHANG) == pid_) {
+          pid_ = -1;
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+  }
+
+ private:
+  std::string what_;
+  pid_t pid_ = -1;
+};
+
+/// Removes a file when it goes away.
+struct TemporaryFile {
+  std::string path;
+  ~TemporaryFile() { std::remove(path.c_str()); }
+};
+
+std::string executableDirectory() {
+  char buffer[4096];
+  const ssize_t n = readlink("/proc/self/exe", buffer, sizeof(buffer) - 1);
+  if (n <= 0) throw std::runtime_error("cannot read /proc/self/exe");
+  const std::string path(buffer, static_cast<std::size_t>(n));
+  return path.substr(0, path.rfind('/'));
+}
+
+trpo_ros::PolicyFileContents benchPolicy(const trpo_ros::Task& task) {
+  trpo_ros::PolicyArchitecture architecture;
+  architecture.distribution = "gaussian";
+  architecture.observation_size = task.observationSize();
+  architecture.action_size = task.controlSize();
+  architecture.hidden_sizes = {64, 64};
+  architecture.output_scale = 1.0;  // actions of order 1, as a trained policy gives
+  trpo_ros::StochasticPolicy policy(architecture, 1);
+  trpo_ros::PolicyFileContents contents = trpo_ros::policyFileContents(policy);
+  contents.task = task.name;
+  contents.joint_names = task.observationJoints();
+  contents.action_low = Eigen::VectorXd::Constant(task.controlSize(), -1.0);
+  contents.action_high = Eigen::VectorXd::Constant(task.controlSize(), 1.0);
+  return contents;
+}
+
+/// The hopper's joint state: every joint, near the standing pose.
+sensor_msgs::JointState jointState(const std::vector<std::string>& joints, int k) {
+  sensor_msgs::JointState msg;
+  msg.name = joints;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    msg.position.push_back(0.01 * static_cast<double>((k + 3 * i) % 17) + (i == 1 ? 1.25 : 0.0));
+    msg.velocity.push_back(0.1 * static_cast<double>((k + 5 * i) % 11) - 0.5);
+  }
+  return msg;
+}
+
+int run(int argc, char** argv) {
+  const trpo_ros::Task task = trpo_ros::makeTask("hopper");
+  const trpo_ros::PolicyFileContents contents = benchPolicy(task);
+  const std::string id = std::to_string(getpid());
+  TemporaryFile policy_file{"/tmp/trpo_bench_controller_" + id + ".trpo"};
+  trpo_ros::savePolicyFile(policy_file.path, contents);
+
+  // In-process inference: what the node computes per joint state.
+  double inference_us = 0.0;
+  {
+    trpo_ros::StochasticPolicy policy = trpo_ros::makePolicy(contents);
+    const sensor_msgs::JointState state = jointState(task.observationJoints(), 0);
+    const trpo_ros::JointBinding binding = task.bind(state.name);
+    const auto n = static_cast<Eigen::Index>(state.name.size());
+    Eigen::VectorXd observation(task.observationSize()), action(task.controlSize());
+    double checksum = 0.0;
+    std::vector<double> samples;
+    for (int round = 0; round < 7; ++round) {
+      const auto start = Clock::now();
+      for (int i = 0; i < kInferenceCalls; ++i) {
+        task.observe(binding, Eigen::Map<const Eigen::VectorXd>(state.position.data(), n),
+                     Eigen::Map<const Eigen::VectorXd>(state.velocity.data(), n), observation);
+        observation(0) += 1e-9 * i;  // a different input each call
+        policy.meanAction(observation, action);
+        checksum += action(0);
+      }
+      samples.push_back(micros(Clock::now() - start) / kInferenceCalls);
+    }
+    inference_us = percentile(samples, 0.5);
+    std::printf("inference (observation + 64-64 mean action), in-process: %.2f us per call "
+                "(median of 7 x %d calls; checksum %.3g)\n",
+                inference_us, kInferenceCalls, checksum);
+  }
+
+  // A master: the one at ROS_MASTER_URI, or one started here.
+  const char* uri_env = std::getenv("ROS_MASTER_URI");
+  const std::string uri = uri_env != nullptr ? uri_env : "http://localhost:11311";
+  setenv("ROS_MASTER_URI", uri.c_str(), 1);
+  if (std::getenv("ROS_HOSTNAME") == nullptr && std::getenv("ROS_IP") == nullptr) {
+    setenv("ROS_HOSTNAME", "localhost", 1);
+  }
+  std::string host, port;
+  parseMasterUri(uri, &host, &port);
+  std::unique_ptr<Child> master;
+  if (!accepts(host, port)) {
+    std::printf("starting a rosmaster on port %s\n", port.c_str());
+    master = std::make_unique<Child>("rosmaster", std::vector<std::string>{
+                                                      "/usr/bin/rosmaster", "--core", "-p", port});
+    for (int i = 0; i < 200 && !accepts(host, port); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!accepts(host, port)) throw std::runtime_error("rosmaster did not start on port " + port);
+  } else {
+    std::printf("using the running master at %s\n", uri.c_str());
+  }
+
+  const std::string name = "bench_controller_" + id;
+  const std::string ns = "/" + name;
+  Child controller(
+      "policy_node",
+      {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
+       "_model_directory:=" TRPO_SOURCE_DIR "/urdf", "_watchdog_timeout:=1000.0",
+       "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
+       "policy:=" + ns + "/policy"});
+
+  ros::init(argc, argv, name + "_client", ros::init_options::NoSigintHandler);
+  ros::NodeHandle node;
+  ros::Publisher states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
+  Clock::time_point received;
+  int answers = 0;
+  ros::Subscriber commands = node.subscribe<std_msgs::Float64MultiArray>(
+      ns + "/command", 1,
+      [&](const std_msgs::Float64MultiArray::ConstPtr&) {
+        received = Clock::now();
+        ++answers;
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  while ((states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) &&
+         Clock::now() < deadline) {
+    if (!controller.running()) throw std::runtime_error("policy_node exited at start");
+    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
+  }
+  if (states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) {
+    throw std::runtime_error("policy_node did not connect within 30 s");
+  }
+
+  const std::vector<std::string> joints = task.requiredJoints();
+  std::vector<double> latencies;
+  latencies.reserve(kRoundTrips);
+  double stamp = 1.0;
+  int lost = 0;
+  for (int k = 0; k < kWarmup + kRoundTrips; ++k) {
+    sensor_msgs::JointState msg = jointState(joints, k);
+    stamp += 1.0;  // past the next control instant: every state is answered
+    msg.header.stamp = ros::Time(stamp);
+    const int before = answers;
+    const Clock::time_point sent = Clock::now();
+    states.publish(msg);
+    const auto timeout = sent + std::chrono::milliseconds(500);
+    while (answers == before && Clock::now() < timeout) {
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.1));
+    }
+    if (answers == before) {
+      ++lost;
+      continue;
+    }
+    if (k >= kWarmup) latencies.push_back(micros(received - sent));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ros::shutdown();
+  if (latencies.empty()) throw std::runtime_error("no command arrived");
+
+  double load[3] = {0.0, 0.0, 0.0};
+  if (getloadavg(load, 3) == 3) {
+    std::printf("machine load average %.2f %.2f %.2f on %u cores (the tail is scheduling: on "
+                "a busy machine each of the four thread wake-ups per round trip may wait)\n",
+                load[0], load[1], load[2], std::thread::hardware_concurrency());
+  }
+  const double p50 = percentile(latencies, 0.5);
+  const double p99 = percentile(latencies, 0.99);
+  std::printf("JointState -> command over loopback (TCP_NODELAY), %zu round trips after %d "
+              "warm-up, %d unanswered: p50 %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us\n",
+              latencies.size(), kWarmup, lost, p50, percentile(latencies, 0.9), p99,
+              percentile(latencies, 1.0));
+  std::printf("inference is %.1f%% of the median round trip; target p99 < 1000 us: %s\n",
+              100.0 * inference_us / p50, p99 < 1000.0 ? "met" : "NOT met");
+  std::printf("BENCH controller p50_us=%.1f p99_us=%.1f inference_us=%.2f\n", p50, p99,
+              inference_us);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "bench controller: %s\n", error.what());
+    return 1;
+  }
+}
