@@ -1,0 +1,310 @@
+// ./trpo bench transport [--task T] [--steps N] [--rounds R] [--repeats K]
+//
+// Environment steps per second that reach the learner, measured side by side in one run:
+//   ros      2 rollout_node processes (each its own MuJoCo, as train.launch starts them)
+//            answering the learner's protocol: per round one SampleRequest of N steps per
+//            worker on /learner/sample_request, one TrajectoryBatch back from each on
+//            /trajectories, converted to ExperienceBatch (fromMsg, as the learner does).
+//            Steps per second = 2 R N / (first request -> last batch converted).
+//   inproc   the same sampling without ROS: 2 threads, each with its own Environment,
+//            policy and SinglePathSampler, R batches of N steps each, in this process.
+// Both use 2 workers on the machine's cores (2 processes vs 2 threads), the same task,
+// the same 64-64 tanh Gaussian policy and batch sizes. The bench starts its own ROS
+// master on a free loopback port and the rollout nodes, and stops them at the end. Each
+// measurement runs `repeats` times, interleaved; the best of each counts (the machine
+// is shared: interference only ever slows a run down).
+// Last line: BENCH transport workers=2 ros_steps_per_s=<x> inproc_steps_per_s=<x> ratio=<x>
+
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ros/ros.h>
+
+#include <trpo_ros/PolicyParams.h>
+#include <trpo_ros/SampleRequest.h>
+#include <trpo_ros/TrajectoryBatch.h>
+
+#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/ros/batch_conversions.h"
+#include "trpo_ros/ros/policy_conversions.h"
+#include "trpo_ros/sim/samplers.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kWorkers = 2;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+[[noreturn]] void fail(const std::string& problem) {
+  std::fprintf(stderr, "bench transport: %s\n", problem.c_str());
+  std::exit(1);
+}
+
+[[noreturn]] void usage(const std::string& problem) {
+  std::fprintf(stderr,
+               "bench transport: %s\nusage: ./trpo bench transport [--task T] [--steps N] "
+               "[--rounds R] [--repeats K]\n",
+               problem.c_str());
+  std::exit(2);
+}
+
+int freeLoopbackPort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof(address);
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    fail("no free loopback port");
+  }
+  const int port = ntohs(address.sin_port);
+  ::close(fd);
+  return port;
+}
+
+// Child processes the bench started, stopped (SIGINT, then SIGKILL) when it ends.
+class Children {
+ public:
+  ~Children() {
+    for (pid_t pid : pids_) ::kill(pid, SIGINT);
+    for (pid_t pid : pids_) {
+      for (int i = 0; i < 50 && ::waitpid(pid, nullptr, WNOHANG) == 0; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      if (::kill(pid, 0) == 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  }
+  void start(const std::vector<std::string>& command) {
+    const pid_t pid = ::fork();
+    if (pid < 0) fail("fork failed");
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (const std::string& arg : command) argv.push_back(const_cast<char*>(arg.c_str()));
+      argv.push_back(nullptr);
+      if (std::freopen("/dev/null", "w", stdout) == nullptr) ::_exit(126);
+      ::execvp(argv[0], argv.data());
+      ::_exit(127);
+    }
+    pids_.push_back(pid);
+  }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+
+std::string besideMe(const std::string& name) {
+  char path[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
+  if (n <= 0) fail("cannot find my own executable");
+  const std::string self(path, static_cast<std::size_t>(n));
+  return self.substr(0, self.rfind('/')) + "/" + name;
+}
+
+// The learner's side of the protocol: policy, requests, batches.
+class Learner {
+ public:
+  Learner(const trpo_ros::PolicyFileContents& policy, int steps) : steps_(steps) {
+    policy_publisher_ = node_.advertise<trpo_ros::PolicyParams>("/policy", 1, true);
+    request_publisher_ = node_.advertise<trpo_ros::SampleRequest>("/learner/sample_request", 1, true);
+    subscriber_ = node_.subscribe("/trajectories", 8, &Learner::onBatch, this);
+    policy_publisher_.publish(trpo_ros::toMsg(policy));
+    version_ = policy.policy_version;
+  }
+
+  /// Waits until both workers are connected both ways.
+  void waitForWorkers(double timeout) {
+    const Clock::time_point start = Clock::now();
+    while (subscriber_.getNumPublishers() < kWorkers ||
+           request_publisher_.getNumSubscribers() < kWorkers ||
+           policy_publisher_.getNumSubscribers() < kWorkers) {
+      if (secondsSince(start) > timeout) fail("the rollout nodes did not connect");
+      ros::spinOnce();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  /// `rounds` requests, one after the other; returns environment steps per second.
+  double run(int rounds, double timeout) {
+    const Clock::time_point start = Clock::now();
+    std::uint64_t steps = 0;
+    for (int round = 0; round < rounds; ++round) {
+      answers_ = 0;
+      trpo_ros::SampleRequest request;
+      request.policy_version = version_;
+      request.request_id = ++request_id_;
+      request.mode = "single_path";
+      request.steps = static_cast<std::uint32_t>(steps_);
+      request_publisher_.publish(request);
+      const Clock::time_point sent = Clock::now();
+      while (answers_ < kWorkers) {
+        if (secondsSince(sent) > timeout) fail("no answer from the rollout nodes");
+        ros::spinOnce();
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      steps += steps_received_;
+      steps_received_ = 0;
+    }
+    return static_cast<double>(steps) / secondsSince(start);
+  }
+
+ private:
+  void onBatch(const trpo_ros::TrajectoryBatch::ConstPtr& msg) {
+    if (msg->request_id != request_id_) return;
+    const trpo_ros::ExperienceBatch batch = trpo_ros::fromMsg(*msg);
+    steps_received_ += static_cast<std::uint64_t>(batch.paths.numSteps());
+    ++answers_;
+  }
+
+  ros::NodeHandle node_;
+  ros::Publisher policy_publisher_;
+  ros::Publisher request_publisher_;
+  ros::Subscriber subscriber_;
+  int steps_;
+  std::uint32_t version_ = 0;
+  std::uint32_t request_id_ = 0;
+  int answers_ = 0;
+  std::uint64_t steps_received_ = 0;
+};
+
+// The same sampling in-process: kWorkers threads, each its own model, policy and sampler.
+double inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& task, int steps,
+                 int rounds, std::uint64_t seed) {
+  std::vector<std::unique_ptr<trpo_ros::Environment>> environments;
+  std::vector<std::unique_ptr<trpo_ros::StochasticPolicy>> policies;
+  std::vector<std::unique_ptr<trpo_ros::SinglePathSampler>> samplers;
+  for (int w = 0; w < kWorkers; ++w) {
+    trpo_ros::EnvironmentSettings environment;
+    environment.task = task;
+    environment.model_directory = TRPO_SOURCE_DIR "/urdf";
+    environment.stream = static_cast<std::uint64_t>(w);
+    environments.push_back(std::make_unique<trpo_ros::Environment>(environment));
+    policies.push_back(std::make_unique<trpo_ros::StochasticPolicy>(trpo_ros::makePolicy(policy)));
+    trpo_ros::SinglePathSettings sampling;
+    sampling.num_steps = steps;
+    sampling.seed = seed;
+    sampling.worker_id = static_cast<std::uint64_t>(w);
+    samplers.push_back(
+        std::make_unique<trpo_ros::SinglePathSampler>(environments.back().get(), sampling));
+  }
+  const Clock::time_point start = Clock::now();
+  std::vector<std::thread> threads;
+  std::vector<std::uint64_t> done(kWorkers, 0);
+  for (int w = 0; w < kWorkers; ++w) {
+    threads.emplace_back([&, w] {
+      trpo_ros::PathBatch batch;
+      for (int round = 0; round < rounds; ++round) {
+        samplers[w]->sample(policies[w].get(), &batch);
+        done[w] += static_cast<std::uint64_t>(batch.numSteps());
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::uint64_t steps_done = 0;
+  for (std::uint64_t d : done) steps_done += d;
+  return static_cast<double>(steps_done) / secondsSince(start);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string task = "hopper";
+  int steps = 12500;  // per worker and round: a 25000-step batch (config/hopper.yaml)
+  int rounds = 4;
+  int repeats = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) usage("missing value after " + arg);
+    if (arg == "--task") {
+      task = argv[++i];
+    } else if (arg == "--steps") {
+      steps = std::atoi(argv[++i]);
+    } else if (arg == "--rounds") {
+      rounds = std::atoi(argv[++i]);
+    } else if (arg == "--repeats") {
+      repeats = std::atoi(argv[++i]);
+    } else {
+      usage("unknown argument " + arg);
+    }
+  }
+  if (steps < 1 || rounds < 1 || repeats < 1) usage("--steps, --rounds and --repeats must be positive");
+
+  // A 64-64 tanh Gaussian policy (categorical for a discrete task) for the task.
+  trpo_ros::EnvironmentSettings environment_settings;
+  environment_settings.task = task;
+  environment_settings.model_directory = TRPO_SOURCE_DIR "/urdf";
+  trpo_ros::PolicyFileContents policy;
+  try {
+    const trpo_ros::Environment environment(environment_settings);
+    trpo_ros::PolicyArchitecture architecture;
+    architecture.distribution = environment.isDiscrete() ? "categorical" : "gaussian";
+    architecture.observation_size = environment.observationSize();
+    architecture.action_size =
+        environment.isDiscrete() ? environment.numActions() : environment.actionSize();
+    architecture.hidden_sizes = {64, 64};
+    policy = trpo_ros::policyFileContents(trpo_ros::StochasticPolicy(architecture, 1));
+    policy.task = task;
+    policy.joint_names = environment.task().observationJoints();
+    policy.action_low = environment.controlLow();
+    policy.action_high = environment.controlHigh();
+    policy.policy_version = 1;
+  } catch (const std::exception& error) {
+    fail(error.what());
+  }
+
+  // Our own master on a free loopback port, and the two rollout nodes.
+  const std::string port = std::to_string(freeLoopbackPort());
+  ::setenv("ROS_MASTER_URI", ("http://localhost:" + port).c_str(), 1);
+  if (std::getenv("ROS_IP") == nullptr) ::setenv("ROS_HOSTNAME", "localhost", 1);
+  Children children;
+  children.start({"rosmaster", "--core", "-p", port});
+  ros::init(argc, argv, "bench_transport", ros::init_options::NoSigintHandler);
+  const Clock::time_point waiting = Clock::now();
+  while (!ros::master::check()) {
+    if (secondsSince(waiting) > 30.0) fail("the ROS master did not start");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (int w = 0; w < kWorkers; ++w) {
+    children.start({besideMe("rollout_node"), "__name:=rollout_" + std::to_string(w),
+                    "_task:=" + task, std::string("_model_directory:=") + TRPO_SOURCE_DIR "/urdf",
+                    "_worker_id:=" + std::to_string(w), "_seed:=1"});
+  }
+  Learner learner(policy, steps);
+  learner.waitForWorkers(30.0);
+  learner.run(1, 120.0);  // warm-up: connections, first-touch of the batch buffers
+
+  std::printf("task %s, %d workers, %d rounds of %d steps per worker, best of %d\n", task.c_str(),
+              kWorkers, rounds, steps, repeats);
+  double best_ros = 0.0, best_inproc = 0.0;
+  for (int r = 0; r < repeats; ++r) {
+    const double inproc = inProcess(policy, task, steps, rounds, static_cast<std::uint64_t>(r));
+    const double over_ros = learner.run(rounds, 120.0);
+    std::printf("  repeat %d: ros %.0f steps/s, inproc %.0f steps/s\n", r + 1, over_ros, inproc);
+    std::fflush(stdout);
+    best_ros = std::max(best_ros, over_ros);
+    best_inproc = std::max(best_inproc, inproc);
+  }
+  ros::shutdown();
+  std::printf("BENCH transport workers=%d ros_steps_per_s=%.0f inproc_steps_per_s=%.0f ratio=%.3f\n",
+              kWorkers, best_ros, best_inproc, best_ros / best_inproc);
+  return 0;
+}
