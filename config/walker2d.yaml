@@ -1,9 +1,9 @@
 # Default training parameters of task walker2d.
 # The task follows Gymnasium's Walker2d-v4 (config/tasks.md), so results compare with
 # published numbers (../shared/reference/trpo-implementations.md, section 3). Defaults:
-# the modular_rl battery (64-64 tanh, 25000 steps per iteration, gamma 0.995, lambda
-# 0.97, max KL 0.01, damping 0.1) with the paper's 10 CG iterations on 10% of the data;
-# the vine knobs are the paper's Table 2 column of the same robot.
+# the same RL-Zoo-like settings as config/hopper.yaml (2048 steps per iteration,
+# gamma 0.99, lambda 0.95, max KL 0.01, damping 0.1, 15 CG iterations); their results
+# are in docs/results.md. The vine knobs are the paper's Table 2 column of the same robot.
 # train.launch loads this file into the learner's and each rollout node's private
 # namespace; the task and mode come from train.launch's args. Every knob is below.
 # Units: steps are environment steps (frame_skip MuJoCo steps each).
@@ -21,7 +21,7 @@ policy:
   observation_clip: 5.0    # normalised observations are clipped to +-this
 
 # --- Single path (paper section 5.1) ---------------------------------------------------
-batch_steps: 25000         # environment steps per iteration, all workers together
+batch_steps: 2048          # environment steps per iteration, all workers together (RL-Zoo's choice, as hopper)
 max_request_steps: 50000   # most steps one worker samples per message (larger batches: more rounds)
 
 # --- Vine (paper section 5.2) ----------------------------------------------------------
@@ -33,8 +33,8 @@ vine:
   rollout_length: 100      # environment steps per branch (discounted return = Q estimate)
 
 # --- Returns and advantages ------------------------------------------------------------
-gamma: 0.995               # discount (paper: 0.99); also the vine branch discount
-gae_lambda: 0.97           # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
+gamma: 0.99                # discount (paper: 0.99); also the vine branch discount
+gae_lambda: 0.95           # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
 standardize_advantages: true  # advantages -> mean 0, std 1 before the step
 normalize_observations: true  # running mean/std normaliser, saved with the policy
 
@@ -42,10 +42,10 @@ normalize_observations: true  # running mean/std normaliser, saved with the poli
 trpo:
   step_rule: trpo          # trpo, natural_gradient (eq. 17), empirical_fisher or max_kl (eq. 11)
   max_kl: 0.01             # delta: bound on the mean KL(old || new) per iteration (paper: 0.01)
-  cg_iterations: 10        # conjugate gradient iterations (paper: 10)
+  cg_iterations: 15        # conjugate gradient iterations (paper: 10; 15 as sb3-contrib)
   cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
   damping: 0.1             # A + damping I in the Fisher-vector product
-  fvp_subsample: 0.1       # fraction of states in the Fisher-vector product (paper: 10%)
+  fvp_subsample: 1.0       # fraction of states in the FVP (paper: 10% of 1M; 2048 states are cheap)
   backtrack_ratio: 0.8     # line search shrinks the step by this factor
   max_backtracks: 10       # line-search candidates before the step is rejected
   natural_step_size: 0.1   # step of natural_gradient only (1/lambda of eq. 17)
@@ -54,5 +54,5 @@ trpo:
 value_function:
   hidden_sizes: [64, 64]   # tanh hidden layers
   epochs: 10               # Adam passes over the batch per iteration
-  minibatch_size: 64       # samples per Adam step
+  minibatch_size: 128      # samples per Adam step
   learning_rate: 1.0e-3    # Adam step size
