@@ -12,7 +12,7 @@
   <arg name="use_sim_time" default="false" doc="publish /clock; every node of the graph then follows simulated time"/>
   <arg name="wait_for_command" default="false" doc="lockstep: each step waits for the controller's command"/>
   <arg name="rviz" default="false" doc="start rviz"/>
-  <arg name="rviz_config" default="$(find trpo_ros)/config/robot.rviz"/>
+  <arg name="rviz_config" default="$(find trpo_ros)/config/$(arg robot).rviz" doc="rviz configuration (RobotModel and TF, fixed frame world)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param name="robot_description" textfile="$(find trpo_ros)/urdf/$(arg robot).urdf"/>
