@@ -283,8 +283,8 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
 
   ros::NodeHandle trajectory_node(node);
   trajectory_node.setCallbackQueue(&trajectory_queue_);
-  trajectory_subscriber_ =
-      trajectory_node.subscribe("trajectories", 16, &LearnerRos::onTrajectories, this);
+  trajectory_subscriber_ = trajectory_node.subscribe(
+      "trajectories", 16, &LearnerRos::onTrajectories, this, ros::TransportHints().tcpNoDelay());
   trajectory_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &trajectory_queue_);
   trajectory_spinner_->start();
 
@@ -481,7 +481,9 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
                 << " " << unit << " in " << batches_.size() << " batches; "
                 << trajectory_subscriber_.getNumPublishers()
                 << " rollout workers registered on " << trajectory_subscriber_.getTopic();
-        if (dropped_ > 0) message << "; " << dropped_ << " batches of other versions dropped";
+        if (dropped_ > 0) {
+          message << "; dropped " << dropped_ << " batches of other policy versions or requests";
+        }
         if (trajectory_subscriber_.getNumPublishers() == 0) {
           message << ". Start rollout nodes for task " << settings_.task
                   << " (roslaunch trpo_ros train.launch starts them)";

@@ -80,9 +80,11 @@ RolloutRos::RolloutRos(ros::NodeHandle node, ros::NodeHandle private_node)
                                   << settings_.max_rollout_steps);
 
   trajectory_publisher_ = node.advertise<TrajectoryBatch>("trajectories", 4);
-  policy_subscriber_ = node.subscribe("policy", 1, &RolloutRos::onPolicy, this);
-  request_subscriber_ =
-      node.subscribe("learner/sample_request", 1, &RolloutRos::onSampleRequest, this);
+  // No Nagle delay: a request is a few bytes and starts seconds of work.
+  policy_subscriber_ = node.subscribe("policy", 1, &RolloutRos::onPolicy, this,
+                                      ros::TransportHints().tcpNoDelay());
+  request_subscriber_ = node.subscribe("learner/sample_request", 1, &RolloutRos::onSampleRequest,
+                                       this, ros::TransportHints().tcpNoDelay());
   rollout_service_ = private_node.advertiseService("rollout_from_state",
                                                    &RolloutRos::onRolloutFromState, this);
   sampling_thread_ = std::thread(&RolloutRos::samplingLoop, this);

@@ -106,6 +106,24 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   bad.num_steps = 4000;
   bad.observations.assign(10, 0.0);  // should be 16000
   trajectories.publish(bad);
+  // And a well-formed batch of a policy version the learner is not gathering.
+  TrajectoryBatch old;
+  old.policy_version = request.policy_version + 5;
+  old.request_id = request.request_id;
+  old.worker = "/from_the_past";
+  old.task = "cartpole";
+  old.observation_size = 4;
+  old.action_size = 1;
+  old.distribution_size = 2;
+  old.num_steps = 1;
+  old.observations.assign(4, 0.0);
+  old.actions.assign(1, 0.0);
+  old.rewards.assign(1, 1.0);
+  old.distributions.assign(2, 0.0);
+  old.segment_ends.assign(1, 1);
+  old.segment_terminal.assign(1, 0);
+  old.final_observations.assign(4, 0.0);
+  trajectories.publish(old);
   ASSERT_TRUE(test::spinUntil([&] { return !rejection.empty(); }, 10.0));
   EXPECT_NE(rejection.find("rejected a batch of /impostor: TrajectoryBatch.observations: has 10 "
                            "values, expected 16000"),
@@ -114,6 +132,9 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   const Update update = pending.get();
   EXPECT_FALSE(update.response.success);
   EXPECT_NE(update.response.message.find("got 0 of 4000"), std::string::npos)
+      << update.response.message;
+  EXPECT_NE(update.response.message.find("dropped 1 batches of other policy versions"),
+            std::string::npos)
       << update.response.message;
   // Still serving.
   SavePolicy save;
