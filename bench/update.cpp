@@ -4,7 +4,11 @@
 /// expensive than computing the gradient itself"). Hopper-shaped: 25,000 samples,
 /// 11 observations, 3 actions, 64-64 tanh Gaussian policy, 10 CG iterations; the
 /// Fisher-vector product on 10% of the states and on all of them, in float (the
-/// default), and in double for comparison. Single thread; medians over repeats.
+/// default), and in double for comparison. Single thread; medians over repeats of the
+/// thread's CPU time (what one core spends: stable on a shared machine, where wall time
+/// also counts waiting for the CPU); the wall-clock medians are printed beside them.
+
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,17 +36,32 @@ using trpo_ros::TrpoStats;
 constexpr int kSamples = 25000;
 constexpr int kRepeats = 7;
 
-double medianMs(const std::function<void()>& run, int repeats = kRepeats) {
-  std::vector<double> ms;
+struct Timing {
+  double cpu_ms = 0.0;   ///< median CPU time of this thread
+  double wall_ms = 0.0;  ///< median wall-clock time
+};
+
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+Timing median(const std::function<void()>& run) {
+  std::vector<double> cpu, wall;
   run();  // warm-up: first-touch of buffers and caches
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kRepeats; ++i) {
+    const double cpu_start = threadCpuMs();
+    const auto wall_start = std::chrono::steady_clock::now();
     run();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    wall.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_start)
+            .count());
+    cpu.push_back(threadCpuMs() - cpu_start);
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  std::sort(cpu.begin(), cpu.end());
+  std::sort(wall.begin(), wall.end());
+  return Timing{cpu[kRepeats / 2], wall[kRepeats / 2]};
 }
 
 /// States from N(0, 1) (what the normaliser outputs), actions sampled from the policy,
@@ -88,41 +107,44 @@ int main() {
   policy.setTheta(theta_old);
   const TrpoBatch batch = hopperBatch(policy, theta_old);
 
+  // Both sides keep their buffers between repeats, as a training loop does, so neither
+  // pays for first-touching fresh memory (costly on virtual machines).
+  trpo_ros::TrpoWorkspace gradient_workspace, update_workspace;
   Eigen::VectorXd gradient;
-  const double grad_ms =
-      medianMs([&] { trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient); });
+  const Timing grad = median([&] {
+    trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient, &gradient_workspace);
+  });
 
   TrpoSettings settings;  // paper defaults: delta 0.01, 10 CG iterations, 10% FVP
   FisherSettings fisher;
   fisher.subsample = settings.fvp_subsample;
   fisher.damping = settings.damping;
-  FisherVectorProductF fvp(policy, theta_old, batch, fisher);  // the default precision
+  FisherVectorProductF fvp_product(policy, theta_old, batch, fisher);  // the default precision
   Eigen::VectorXd product;
-  const double fvp_ms = medianMs([&] { fvp.apply(gradient, &product); });
+  const Timing fvp = median([&] { fvp_product.apply(gradient, &product); });
 
   TrpoStats stats;
   const auto update = [&](const TrpoSettings& s) {
-    return medianMs([&] {
+    return median([&] {
       Eigen::VectorXd theta = theta_old;
-      stats = trpo_ros::trpoUpdate(policy, batch, s, &theta);
+      stats = trpo_ros::trpoUpdate(policy, batch, s, &theta, &update_workspace);
     });
   };
-  const double update_ms = update(settings);
+  const Timing update_sub = update(settings);
   const TrpoStats stats_sub = stats;
   TrpoSettings full = settings;
   full.fvp_subsample = 1.0;
-  const double update_full_ms = update(full);
+  const Timing update_full = update(full);
   const TrpoStats stats_full = stats;
   // The same two updates with the Fisher-vector products in double, for comparison.
   TrpoSettings exact = settings;
   exact.fvp_single_precision = false;
-  const double update_double_ms = update(exact);
+  const Timing update_double = update(exact);
   exact.fvp_subsample = 1.0;
-  const double update_full_double_ms = update(exact);
+  const Timing update_full_double = update(exact);
 
-  std::printf(
-      "policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; %d repeats, median\n",
-      policy.numParameters(), kSamples, kRepeats);
+  std::printf("policy: 11-64-64-3 tanh Gaussian, %d parameters; batch %d samples; median of %d\n",
+              policy.numParameters(), kSamples, kRepeats);
   for (const auto& [name, s] :
        {std::make_pair("10%", stats_sub), std::make_pair("full", stats_full)}) {
     std::printf(
@@ -131,12 +153,17 @@ int main() {
         name, s.fvp_states, s.accepted, s.cg_iterations, s.line_search_steps, s.mean_kl,
         s.surrogate_before, s.surrogate_after);
   }
-  std::printf("FVP in double instead of float: update_ms=%.2f update_full_ms=%.2f\n",
-              update_double_ms, update_full_double_ms);
+  std::printf("FVP in double instead of float (cpu ms): update_ms=%.2f update_full_ms=%.2f\n",
+              update_double.cpu_ms, update_full_double.cpu_ms);
+  std::printf(
+      "wall-clock ms: grad=%.2f fvp=%.2f update=%.2f update_full=%.2f update_double=%.2f "
+      "update_full_double=%.2f\n",
+      grad.wall_ms, fvp.wall_ms, update_sub.wall_ms, update_full.wall_ms, update_double.wall_ms,
+      update_full_double.wall_ms);
   std::printf(
       "BENCH update samples=%d params=%d grad_ms=%.2f fvp_ms=%.2f update_ms=%.2f "
       "update_full_ms=%.2f update_over_grad=%.2f\n",
-      kSamples, policy.numParameters(), grad_ms, fvp_ms, update_ms, update_full_ms,
-      update_ms / grad_ms);
+      kSamples, policy.numParameters(), grad.cpu_ms, fvp.cpu_ms, update_sub.cpu_ms,
+      update_full.cpu_ms, update_sub.cpu_ms / grad.cpu_ms);
   return 0;
 }

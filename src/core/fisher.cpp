@@ -33,12 +33,13 @@ std::vector<int> subsampleIndices(int n, double fraction, std::uint64_t seed) {
 template <typename Scalar>
 BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
     const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta_old,
-    const TrpoBatch& batch, const FisherSettings& settings)
+    const TrpoBatch& batch, const FisherSettings& settings, BasicPolicyWorkspace<Scalar>* workspace)
     : policy_(policy),
       settings_(settings),
       theta_old_(theta_old.cast<Scalar>()),
       states_(subsampleIndices(batch.numStates(), settings.subsample, settings.seed)),
-      actions_per_state_(batch.actions_per_state) {
+      actions_per_state_(batch.actions_per_state),
+      workspace_(workspace != nullptr ? workspace : &own_workspace_) {
   if (!(settings.damping >= 0.0)) {
     throw std::invalid_argument("FisherVectorProduct: damping must be >= 0, got " +
                                 std::to_string(settings.damping));
@@ -53,7 +54,7 @@ BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
   for (int i = 0; i < m; ++i) {
     observations.col(i) = batch.observations.col(states_[i]).template cast<Scalar>();
   }
-  policy.distributions(theta_old_, observations, &workspace_, &old_params_);
+  policy.distributions(theta_old_, observations, workspace_, &old_params_);
 
   if (settings.kind == FisherKind::kEmpirical) {
     const int k = actions_per_state_;
@@ -89,7 +90,7 @@ void BasicFisherVectorProduct<Scalar>::apply(const Eigen::Ref<const Eigen::Vecto
   const double largest = v.cwiseAbs().maxCoeff();
   const double scale = largest > 0.0 ? largest : 1.0;
   tangent_ = (v / scale).cast<Scalar>();
-  policy_.distributionJvp(theta_old_, tangent_, &workspace_, &param_tangents_);  // J v
+  policy_.distributionJvp(theta_old_, tangent_, workspace_, &param_tangents_);  // J v
   if (settings_.kind == FisherKind::kAnalytic) {
     policy_.distribution().fisherProduct(old_params_, param_tangents_, &metric_tangents_);
   } else {
@@ -103,7 +104,7 @@ void BasicFisherVectorProduct<Scalar>::apply(const Eigen::Ref<const Eigen::Vecto
       }
     }
   }
-  policy_.distributionVjp(theta_old_, metric_tangents_, &workspace_, &product_);  // J^T M J v
+  policy_.distributionVjp(theta_old_, metric_tangents_, workspace_, &product_);  // J^T M J v
   if (out->size() != v.size()) out->resize(v.size());
   *out = product_.template cast<double>() * (scale / m);
   out->noalias() += settings_.damping * v;  // damping: A + damping I

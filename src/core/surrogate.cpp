@@ -131,17 +131,18 @@ double Surrogate::valueAndGradient(const Eigen::Ref<const Eigen::MatrixXd>& para
   Eigen::VectorXd coefficients;
   const double value = evaluate(params, &coefficients);
   const int k = batch_.actions_per_state;
+  if (k == 1) {  // one sample per state: written in place
+    distribution_.logProbGradient(params, batch_.actions, gradient);
+    gradient->array().rowwise() *= coefficients.transpose().array();
+    return value;
+  }
   Eigen::MatrixXd storage;
   Eigen::MatrixXd per_sample;
   distribution_.logProbGradient(perSample(params, &storage), batch_.actions, &per_sample);
-  per_sample *= coefficients.asDiagonal();
-  if (k == 1) {
-    *gradient = std::move(per_sample);
-  } else {
-    gradient->setZero(params.rows(), params.cols());
-    for (Eigen::Index s = 0; s < params.cols(); ++s) {
-      gradient->col(s) = per_sample.middleCols(s * k, k).rowwise().sum();
-    }
+  per_sample.array().rowwise() *= coefficients.transpose().array();
+  gradient->resize(params.rows(), params.cols());
+  for (Eigen::Index s = 0; s < params.cols(); ++s) {
+    gradient->col(s) = per_sample.middleCols(s * k, k).rowwise().sum();
   }
   return value;
 }

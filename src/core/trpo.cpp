@@ -55,8 +55,9 @@ template <typename Scalar>
 void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& theta_old,
                      const TrpoBatch& batch, const FisherSettings& fisher,
                      const ConjugateGradientSettings& cg_settings, const Eigen::VectorXd& g,
-                     ConjugateGradientResult* cg, int* fvp_states) {
-  BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher);
+                     BasicPolicyWorkspace<Scalar>* workspace, ConjugateGradientResult* cg,
+                     int* fvp_states) {
+  BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher, workspace);
   *fvp_states = static_cast<int>(fvp.states().size());
   conjugateGradient(fvp.asOperator(), g, cg_settings, cg);
 }
@@ -64,35 +65,37 @@ void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& thet
 }  // namespace
 
 double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
-                         const Eigen::Ref<const Eigen::VectorXd>& theta,
-                         Eigen::VectorXd* gradient) {
+                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient,
+                         TrpoWorkspace* workspace) {
   checkTheta(policy, theta, batch);
+  TrpoWorkspace local;
+  TrpoWorkspace& w = workspace != nullptr ? *workspace : local;
   const Surrogate surrogate(policy.distribution(), batch);
-  PolicyWorkspace workspace;
-  Eigen::MatrixXd params, params_gradient;
-  policy.distributions(theta, batch.observations, &workspace, &params);
-  const double value = surrogate.valueAndGradient(params, &params_gradient);
-  policy.distributionVjp(theta, params_gradient, &workspace, gradient);
+  policy.distributions(theta, batch.observations, &w.batch, &w.params);
+  const double value = surrogate.valueAndGradient(w.params, &w.params_gradient);
+  policy.distributionVjp(theta, w.params_gradient, &w.batch, gradient);
   return value;
 }
 
 TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
-                     const TrpoSettings& settings, Eigen::VectorXd* theta) {
+                     const TrpoSettings& settings, Eigen::VectorXd* theta,
+                     TrpoWorkspace* workspace) {
   checkTheta(policy, *theta, batch);
   checkSettings(settings);
+  TrpoWorkspace local;
+  TrpoWorkspace& w = workspace != nullptr ? *workspace : local;
   const Distribution& distribution = policy.distribution();
   const Surrogate surrogate(distribution, batch);
   const Eigen::VectorXd theta_old = *theta;
   TrpoStats stats;
 
   // Gradient at theta_old over the whole batch.
-  PolicyWorkspace workspace;
-  Eigen::MatrixXd params, params_gradient;
+  Eigen::MatrixXd& params = w.params;
   Eigen::VectorXd g;
-  policy.distributions(theta_old, batch.observations, &workspace, &params);
-  stats.surrogate_before = surrogate.valueAndGradient(params, &params_gradient);
+  policy.distributions(theta_old, batch.observations, &w.batch, &params);
+  stats.surrogate_before = surrogate.valueAndGradient(params, &w.params_gradient);
   stats.surrogate_after = stats.surrogate_before;
-  policy.distributionVjp(theta_old, params_gradient, &workspace, &g);
+  policy.distributionVjp(theta_old, w.params_gradient, &w.batch, &g);
   Eigen::VectorXd entropy;
   distribution.entropy(params, &entropy);
   stats.entropy = entropy.mean();
@@ -121,10 +124,10 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   cg_settings.residual_tolerance = settings.cg_residual_tol;
   ConjugateGradientResult cg;
   if (settings.fvp_single_precision) {
-    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &cg,
+    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp_single, &cg,
                            &stats.fvp_states);
   } else {
-    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &cg,
+    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp, &cg,
                             &stats.fvp_states);
   }
   stats.cg_iterations = cg.iterations;
@@ -157,7 +160,7 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   for (int j = 0; j < max_tries; ++j, fraction *= settings.backtrack_ratio) {
     candidate = theta_old + fraction * full_step;
     ++stats.line_search_steps;
-    policy.distributions(candidate, batch.observations, &workspace, &params);
+    policy.distributions(candidate, batch.observations, &w.batch, &params);
     const double value = surrogate.value(params);
     const KlSummary kl = klSummary(distribution, batch.old_distributions, params);
     const bool finite = std::isfinite(value) && std::isfinite(kl.max);

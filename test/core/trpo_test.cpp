@@ -375,6 +375,31 @@ TEST(TrpoUpdate, VineBatchesImproveTheirSurrogates) {
   }
 }
 
+TEST(TrpoUpdate, AReusedWorkspaceGivesBitIdenticalResults) {
+  const StochasticPolicy policy(gaussianArchitecture(), 24);
+  const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 500, 25);
+  const TrpoBatch other = syntheticBatch(policy, policy.theta(), 300, 26);
+  for (bool single : {true, false}) {
+    TrpoSettings settings;
+    settings.fvp_single_precision = single;
+    Eigen::VectorXd fresh = policy.theta();
+    const TrpoStats a = trpoUpdate(policy, batch, settings, &fresh);
+    TrpoWorkspace workspace;
+    Eigen::VectorXd reused = policy.theta();
+    trpoUpdate(policy, other, settings, &reused, &workspace);  // sized for another batch
+    reused = policy.theta();
+    const TrpoStats b = trpoUpdate(policy, batch, settings, &reused, &workspace);
+    ASSERT_TRUE(a.accepted);
+    EXPECT_EQ(fresh, reused);
+    EXPECT_EQ(a.surrogate_after, b.surrogate_after);
+    EXPECT_EQ(a.mean_kl, b.mean_kl);
+    Eigen::VectorXd g1, g2;
+    EXPECT_EQ(surrogateGradient(policy, batch, policy.theta(), &g1),
+              surrogateGradient(policy, batch, policy.theta(), &g2, &workspace));
+    EXPECT_EQ(g1, g2);
+  }
+}
+
 TEST(TrpoUpdate, RejectsInputsThatDoNotFit) {
   const StochasticPolicy policy(gaussianArchitecture(), 22);
   const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 50, 23);

@@ -48,11 +48,17 @@ class BasicFisherVectorProduct {
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
+  /// `workspace` (optional) holds the forward pass instead of an internal one, so that
+  /// memory sized by an earlier update is reused (it must outlive this object).
   /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1] or
   /// negative damping.
   BasicFisherVectorProduct(const StochasticPolicy& policy,
                            const Eigen::Ref<const Eigen::VectorXd>& theta_old,
-                           const TrpoBatch& batch, const FisherSettings& settings);
+                           const TrpoBatch& batch, const FisherSettings& settings,
+                           BasicPolicyWorkspace<Scalar>* workspace = nullptr);
+  // asOperator() captures this, and workspace_ may point into this object.
+  BasicFisherVectorProduct(const BasicFisherVectorProduct&) = delete;
+  BasicFisherVectorProduct& operator=(const BasicFisherVectorProduct&) = delete;
 
   /// out = A v (numParameters(), resized once). Not thread-safe (internal scratch).
   void apply(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* out);
@@ -68,13 +74,14 @@ class BasicFisherVectorProduct {
   Vector theta_old_;
   std::vector<int> states_;
   int actions_per_state_;
-  BasicPolicyWorkspace<Scalar> workspace_;  ///< forward pass at theta_old on the subsample
-  Matrix old_params_;                       ///< D x m
-  Matrix scores_;                           ///< kEmpirical: D x (m K), grad log pi_old per sample
-  Vector tangent_;                          ///< v in Scalar
-  Matrix param_tangents_;                   ///< J v, D x m
-  Matrix metric_tangents_;                  ///< M J v, D x m
-  Vector product_;                          ///< J^T M J v
+  BasicPolicyWorkspace<Scalar> own_workspace_;
+  BasicPolicyWorkspace<Scalar>* workspace_;  ///< forward pass at theta_old on the subsample
+  Matrix old_params_;                        ///< D x m
+  Matrix scores_;                            ///< kEmpirical: D x (m K), grad log pi_old per sample
+  Vector tangent_;                           ///< v in Scalar
+  Matrix param_tangents_;                    ///< J v, D x m
+  Matrix metric_tangents_;                   ///< M J v, D x m
+  Vector product_;                           ///< J^T M J v
 };
 
 using FisherVectorProduct = BasicFisherVectorProduct<double>;

@@ -73,18 +73,33 @@ struct TrpoStats {
   int fvp_states = 0;          ///< states in the Fisher-vector product
 };
 
+/// Memory of trpoUpdate kept from one call to the next: the batch's forward pass (for
+/// the gradient and the line search) and the Fisher-vector product's. With the same
+/// batch size, a later update reuses it instead of allocating (and first touching) some
+/// 100 bytes per sample and hidden unit again. One workspace per thread.
+struct TrpoWorkspace {
+  PolicyWorkspace batch;
+  Eigen::MatrixXd params;           ///< D x S
+  Eigen::MatrixXd params_gradient;  ///< D x S
+  PolicyWorkspace fvp;              ///< FVP forward pass (double precision)
+  PolicyWorkspaceF fvp_single;      ///< FVP forward pass (single precision)
+};
+
 /// L(theta) of the batch's surrogate and dL/dtheta (numParameters(), resized): one
-/// forward and one backward pass over the whole batch. @throws std::invalid_argument
-/// on a batch or theta that does not fit the policy.
+/// forward and one backward pass over the whole batch, in `workspace` if given.
+/// @throws std::invalid_argument on a batch or theta that does not fit the policy.
 double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
-                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient);
+                         const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient,
+                         TrpoWorkspace* workspace = nullptr);
 
 /// One update. `theta` holds theta_old on entry (the parameters that produced
 /// batch.old_distributions); on exit the new parameters if stats.accepted, else it is
-/// left bit-identical. A failed step is a value, not an exception.
+/// left bit-identical. A failed step is a value, not an exception. `workspace`
+/// (optional) keeps the buffers for the next call (see TrpoWorkspace).
 /// @throws std::invalid_argument on a batch or theta that does not fit the policy, or
 /// invalid settings.
 TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
-                     const TrpoSettings& settings, Eigen::VectorXd* theta);
+                     const TrpoSettings& settings, Eigen::VectorXd* theta,
+                     TrpoWorkspace* workspace = nullptr);
 
 }  // namespace trpo_ros
