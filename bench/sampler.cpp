@@ -1,20 +1,24 @@
 // ./trpo bench sampler [--task T] [--steps N] [--repeats R]
 //
 // Environment steps per second on one thread, measured side by side in one run:
-//   raw      mj_step x frame skip, nothing else, replaying the random controls (clamped)
-//            of a sampler batch with mj_resetData at its episode boundaries, so both
-//            simulate the same kind of motion (the same controls, episodes as long);
+//   raw      mj_step x frame skip, nothing else, replaying a sampler batch: its random
+//            controls (clamped), and at each episode start its start state (qpos, qvel
+//            read back from the observation; x, which no observation holds, does not
+//            change the motion), so both simulate the same motion;
 //   sampler  SinglePathSampler with a 64-64 tanh Gaussian policy in the loop
 //            (observation, policy, sampling, reward, termination, resets);
 //   vine     VineSampler (trunks + branches), simulator steps per second.
 // Each is run `repeats` times, interleaved; the best run of each counts (the machine is
-// shared, and interference only ever slows a run down).
+// shared, and interference only ever slows a run down). Rates are per second of the
+// thread's CPU time (CLOCK_THREAD_CPUTIME_ID), so time spent descheduled while other
+// processes run does not count; wall-clock rates are printed beside them.
 // Last line: BENCH sampler task=<T> raw_steps_per_s=<x> sampler_steps_per_s=<x> ratio=<x>
 
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,11 +29,34 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// CPU seconds of this thread and wall seconds since construction.
+class Stopwatch {
+ public:
+  Stopwatch() : wall_(std::chrono::steady_clock::now()), cpu_(cpuNow()) {}
+  double cpuSeconds() const { return cpuNow() - cpu_; }
+  double wallSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count();
+  }
 
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+ private:
+  static double cpuNow() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+  std::chrono::steady_clock::time_point wall_;
+  double cpu_;
+};
+
+// Best (highest) rates seen: per CPU second and per wall second.
+struct Rate {
+  double cpu = 0.0;
+  double wall = 0.0;
+  void add(double count, const Stopwatch& watch) {
+    cpu = std::max(cpu, count / watch.cpuSeconds());
+    wall = std::max(wall, count / watch.wallSeconds());
+  }
+};
 
 [[noreturn]] void usage(const char* problem) {
   std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R]\n",
@@ -85,6 +112,21 @@ int main(int argc, char** argv) {
     if (end < steps) reset_before[static_cast<std::size_t>(end)] = 1;
   }
   const std::size_t episodes = batch.segment_ends.size();
+  // Start states: every observation entry is an unclipped joint position or velocity at
+  // a reset (reset velocities are far below the clip), the rest is qpos0 and zero.
+  const trpo_ros::Task& task_definition = env.task();
+  const trpo_ros::JointBinding binding = task_definition.bind(env.jointNames());
+  Eigen::MatrixXd start_qpos(env.model()->nq, steps), start_qvel(env.model()->nv, steps);
+  for (int t = 0; t < steps; ++t) {
+    if (!reset_before[static_cast<std::size_t>(t)]) continue;
+    start_qpos.col(t) = Eigen::Map<const Eigen::VectorXd>(env.model()->qpos0, env.model()->nq);
+    start_qvel.col(t).setZero();
+    for (std::size_t i = 0; i < task_definition.observation.size(); ++i) {
+      const bool position = task_definition.observation[i].quantity == trpo_ros::JointQuantity::kPosition;
+      (position ? start_qpos : start_qvel)(binding.observation[i], t) =
+          batch.observations(static_cast<Eigen::Index>(i), t);
+    }
+  }
 
   trpo_ros::VineSettings vine_settings;
   vine_settings.num_trunks = 2;
@@ -104,40 +146,50 @@ int main(int argc, char** argv) {
   Eigen::VectorXd distribution(policy.distributionSize()), action(policy.actionSize());
   double best_policy_us = 1e30;
 
-  double best_raw = 0.0, best_sampler = 0.0, best_vine = 0.0;
+  Rate raw, sampled, vine_rate;
   for (int r = 0; r < repeats; ++r) {
-    Clock::time_point start = Clock::now();
-    for (int t = 0; t < steps; ++t) {
-      if (reset_before[static_cast<std::size_t>(t)]) mj_resetData(model, data);
-      for (int u = 0; u < model->nu; ++u) data->ctrl[u] = controls(u, t);
-      for (int k = 0; k < frame_skip; ++k) mj_step(model, data);
+    {
+      const Stopwatch watch;
+      for (int t = 0; t < steps; ++t) {
+        if (reset_before[static_cast<std::size_t>(t)]) {
+          mj_resetData(model, data);
+          for (int i = 0; i < model->nq; ++i) data->qpos[i] = start_qpos(i, t);
+          for (int i = 0; i < model->nv; ++i) data->qvel[i] = start_qvel(i, t);
+        }
+        for (int u = 0; u < model->nu; ++u) data->ctrl[u] = controls(u, t);
+        for (int k = 0; k < frame_skip; ++k) mj_step(model, data);
+      }
+      raw.add(steps, watch);
     }
-    best_raw = std::max(best_raw, steps / secondsSince(start));
-
-    start = Clock::now();
-    sampler.sample(&policy, &batch);
-    best_sampler = std::max(best_sampler, batch.numSteps() / secondsSince(start));
-
-    start = Clock::now();
-    for (int t = 0; t < steps; ++t) policy.act(batch.observations.col(t), noise, distribution, action);
-    best_policy_us = std::min(best_policy_us, 1e6 * secondsSince(start) / steps);
-
-    start = Clock::now();
-    vine.sample(&policy, &vine_batch);
-    best_vine = std::max(best_vine, vine_batch.paths.simulator_steps / secondsSince(start));
+    {
+      const Stopwatch watch;
+      sampler.sample(&policy, &batch);
+      sampled.add(batch.numSteps(), watch);
+    }
+    {
+      const Stopwatch watch;
+      for (int t = 0; t < steps; ++t) policy.act(batch.observations.col(t), noise, distribution, action);
+      best_policy_us = std::min(best_policy_us, 1e6 * watch.cpuSeconds() / steps);
+    }
+    {
+      const Stopwatch watch;
+      vine.sample(&policy, &vine_batch);
+      vine_rate.add(static_cast<double>(vine_batch.paths.simulator_steps), watch);
+    }
   }
-  const double ratio = best_sampler / best_raw;
+  const double ratio = sampled.cpu / raw.cpu;
   std::printf("task %s, %d environment steps per run (frame skip %d), best of %d runs, one thread\n",
               task.c_str(), steps, frame_skip, repeats);
-  std::printf("raw MuJoCo (mj_step x %d, the sampler's random controls, %zu episodes): %.0f env steps/s\n",
-              frame_skip, episodes, best_raw);
-  std::printf("single-path sampler (64-64 tanh Gaussian policy): %.0f env steps/s\n", best_sampler);
+  std::printf("raw MuJoCo (mj_step x %d, replaying the sampler's %zu episodes): %.0f env steps per CPU s (%.0f per wall s)\n",
+              frame_skip, episodes, raw.cpu, raw.wall);
+  std::printf("single-path sampler (64-64 tanh Gaussian policy): %.0f env steps per CPU s (%.0f per wall s)\n",
+              sampled.cpu, sampled.wall);
   std::printf("of which the policy (act: normalise, 64-64 tanh network, sample): %.2f us per step\n",
               best_policy_us);
-  std::printf("vine sampler (%d trunks x %d, %d states x %d branches x %d steps): %.0f simulator steps/s\n",
+  std::printf("vine sampler (%d trunks x %d, %d states x %d branches x %d steps): %.0f simulator steps per CPU s (%.0f per wall s)\n",
               vine_settings.num_trunks, vine_settings.trunk_length, vine.numStates(),
-              vine_settings.actions_per_state, vine_settings.rollout_length, best_vine);
+              vine_settings.actions_per_state, vine_settings.rollout_length, vine_rate.cpu, vine_rate.wall);
   std::printf("BENCH sampler task=%s raw_steps_per_s=%.0f sampler_steps_per_s=%.0f ratio=%.3f\n",
-              task.c_str(), best_raw, best_sampler, ratio);
+              task.c_str(), raw.cpu, sampled.cpu, ratio);
   return 0;
 }
