@@ -182,6 +182,14 @@ void RolloutRos::samplingLoop() {
       sampleBatch(request, policy.get(), &msg);
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      // A worker that just started gets the latched request before its /trajectories
+      // connection to the learner exists; a batch published then is lost, and the
+      // learner would wait its whole ~timeout for it.
+      const ros::WallTime connect_deadline = ros::WallTime::now() + ros::WallDuration(10.0);
+      while (ros::ok() && trajectory_publisher_.getNumSubscribers() == 0 &&
+             ros::WallTime::now() < connect_deadline) {
+        ros::WallDuration(0.01).sleep();
+      }
       trajectory_publisher_.publish(msg);
       ROS_DEBUG_STREAM_NAMED(kLog, worker_name_ << ": version " << request.policy_version
                                                 << " request " << request.request_id << ": "
