@@ -88,6 +88,7 @@ void SimulatorRos::spin() {
   const ros::WallDuration period(as_fast_as_possible
                                      ? 0.0
                                      : environment_->dt() / settings_.realtime_factor);
+  if (settings_.wait_for_command) waitForController(queue);
   ros::WallTime next = ros::WallTime::now();
   while (ros::ok()) {
     if (paused_ || episode_over_) {
@@ -112,6 +113,22 @@ void SimulatorRos::spin() {
     if (awaiting_command_) waitForCommand(queue);
     if (!paused_ && !episode_over_ && ros::ok()) step();
   }
+}
+
+void SimulatorRos::waitForController(ros::CallbackQueue* queue) {
+  ROS_INFO_STREAM_NAMED("simulator", "simulator: lockstep: waiting for a first command on "
+                                         << command_subscriber_.getTopic());
+  while (ros::ok() && commands_ == 0) {
+    // The state published at construction found no controller yet: offer it again.
+    publishJointStates();
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(0.1);
+    for (ros::WallTime now = ros::WallTime::now(); now < until && commands_ == 0 && ros::ok();
+         now = ros::WallTime::now()) {
+      queue->callAvailable(until - now);
+    }
+  }
+  awaiting_command_ = false;
+  ROS_INFO_STREAM_NAMED("simulator", "simulator: controller connected, stepping");
 }
 
 void SimulatorRos::waitForCommand(ros::CallbackQueue* queue) {
@@ -205,6 +222,7 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
     }
   }
   for (std::size_t i = 0; i < expected; ++i) command_(static_cast<Eigen::Index>(i)) = msg->data[i];
+  ++commands_;
   awaiting_command_ = false;
 }
 

@@ -50,11 +50,12 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
       "/simulator/episode_return", 10,
       [&](const std_msgs::Float64::ConstPtr& msg) { got.returns.push_back(msg->data); });
 
-  // The first complete episode we see: the policy balances through the 500-step limit
-  // (return 500); zero effort drops the pole after about 30 steps.
+  // Lockstep from the first step: the policy balances through the 500-step limit in every
+  // episode (return 500); zero effort drops the pole after about 30 steps.
   ASSERT_TRUE(test::spinUntil([&] { return got.returns.size() >= 2; }, 60.0))
       << "no two episodes ended; states " << got.states.size() << ", commands "
       << got.commands.size();
+  EXPECT_DOUBLE_EQ(got.returns[0], 500.0);
   EXPECT_DOUBLE_EQ(got.returns[1], 500.0);
   // Pause mid-episode (a reset zeroes the simulator's command).
   const std::size_t seen = got.commands.size();

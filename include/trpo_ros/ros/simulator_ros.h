@@ -50,10 +50,12 @@ struct SimulatorSettings {
   bool auto_reset = true;          ///< ~auto_reset: reset when an episode ends (else hold)
   int seed = 0;                    ///< ~seed: reset-noise seed (the first episode included)
   bool start_paused = false;       ///< ~start_paused: wait for ~pause false or ~step
-  /// ~wait_for_command: lockstep with a controller. Each step waits (up to
-  /// command_timeout) for a command received after the last published joint state, when
-  /// the joint states have subscribers and the command topic has publishers; so an
-  /// as-fast-as-possible run (realtime_factor 0) controls every step, as in training.
+  /// ~wait_for_command: lockstep with a controller. The first step waits for a first
+  /// command (the initial state is re-published every 0.1 s meanwhile), so the first
+  /// episode is controlled from its start; then each step waits (up to command_timeout)
+  /// for a command received after the last published joint state, when the joint states
+  /// have subscribers and the command topic has publishers. So an as-fast-as-possible run
+  /// (realtime_factor 0) controls every step, as in training.
   bool wait_for_command = false;
   double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
@@ -81,6 +83,8 @@ class SimulatorRos {
   void publishJointStates();
   /// Serves callbacks until a command arrives or command_timeout after the last publish.
   void waitForCommand(ros::CallbackQueue* queue);
+  /// Serves callbacks, re-publishing the joint states, until a first command arrives.
+  void waitForController(ros::CallbackQueue* queue);
 
   void onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg);
   bool onReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
@@ -97,6 +101,7 @@ class SimulatorRos {
   double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)
   double episode_return_ = 0.0;  ///< undiscounted return of the current episode so far
   std::uint64_t episodes_ = 0;   ///< episodes ended since start
+  std::uint64_t commands_ = 0;     ///< good commands received
   bool awaiting_command_ = false;  ///< wait_for_command: no command since the last publish
   ros::WallTime published_at_;     ///< wall time of the last joint-state publish
 
