@@ -39,9 +39,10 @@ struct FisherSettings {
 /// is run forward at theta_old at construction; apply() reuses that pass and allocates
 /// nothing, so a CG loop over it allocates nothing.
 ///
-/// Scalar is the precision of the products J v, M u, J^T w: double, or float for half
-/// the time (the references compute everything in float32). v and A v stay double, the
-/// 1/m average and the damping are applied in double.
+/// Scalar is the precision of the products J v, M u, J^T w: double, or float for about
+/// half the time (`./trpo bench update` prints both; most reference implementations run
+/// entirely in float32). v and A v stay double; the 1/m average and the damping are
+/// applied in double.
 template <typename Scalar>
 class BasicFisherVectorProduct {
  public:
