@@ -283,8 +283,10 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
 
   ros::NodeHandle trajectory_node(node);
   trajectory_node.setCallbackQueue(&trajectory_queue_);
+  // Unbounded queue: what arrives is bounded by the learner's own requests, and a batch
+  // dropped by a full queue would cost a straggler wait.
   trajectory_subscriber_ = trajectory_node.subscribe(
-      "trajectories", 16, &LearnerRos::onTrajectories, this, ros::TransportHints().tcpNoDelay());
+      "trajectories", 0, &LearnerRos::onTrajectories, this, ros::TransportHints().tcpNoDelay());
   trajectory_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &trajectory_queue_);
   trajectory_spinner_->start();
 

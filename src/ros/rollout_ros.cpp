@@ -136,12 +136,12 @@ void RolloutRos::onPolicy(const PolicyParams::ConstPtr& msg) {
 }
 
 void RolloutRos::onSampleRequest(const SampleRequest::ConstPtr& msg) {
+  // Every request message is answered, also one equal to the last: the learner repeats
+  // (version, request 1) when it retries a failed gathering, and the idle message in
+  // between may have been overwritten in the queue. Answering a duplicate costs one
+  // batch, which the learner drops.
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (msg->policy_version == request_.policy_version && msg->request_id == request_.request_id &&
-        msg->mode == request_.mode) {
-      return;  // the same request again (a latched re-delivery)
-    }
     request_ = *msg;
     answered_ = false;
   }

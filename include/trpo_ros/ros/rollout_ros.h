@@ -7,10 +7,10 @@
 /// Protocol with the learner (learner_ros.h):
 ///  - `policy` (trpo_ros/PolicyParams, latched by the learner): the policy to sample with.
 ///  - `learner/sample_request` (trpo_ros/SampleRequest, latched): what to sample. Each
-///    request (policy_version, request_id) whose version equals the worker's policy is
-///    answered once, by ONE trpo_ros/TrajectoryBatch on `trajectories` (single path or
-///    vine, as the request says, sized by it). A new policy message forgets what was
-///    answered, so a restarted learner is served again.
+///    request message whose version equals the worker's policy is answered once, by ONE
+///    trpo_ros/TrajectoryBatch on `trajectories` (single path or vine, as the request
+///    says, sized by it). A new policy message also re-arms the last request, so a
+///    restarted learner (same latched request, new policy message) is served again.
 ///  - `~rollout_from_state` (trpo_ros/RolloutFromState): K actions of the current policy
 ///    at a saved state and their branch returns with common random numbers; the same
 ///    request (state, K, horizon, seed) gives the same answer.
