@@ -1,7 +1,14 @@
 // The training graph of train.launch on cart-pole (2 rollout nodes, learner by hand):
-// /learner/update trains (the return improves, the policy version advances), and after
-// a rollout node is killed the next update still succeeds with the one left.
+// /learner/update trains (the return improves, the policy version advances), after a
+// rollout node is killed the next update still succeeds with the one left, and a
+// worker started later joins in.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <set>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -9,12 +16,31 @@
 
 #include <trpo_ros/PolicyParams.h>
 #include <trpo_ros/TrainingStats.h>
+#include <trpo_ros/TrajectoryBatch.h>
 
 #include "deploy_helpers.h"
 #include "train_helpers.h"
 
 namespace trpo_ros {
 namespace {
+
+// rollout_node of the same build (the test binary sits beside it), as /<name>.
+pid_t startRolloutNode(const std::string& name, int worker_id) {
+  char path[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
+  const std::string self(path, static_cast<std::size_t>(std::max<ssize_t>(n, 0)));
+  const std::string executable = self.substr(0, self.rfind('/')) + "/rollout_node";
+  const std::string args[] = {"__name:=" + name, "_task:=cartpole",
+                              std::string("_model_directory:=") + TRPO_SOURCE_DIR "/urdf",
+                              "_worker_id:=" + std::to_string(worker_id), "_seed:=3"};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(executable.c_str(), executable.c_str(), args[0].c_str(), args[1].c_str(),
+            args[2].c_str(), args[3].c_str(), args[4].c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
 
 TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
   ros::NodeHandle node;
@@ -61,6 +87,27 @@ TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
     EXPECT_EQ(update.response.stats[0].env_steps, 4000U * (9 + call));
   }
   ASSERT_TRUE(test::spinUntil([&] { return policies.back().version == 10U; }, 5.0));
+
+  // A new worker joins between iterations and contributes to the next ones.
+  std::set<std::string> senders;
+  ros::Subscriber batches = node.subscribe<TrajectoryBatch>(
+      "/trajectories", 10, [&](const TrajectoryBatch::ConstPtr& msg) {
+        if (msg->policy_version >= 10U) senders.insert(msg->worker);
+      });
+  const pid_t joined = startRolloutNode("rollout_2", 2);
+  ASSERT_GT(joined, 0);
+  // Its subscription to the requests is the last thing it sets up.
+  ASSERT_TRUE(test::spinUntil(
+      [&] { return test::isSubscriber("/rollout_2", "/learner/sample_request"); }, 20.0));
+  Update update;
+  ASSERT_TRUE(test::callUpdate(2, &update));
+  EXPECT_TRUE(update.response.success) << update.response.message;
+  EXPECT_EQ(update.response.stats.back().policy_version, 12U);
+  test::spinFor(0.5);
+  EXPECT_EQ(senders.count("/rollout_2"), 1U);
+  EXPECT_EQ(senders.count("/rollout_0"), 1U);
+  ::kill(joined, SIGINT);
+  ::waitpid(joined, nullptr, 0);
 }
 
 }  // namespace

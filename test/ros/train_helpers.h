@@ -42,6 +42,21 @@ inline bool killNode(const std::string& node_name) {
   return pid > 0 && ::kill(pid, SIGKILL) == 0;
 }
 
+/// True when the master lists `node_name` among the subscribers of `topic`.
+inline bool isSubscriber(const std::string& node_name, const std::string& topic) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  if (!ros::master::execute("getSystemState", args, result, payload, false)) return false;
+  XmlRpc::XmlRpcValue& subscribers = payload[1];  // [[topic, [node, ...]], ...]
+  for (int i = 0; i < subscribers.size(); ++i) {
+    if (static_cast<std::string>(subscribers[i][0]) != topic) continue;
+    for (int j = 0; j < subscribers[i][1].size(); ++j) {
+      if (static_cast<std::string>(subscribers[i][1][j]) == node_name) return true;
+    }
+  }
+  return false;
+}
+
 /// Calls /learner/update for `iterations` iterations; false if the call itself failed.
 inline bool callUpdate(std::uint32_t iterations, trpo_ros::Update* update) {
   update->request.iterations = iterations;
