@@ -12,11 +12,15 @@
 // the same 64-64 tanh Gaussian policy and batch sizes. The bench starts its own ROS
 // master on a free loopback port and the rollout nodes, and stops them at the end. Each
 // measurement runs `repeats` times, interleaved; the best of each counts (the machine
-// is shared: interference only ever slows a run down).
+// is shared: interference only ever slows a run down). On a loaded machine wall-clock
+// rates mostly measure the load, so the steps per CPU second are printed as well: CPU
+// of the two rollout processes plus this process (receiving, converting) for ROS, of
+// this process (the two threads) in-process.
 // Last line: BENCH transport workers=2 ros_steps_per_s=<x> inproc_steps_per_s=<x> ratio=<x>
 
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,12 +29,15 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <trpo_ros/PolicyParams.h>
@@ -50,6 +57,44 @@ constexpr int kWorkers = 2;
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
+
+// CPU seconds (user + system) of this process, all threads.
+double ownCpuSeconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// CPU seconds of another process, from /proc/<pid>/stat (utime and stime, fields 14-15).
+double processCpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t end_of_name = stat.rfind(')');  // the name may hold spaces
+  if (end_of_name == std::string::npos) return 0.0;
+  std::istringstream fields(stat.substr(end_of_name + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && fields >> field; ++i) {
+    if (i >= 14) ticks += std::stod(field);
+  }
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+// The 1-minute load average, to read the wall-clock rates against.
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string first;
+  in >> first;
+  return first.empty() ? "unknown" : first;
+}
+
+// Environment steps, wall seconds and CPU seconds of one measurement.
+struct Rate {
+  double steps = 0.0, wall = 0.0, cpu = 0.0;
+  double perWallSecond() const { return steps / wall; }
+  double perCpuSecond() const { return steps / cpu; }
+};
 
 [[noreturn]] void fail(const std::string& problem) {
   std::fprintf(stderr, "bench transport: %s\n", problem.c_str());
@@ -107,6 +152,7 @@ class Children {
     }
     pids_.push_back(pid);
   }
+  const std::vector<pid_t>& pids() const { return pids_; }
 
  private:
   std::vector<pid_t> pids_;
@@ -143,8 +189,14 @@ class Learner {
     }
   }
 
-  /// `rounds` requests, one after the other; returns environment steps per second.
-  double run(int rounds, double timeout) {
+  /// `rounds` requests, one after the other, answered by the processes `workers`.
+  Rate run(int rounds, double timeout, const std::vector<pid_t>& workers) {
+    const auto cpu = [&] {
+      double seconds = ownCpuSeconds();
+      for (pid_t pid : workers) seconds += processCpuSeconds(pid);
+      return seconds;
+    };
+    const double cpu_start = cpu();
     const Clock::time_point start = Clock::now();
     std::uint64_t steps = 0;
     for (int round = 0; round < rounds; ++round) {
@@ -158,13 +210,17 @@ class Learner {
       const Clock::time_point sent = Clock::now();
       while (answers_ < kWorkers) {
         if (secondsSince(sent) > timeout) fail("no answer from the rollout nodes");
-        ros::spinOnce();
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        // Blocks until a batch arrives (or 10 ms): no polling cost in the CPU count.
+        ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
       }
       steps += steps_received_;
       steps_received_ = 0;
     }
-    return static_cast<double>(steps) / secondsSince(start);
+    Rate rate;
+    rate.wall = secondsSince(start);
+    rate.cpu = cpu() - cpu_start;
+    rate.steps = static_cast<double>(steps);
+    return rate;
   }
 
  private:
@@ -187,8 +243,8 @@ class Learner {
 };
 
 // The same sampling in-process: kWorkers threads, each its own model, policy and sampler.
-double inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& task, int steps,
-                 int rounds, std::uint64_t seed) {
+Rate inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& task, int steps,
+               int rounds, std::uint64_t seed) {
   std::vector<std::unique_ptr<trpo_ros::Environment>> environments;
   std::vector<std::unique_ptr<trpo_ros::StochasticPolicy>> policies;
   std::vector<std::unique_ptr<trpo_ros::SinglePathSampler>> samplers;
@@ -206,6 +262,7 @@ double inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& 
     samplers.push_back(
         std::make_unique<trpo_ros::SinglePathSampler>(environments.back().get(), sampling));
   }
+  const double cpu_start = ownCpuSeconds();
   const Clock::time_point start = Clock::now();
   std::vector<std::thread> threads;
   std::vector<std::uint64_t> done(kWorkers, 0);
@@ -219,9 +276,11 @@ double inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& 
     });
   }
   for (std::thread& t : threads) t.join();
-  std::uint64_t steps_done = 0;
-  for (std::uint64_t d : done) steps_done += d;
-  return static_cast<double>(steps_done) / secondsSince(start);
+  Rate rate;
+  rate.wall = secondsSince(start);
+  rate.cpu = ownCpuSeconds() - cpu_start;
+  for (std::uint64_t d : done) rate.steps += static_cast<double>(d);
+  return rate;
 }
 
 }  // namespace
@@ -288,23 +347,32 @@ int main(int argc, char** argv) {
                     "_task:=" + task, std::string("_model_directory:=") + TRPO_SOURCE_DIR "/urdf",
                     "_worker_id:=" + std::to_string(w), "_seed:=1"});
   }
+  const std::vector<pid_t> workers(children.pids().begin() + 1, children.pids().end());
   Learner learner(policy, steps);
   learner.waitForWorkers(30.0);
-  learner.run(1, 120.0);  // warm-up: connections, first-touch of the batch buffers
+  learner.run(1, 120.0, workers);  // warm-up: connections, first-touch of the batch buffers
 
   std::printf("task %s, %d workers, %d rounds of %d steps per worker, best of %d\n", task.c_str(),
               kWorkers, rounds, steps, repeats);
-  double best_ros = 0.0, best_inproc = 0.0;
+  Rate best_ros, best_inproc;
+  double best_ros_cpu = 0.0, best_inproc_cpu = 0.0;
   for (int r = 0; r < repeats; ++r) {
-    const double inproc = inProcess(policy, task, steps, rounds, static_cast<std::uint64_t>(r));
-    const double over_ros = learner.run(rounds, 120.0);
-    std::printf("  repeat %d: ros %.0f steps/s, inproc %.0f steps/s\n", r + 1, over_ros, inproc);
+    const Rate inproc = inProcess(policy, task, steps, rounds, static_cast<std::uint64_t>(r));
+    const Rate over_ros = learner.run(rounds, 120.0, workers);
+    std::printf("  repeat %d: ros %.0f steps/s (%.0f per CPU s), inproc %.0f steps/s (%.0f per CPU s)\n",
+                r + 1, over_ros.perWallSecond(), over_ros.perCpuSecond(), inproc.perWallSecond(),
+                inproc.perCpuSecond());
     std::fflush(stdout);
-    best_ros = std::max(best_ros, over_ros);
-    best_inproc = std::max(best_inproc, inproc);
+    if (over_ros.perWallSecond() > best_ros.perWallSecond() || r == 0) best_ros = over_ros;
+    if (inproc.perWallSecond() > best_inproc.perWallSecond() || r == 0) best_inproc = inproc;
+    best_ros_cpu = std::max(best_ros_cpu, over_ros.perCpuSecond());
+    best_inproc_cpu = std::max(best_inproc_cpu, inproc.perCpuSecond());
   }
   ros::shutdown();
+  std::printf("per CPU second: ros %.0f, inproc %.0f, ratio %.3f (load average now %s)\n",
+              best_ros_cpu, best_inproc_cpu, best_ros_cpu / best_inproc_cpu, loadAverage().c_str());
   std::printf("BENCH transport workers=%d ros_steps_per_s=%.0f inproc_steps_per_s=%.0f ratio=%.3f\n",
-              kWorkers, best_ros, best_inproc, best_ros / best_inproc);
+              kWorkers, best_ros.perWallSecond(), best_inproc.perWallSecond(),
+              best_ros.perWallSecond() / best_inproc.perWallSecond());
   return 0;
 }
