@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,7 +21,7 @@ namespace {
 
 constexpr char kLog[] = "learner";
 
-// progress.csv columns, in order (docs: config/README.md).
+// progress.csv columns, in order (learner_ros.h says what each is).
 constexpr char kProgressHeader[] =
     "iteration,policy_version,env_steps,episodes,wall_seconds,mean_return,kl,max_kl,entropy,"
     "surrogate_before,surrogate_after,surrogate_improvement,expected_improvement,cg_iterations,"

@@ -20,6 +20,15 @@
 ///     `~stats`.
 /// An iteration fails, changing nothing, when no batch arrives for ~timeout seconds.
 ///
+/// progress.csv: a header, then one row per iteration with the trpo_ros/TrainingStats
+/// fields (TrainingStats.msg documents each) and wall_seconds, the wall time since
+/// training started (summed over resumed runs): iteration, policy_version, env_steps,
+/// episodes, wall_seconds, mean_return, kl, max_kl, entropy, surrogate_before,
+/// surrogate_after, surrogate_improvement, expected_improvement, cg_iterations,
+/// cg_residual, line_search_steps, step_accepted (0/1), value_loss, sampling_seconds,
+/// update_seconds. Numbers are written with 17 significant digits (exact doubles); a
+/// mean_return of an iteration without a completed episode is "nan".
+///
 /// Services: `~update` (trpo_ros/Update: run N iterations now), `~save_policy`
 /// (trpo_ros/SavePolicy: write the current policy file anywhere). With ~auto the node
 /// trains until ~iterations are done, then shuts down (train.launch marks it required,
