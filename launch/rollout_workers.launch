@@ -1,12 +1,24 @@
 <launch>
   <!-- Rollout nodes /rollout_<index> ... /rollout_<count-1>, one per process, each with
        its own MuJoCo instance. roslaunch has no loop, so this file includes itself with
-       index + 1 until index reaches count. Used by train.launch. -->
+       index + 1 until index reaches count. Used by train.launch.
+
+       More workers on another machine, for a learner started elsewhere: on that machine,
+       with the learner's master and the machine's own address,
+         ROS_MASTER_URI=http://LEARNER_HOST:11311 ROS_IP=THIS_HOST_ADDRESS            roslaunch trpo_ros rollout_workers.launch task:=hopper index:=2 count:=6
+       starts /rollout_2 ... /rollout_5 (worker ids 2..5: noise streams of their own).
+       They join at the learner's next request. From the learner's launch file instead:
+         <machine name="box2" address="box2" env-loader="/path/to/ws/env.sh"/>
+         <include file="$(find trpo_ros)/launch/rollout_workers.launch">
+           <arg name="task" value="hopper"/> <arg name="index" value="2"/>
+           <arg name="count" value="6"/> <arg name="machine" value="box2"/>
+         </include>
+       (ROS_IP of every host must be an address the others reach.) -->
   <arg name="count"/>
   <arg name="index" default="0"/>
-  <arg name="config"/>
-  <arg name="task"/>
-  <arg name="seed"/>
+  <arg name="task" default="hopper"/>
+  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml"/>
+  <arg name="seed" default="1"/>
   <!-- A <machine> declared by the including file, to run the workers on another host. -->
   <arg name="machine" default=""/>
 
