@@ -7,7 +7,10 @@
 /// The bench starts what it needs: a rosmaster if none answers at ROS_MASTER_URI, and a
 /// policy_node under a name and topics of its own (so a running graph is not disturbed);
 /// it stops both and removes its policy file at the end. Round trips are one at a time,
-/// 1 ms apart (a controller's joint states come periodically, not back to back).
+/// 1 ms apart (a controller's joint states come periodically, not back to back). The
+/// BENCH line is for default scheduling; a second run with the node and this client at
+/// SCHED_FIFO (policy_node ~realtime_priority) shows how much of the tail is the
+/// machine's other work.
 
 #include <netdb.h>
 #include <signal.h>
@@ -32,6 +35,7 @@
 
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/ros/policy_ros.h"
 #include "trpo_ros/sim/task.h"
 
 namespace {
@@ -225,62 +229,69 @@ int run(int argc, char** argv) {
     std::printf("using the running master at %s\n", uri.c_str());
   }
 
-  const std::string name = "bench_controller_" + id;
-  const std::string ns = "/" + name;
-  Child controller(
-      "policy_node",
-      {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
-       "_model_directory:=" TRPO_SOURCE_DIR "/urdf", "_watchdog_timeout:=1000.0",
-       "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
-       "policy:=" + ns + "/policy"});
-
-  ros::init(argc, argv, name + "_client", ros::init_options::NoSigintHandler);
+  ros::init(argc, argv, "bench_controller_client_" + id, ros::init_options::NoSigintHandler);
   ros::NodeHandle node;
-  ros::Publisher states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
-  Clock::time_point received;
-  int answers = 0;
-  ros::Subscriber commands = node.subscribe<std_msgs::Float64MultiArray>(
-      ns + "/command", 1,
-      [&](const std_msgs::Float64MultiArray::ConstPtr&) {
-        received = Clock::now();
-        ++answers;
-      },
-      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  const auto deadline = Clock::now() + std::chrono::seconds(30);
-  while ((states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) &&
-         Clock::now() < deadline) {
-    if (!controller.running()) throw std::runtime_error("policy_node exited at start");
-    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
-  }
-  if (states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) {
-    throw std::runtime_error("policy_node did not connect within 30 s");
-  }
-
   const std::vector<std::string> joints = task.requiredJoints();
-  std::vector<double> latencies;
-  latencies.reserve(kRoundTrips);
-  double stamp = 1.0;
-  int lost = 0;
-  for (int k = 0; k < kWarmup + kRoundTrips; ++k) {
-    sensor_msgs::JointState msg = jointState(joints, k);
-    stamp += 1.0;  // past the next control instant: every state is answered
-    msg.header.stamp = ros::Time(stamp);
-    const int before = answers;
-    const Clock::time_point sent = Clock::now();
-    states.publish(msg);
-    const auto timeout = sent + std::chrono::milliseconds(500);
-    while (answers == before && Clock::now() < timeout) {
-      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.1));
+
+  // One policy_node per scheduling setting, under its own name and topics.
+  auto measure = [&](const std::string& name, int realtime_priority) {
+    const std::string ns = "/" + name;
+    Child controller(
+        "policy_node",
+        {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
+         "_model_directory:=" TRPO_SOURCE_DIR "/urdf", "_watchdog_timeout:=1000.0",
+         "_realtime_priority:=" + std::to_string(realtime_priority),
+         "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
+         "policy:=" + ns + "/policy"});
+    ros::Publisher states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
+    Clock::time_point received;
+    int answers = 0;
+    ros::Subscriber commands = node.subscribe<std_msgs::Float64MultiArray>(
+        ns + "/command", 1,
+        [&](const std_msgs::Float64MultiArray::ConstPtr&) {
+          received = Clock::now();
+          ++answers;
+        },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while ((states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) &&
+           Clock::now() < deadline) {
+      if (!controller.running()) throw std::runtime_error("policy_node exited at start");
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
     }
-    if (answers == before) {
-      ++lost;
-      continue;
+    if (states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) {
+      throw std::runtime_error("policy_node did not connect within 30 s");
     }
-    if (k >= kWarmup) latencies.push_back(micros(received - sent));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  ros::shutdown();
-  if (latencies.empty()) throw std::runtime_error("no command arrived");
+    std::vector<double> latencies;
+    latencies.reserve(kRoundTrips);
+    double stamp = 1.0;
+    int lost = 0;
+    for (int k = 0; k < kWarmup + kRoundTrips; ++k) {
+      sensor_msgs::JointState msg = jointState(joints, k);
+      stamp += 1.0;  // past the next control instant: every state is answered
+      msg.header.stamp = ros::Time(stamp);
+      const int before = answers;
+      const Clock::time_point sent = Clock::now();
+      states.publish(msg);
+      const auto timeout = sent + std::chrono::milliseconds(500);
+      while (answers == before && Clock::now() < timeout) {
+        ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.1));
+      }
+      if (answers == before) {
+        ++lost;
+        continue;
+      }
+      if (k >= kWarmup) latencies.push_back(micros(received - sent));
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (latencies.empty()) throw std::runtime_error("no command arrived");
+    std::printf("%s: JointState -> command over loopback (TCP_NODELAY), %zu round trips after "
+                "%d warm-up, %d unanswered: p50 %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us\n",
+                realtime_priority > 0 ? "SCHED_FIFO" : "default scheduling", latencies.size(),
+                kWarmup, lost, percentile(latencies, 0.5), percentile(latencies, 0.9),
+                percentile(latencies, 0.99), percentile(latencies, 1.0));
+    return latencies;
+  };
 
   double load[3] = {0.0, 0.0, 0.0};
   if (getloadavg(load, 3) == 3) {
@@ -288,13 +299,21 @@ int run(int argc, char** argv) {
                 "a busy machine each of the four thread wake-ups per round trip may wait)\n",
                 load[0], load[1], load[2], std::thread::hardware_concurrency());
   }
+  const std::vector<double> latencies = measure("bench_controller_" + id, 0);
+  // The same with the node's and this client's threads at SCHED_FIFO 50, as a
+  // controller is deployed next to other work (policy_node ~realtime_priority).
+  const std::string realtime_error = trpo_ros::setRealtimePriority(50);
+  if (realtime_error.empty()) {
+    measure("bench_controller_rt_" + id, 50);
+  } else {
+    std::printf("SCHED_FIFO: not measured (%s)\n", realtime_error.c_str());
+  }
+  ros::shutdown();
+
   const double p50 = percentile(latencies, 0.5);
   const double p99 = percentile(latencies, 0.99);
-  std::printf("JointState -> command over loopback (TCP_NODELAY), %zu round trips after %d "
-              "warm-up, %d unanswered: p50 %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us\n",
-              latencies.size(), kWarmup, lost, p50, percentile(latencies, 0.9), p99,
-              percentile(latencies, 1.0));
-  std::printf("inference is %.1f%% of the median round trip; target p99 < 1000 us: %s\n",
+  std::printf("default scheduling: inference is %.1f%% of the median round trip; target p99 < "
+              "1000 us: %s\n",
               100.0 * inference_us / p50, p99 < 1000.0 ? "met" : "NOT met");
   std::printf("BENCH controller p50_us=%.1f p99_us=%.1f inference_us=%.2f\n", p50, p99,
               inference_us);

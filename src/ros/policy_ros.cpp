@@ -1,7 +1,13 @@
 #include "trpo_ros/ros/policy_ros.h"
 
+#include <dirent.h>
+#include <sched.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,6 +25,23 @@ std::string joinNames(const std::vector<std::string>& names) {
 
 }  // namespace
 
+std::string setRealtimePriority(int priority) {
+  DIR* tasks = opendir("/proc/self/task");
+  if (tasks == nullptr) return std::string("cannot list /proc/self/task: ") + std::strerror(errno);
+  sched_param parameters{};
+  parameters.sched_priority = priority;
+  std::string error;
+  for (dirent* entry = readdir(tasks); entry != nullptr; entry = readdir(tasks)) {
+    const pid_t thread = static_cast<pid_t>(std::atoi(entry->d_name));
+    if (thread > 0 && sched_setscheduler(thread, SCHED_FIFO, &parameters) != 0 && error.empty()) {
+      error = std::string("sched_setscheduler(SCHED_FIFO, ") + std::to_string(priority) +
+              "): " + std::strerror(errno);
+    }
+  }
+  closedir(tasks);
+  return error;
+}
+
 PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) {
   PolicyNodeSettings s;
   private_node.param("policy", s.policy, s.policy);
@@ -26,6 +49,11 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
   private_node.param("control_rate", s.control_rate, s.control_rate);
   private_node.param("watchdog_timeout", s.watchdog_timeout, s.watchdog_timeout);
   private_node.param("ignore_extra_joints", s.ignore_extra_joints, s.ignore_extra_joints);
+  private_node.param("realtime_priority", s.realtime_priority, s.realtime_priority);
+  if (s.realtime_priority < 0 || s.realtime_priority > 99) {
+    throw std::invalid_argument("~realtime_priority must be 0 (off) or 1..99, got " +
+                                std::to_string(s.realtime_priority));
+  }
   if (!std::isfinite(s.control_rate) || s.control_rate < 0.0) {
     throw std::invalid_argument("~control_rate must be >= 0 Hz (0: the task's), got " +
                                 std::to_string(s.control_rate));
@@ -44,7 +72,16 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
                             << settings_.model_directory << "', control_rate "
                             << settings_.control_rate << " Hz (0: the task's), watchdog_timeout "
                             << settings_.watchdog_timeout << " s, ignore_extra_joints "
-                            << settings_.ignore_extra_joints);
+                            << settings_.ignore_extra_joints << ", realtime_priority "
+                            << settings_.realtime_priority);
+  if (settings_.realtime_priority > 0) {
+    const std::string error = setRealtimePriority(settings_.realtime_priority);
+    if (!error.empty()) {
+      ROS_ERROR_STREAM_NAMED("controller", "controller: realtime_priority "
+                                               << settings_.realtime_priority
+                                               << " not applied (normal scheduling): " << error);
+    }
+  }
   command_publisher_ = node.advertise<std_msgs::Float64MultiArray>("command", 10);
   if (!settings_.policy.empty()) {
     try {

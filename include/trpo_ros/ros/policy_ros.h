@@ -47,7 +47,15 @@ struct PolicyNodeSettings {
   double control_rate = 0.0;       ///< ~control_rate (Hz): 0 = 1/dt of the policy's task
   double watchdog_timeout = 0.5;   ///< ~watchdog_timeout (s): joint states older: zero effort
   bool ignore_extra_joints = false;  ///< ~ignore_extra_joints: accept joints the policy ignores
+  /// ~realtime_priority: 0 = normal scheduling; 1..99 = SCHED_FIFO at this priority for
+  /// every thread of the node (needs CAP_SYS_NICE; a failure is logged, not fatal), so
+  /// joint-state handling is not queued behind other work on a loaded machine.
+  int realtime_priority = 0;
 };
+
+/// Sets SCHED_FIFO `priority` (1..99) on every thread of this process (threads created
+/// later inherit it). @return an empty string, or what failed.
+std::string setRealtimePriority(int priority);
 
 /// The policy node. Single-threaded (ros::spin).
 class PolicyRos {
