@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <future>
 #include <string>
 
@@ -142,6 +143,8 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   ASSERT_TRUE(ros::service::call("/learner/save_policy", save));
   EXPECT_TRUE(save.response.success) << save.response.message;
   ::unlink(save.request.path.c_str());
+  std::string output;  // nothing was trained: the learner's folder can go
+  if (node.getParam("/learner/output", output)) std::filesystem::remove_all(output);
 }
 
 }  // namespace

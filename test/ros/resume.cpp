@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
@@ -139,6 +140,7 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   const PolicyParams& last = policies[instance].back();
   EXPECT_EQ(last.version, 10U);
   EXPECT_EQ(final_policy.theta, Eigen::Map<const Eigen::VectorXd>(last.theta.data(), last.theta.size()));
+  std::filesystem::remove_all(output);
 }
 
 }  // namespace

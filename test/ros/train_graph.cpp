@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
@@ -108,6 +109,8 @@ TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
   EXPECT_EQ(senders.count("/rollout_0"), 1U);
   ::kill(joined, SIGINT);
   ::waitpid(joined, nullptr, 0);
+  std::string output;  // the learner is idle now: its folder can go
+  if (node.getParam("/learner/output", output)) std::filesystem::remove_all(output);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // trunks of 500 steps, K = 4 branches of 50 steps per state) from two workers, and
 // training improves the return.
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -44,6 +45,8 @@ TEST(TrainVine, VineIterationsImproveTheReturn) {
   ASSERT_TRUE(test::spinUntil([&] { return published.size() == 8U; }, 5.0));
   EXPECT_EQ(published.back().env_steps, stats.back().env_steps);
   EXPECT_EQ(published.back().mean_return, stats.back().mean_return);
+  std::string output;  // the learner is idle now: its folder can go
+  if (node.getParam("/learner/output", output)) std::filesystem::remove_all(output);
 }
 
 }  // namespace
