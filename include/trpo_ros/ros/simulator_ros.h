@@ -12,7 +12,14 @@
 /// entry is rejected with a throttled error and the last good one is held; it starts
 /// at zero and is clamped to the control range when applied.
 /// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
-/// (trpo_ros/Step, only while paused), `~get_state` and `~set_state`.
+/// (trpo_ros/Step, only while paused; the call fails while running; it steps with the
+/// held command, without lockstep), `~get_state` and `~set_state` (a rejected state
+/// leaves the simulation unchanged; success false and the reason in message).
+///
+/// TF: robot_state_publisher turns these joint states into TF from urdf/<robot>.urdf.
+/// Every URDF is rooted at `world` through the model's root joints (the planar slide x,
+/// slide z, hinge y of hopper, walker2d and swimmer; the cart's rail joint), so the
+/// joint states alone place the robot in the world frame.
 ///
 /// Lockstep (`~wait_for_command`): each step waits for the command answering the last
 /// published state, so a controller drives every step even at realtime_factor 0.
