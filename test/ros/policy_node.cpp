@@ -96,13 +96,18 @@ TEST_F(PolicyNodeTest, CommandsAreTheMeanActionWithJointsInAnyOrder) {
 }
 
 TEST_F(PolicyNodeTest, FastJointStatesAreDecimatedToTheControlRate) {
-  // 200 joint states stamped 5 ms apart (1 s at 200 Hz), sent 1 ms apart.
+  // 200 joint states stamped 5 ms apart (1 s at 200 Hz), four per control period. After
+  // each four the test waits for that period's command, so that the node's queue never
+  // overflows on a loaded machine: the count depends on the stamps only.
   const ros::Time t0 = ros::Time::now() + ros::Duration(1.0);
   std::vector<sensor_msgs::JointState> sent;
   for (int k = 0; k < 200; ++k) {
     sent.push_back(state(k, t0 + ros::Duration(0.005 * k)));
     states_.publish(sent.back());
-    test::spinFor(0.001);
+    if (k % 4 == 3) {
+      const std::size_t period = static_cast<std::size_t>(k / 4);
+      test::spinUntil([&] { return received_.size() >= period + 1; }, 2.0);
+    }
   }
   test::spinFor(0.2);
   // The watchdog stays quiet (states are fresh): every command answers a state.
