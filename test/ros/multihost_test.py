@@ -63,6 +63,15 @@ class MultiHost(unittest.TestCase):
         self.addCleanup(shutil.rmtree, self.output, ignore_errors=True)
         self.addCleanup(self.remove_hosts)
         self.addCleanup(self.stop_processes)
+        try:
+            self.create_hosts()
+        except subprocess.CalledProcessError as err:
+            # Some roots (a chroot, a container without CAP_NET_ADMIN) cannot configure
+            # namespaces: that says nothing about trpo_ros, so the test does not run there.
+            self.skipTest(f"cannot create the second host on this machine: {err}: "
+                          f"{(err.stderr or '').strip()}")
+
+    def create_hosts(self):
         for ns in (NS_A, NS_B):
             run("ip", "netns", "add", ns)
         run("ip", "link", "add", VETH_A, "netns", NS_A, "type", "veth", "peer", "name", VETH_B,
