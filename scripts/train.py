@@ -67,13 +67,16 @@ def check_args(args):
 def iterations_for(args, params):
     if args.iterations:
         return args.iterations
-    learner = params.get("learner", params)
-    batch = int(learner.get("batch_steps", 0)) if args.mode == "single_path" else 0
-    if args.mode == "vine":
-        batch = int(learner.get("vine_batch_steps", learner.get("batch_steps", 0)))
+    if args.mode == "single_path":
+        batch = int(params.get("batch_steps", 0))
+    else:  # simulator steps of one vine iteration: trunks, then every branch
+        vine = params.get("vine", {})
+        batch = (int(vine.get("trunks", 0)) * int(vine.get("trunk_length", 0))
+                 + int(vine.get("q_values", 0)) * int(vine.get("rollout_length", 0)))
     if batch <= 0:
-        rosrun.fail("the config has no learner batch size (batch_steps); give --iterations")
-    steps = args.steps if args.steps else float(learner.get("total_steps", 1e6))
+        rosrun.fail("the config gives no steps per iteration (batch_steps, or vine sizes); "
+                    "give --iterations")
+    steps = args.steps if args.steps else float(params.get("total_steps", 1e6))
     return max(1, int(round(steps / batch)))
 
 
