@@ -122,8 +122,9 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
     EXPECT_EQ(loadPolicyFile(output + "/policy.trpo").theta,
               Eigen::Map<const Eigen::VectorXd>(resumed.theta.data(), resumed.theta.size()));
     EXPECT_EQ(progressIterations(progress), range(1, static_cast<int>(resumed.version)));
-    // It continues with the next iteration.
-    ASSERT_TRUE(test::spinUntil([&] { return !stats.empty(); }, 30.0));
+    // It continues with the next iteration (within one ~timeout retry, 20 s, should
+    // the first batch after the restart be lost on a connection not yet made).
+    ASSERT_TRUE(test::spinUntil([&] { return !stats.empty(); }, 60.0));
     EXPECT_EQ(stats.front().iteration, resumed.version + 1);
   }
 

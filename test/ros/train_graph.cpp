@@ -100,11 +100,16 @@ TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
   // Its subscription to the requests is the last thing it sets up.
   ASSERT_TRUE(test::spinUntil(
       [&] { return test::isSubscriber("/rollout_2", "/learner/sample_request"); }, 20.0));
-  Update update;
-  ASSERT_TRUE(test::callUpdate(2, &update));
-  EXPECT_TRUE(update.response.success) << update.response.message;
-  EXPECT_EQ(update.response.stats.back().policy_version, 12U);
-  test::spinFor(0.5);
+  // The learner does not wait for a late worker, so a slow process start may miss the
+  // first iterations after it joined: it must have contributed within ten.
+  std::uint32_t version = 10;
+  for (int call = 0; call < 10 && senders.count("/rollout_2") == 0; ++call) {
+    Update update;
+    ASSERT_TRUE(test::callUpdate(1, &update));
+    ASSERT_TRUE(update.response.success) << update.response.message;
+    EXPECT_EQ(update.response.stats.back().policy_version, ++version);
+    test::spinFor(0.5);
+  }
   EXPECT_EQ(senders.count("/rollout_2"), 1U);
   EXPECT_EQ(senders.count("/rollout_0"), 1U);
   ::kill(joined, SIGINT);
