@@ -124,7 +124,6 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
     applied = applied || state_call.response.state.ctrl[0] == got.commands[i][0];
   }
   EXPECT_TRUE(applied) << "simulator ctrl " << state_call.response.state.ctrl[0];
-  std::remove(policy_file.c_str());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 /// <param command="rosrun trpo_ros NAME_rostest --write-policy PATH"/>).
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -91,7 +92,8 @@ inline void spinFor(double seconds) {
   spinUntil([] { return false; }, seconds);
 }
 
-/// main() of a rostest gtest node. Instead of testing, `--write-policy PATH` writes
+/// main() of a rostest gtest node; removes the files named by ~policy and ~bad_policy at
+/// the end. Instead of testing, `--write-policy PATH` writes
 /// balancingCartpolePolicy() to PATH, and `--write-truncated-policy PATH` the same file
 /// without its last 10 bytes (a malformed file); both print PATH and exit.
 inline int testMain(int argc, char** argv, const char* node_name) {
@@ -110,7 +112,14 @@ inline int testMain(int argc, char** argv, const char* node_name) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, node_name);
   ros::NodeHandle node;  // keeps the node up for the whole run
-  return RUN_ALL_TESTS();
+  const int result = RUN_ALL_TESTS();
+  // The policy files the .test file wrote for this run (~policy, ~bad_policy).
+  ros::NodeHandle private_node("~");
+  for (const char* name : {"policy", "bad_policy"}) {
+    std::string path;
+    if (private_node.getParam(name, path)) std::remove(path.c_str());
+  }
+  return result;
 }
 
 }  // namespace test
