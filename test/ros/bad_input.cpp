@@ -80,6 +80,7 @@ class BadInputTest : public testing::Test {
                       double wait) {
     const std::size_t before = out->size();
     joint_states_.publish(state);
+    ++joint_states_sent_;
     test::spinUntil([&] { return out->size() > before; }, wait);
     test::spinFor(0.05);  // a second, wrong, answer would arrive here
     return out->size() - before;
@@ -105,6 +106,7 @@ class BadInputTest : public testing::Test {
   ros::Publisher command_, joint_states_, policy_;
   ros::Subscriber controller_commands_, bad_controller_commands_;
   std::vector<std::vector<double>> commands_, bad_commands_;
+  std::size_t joint_states_sent_ = 0;
   ros::Time stamp_{1000.0};
 };
 
@@ -235,9 +237,12 @@ TEST_F(BadInputTest, MalformedPolicyFileAndMessageRejected) {
   policy_.publish(good);
   ASSERT_TRUE(test::spinUntil(
       [&] { return logs_.has("/controller_bad", Log::INFO, {"running policy version 43"}); }, 5.0));
-  const std::size_t before = commands_.size();
   ASSERT_EQ(answers(goodJointState(), &bad_commands_), 1u) << "serves the good policy";
-  ASSERT_TRUE(test::spinUntil([&] { return commands_.size() == before + 1; }, 5.0));
+  // /controller answers every state sent in this test, in order; under load its answers
+  // to the earlier ones may still be arriving, so wait for all of them: the last is to
+  // this one (>=: a late answer to the previous test's states may come first).
+  ASSERT_TRUE(test::spinUntil([&] { return commands_.size() >= joint_states_sent_; }, 10.0))
+      << commands_.size() << " answers from /controller to " << joint_states_sent_ << " states";
   EXPECT_EQ(bad_commands_.back(), commands_.back()) << "same policy, same state, same command";
 }
 
