@@ -338,7 +338,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   TrpoSettings trpo = settings_.trpo;
   trpo.fvp_seed = deriveSeed(seed_, kFisherStream, iteration_);
   Eigen::VectorXd theta = policy_.theta();
-  result.trpo = trpoUpdate(policy_, batch, trpo, &theta);
+  result.trpo = trpoUpdate(policy_, batch, trpo, &theta, &trpo_workspace_);
   if (result.trpo.accepted) policy_.setTheta(theta);
   result.policy_seconds = secondsSince(policy_start);
 

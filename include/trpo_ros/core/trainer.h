@@ -121,6 +121,9 @@ class Trainer {
   std::uint32_t policy_version_ = 0;
   std::uint64_t iteration_ = 0;
   std::uint64_t env_steps_ = 0;
+  // Buffers of trpoUpdate, reused: batches have the same size every iteration. A cache
+  // only, not part of a checkpoint.
+  TrpoWorkspace trpo_workspace_;
   // Exact running moments of the raw observations. NormalizerState carries std, not
   // the sum of squared deviations, so the normaliser cannot be restored bit-exactly
   // from it; the trainer keeps the moments and sets the normaliser from them.
