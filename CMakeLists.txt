@@ -35,6 +35,7 @@ file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
 file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
 
 # Layer 1: trpo_core, Eigen only. Its include path deliberately holds no ROS folder,
 # and check_core_includes fails the build if a core file includes anything else.
@@ -81,6 +82,14 @@ foreach(src ${BENCH_SOURCES})
     target_link_libraries(bench_${name} trpo_core)
   endif()
   target_compile_definitions(bench_${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# Tools: src/tools/NAME.cpp becomes NAME, ROS-free (e.g. trpo_experiment, run by `./trpo paper`).
+foreach(src ${TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} trpo_sim)
+  target_compile_definitions(${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})

@@ -1,0 +1,120 @@
+#pragma once
+/// @file experiment.h
+/// One run of the paper's section 8.1 comparison (one task, one algorithm, one seed),
+/// in-process and ROS-free: what `trpo_experiment` and `./trpo paper` run.
+///
+/// The TRPO variants train with the SAME Trainer (trainer.h) as the learner node, on
+/// batches from the same samplers (samplers.h); only the transport differs (one process,
+/// one sampler, no ROS). Algorithms:
+///  - single_path, vine: TRPO (StepRule::kTrpo) with single-path or vine batches;
+///  - natural_gradient: single path with StepRule::kNaturalGradientFixedStep
+///    (trpo.natural_step_size is the fixed step 1/lambda);
+///  - empirical_fisher, max_kl: single path with StepRule::kEmpiricalFisher / kMaxKl.
+///
+/// Every simulated environment step counts in env_steps: single-path batches, vine trunks
+/// and branches. The evaluation episodes below do not (no algorithm learns from them).
+///
+/// Evaluation, the same metric for every algorithm: after each iteration, the mean
+/// undiscounted return of the current policy's mean action over eval_episodes episodes from resets of a separate
+/// environment whose reset noise is re-seeded identically every iteration, so successive
+/// evaluations start from the same states.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/trainer.h"
+#include "trpo_ros/sim/environment.h"
+#include "trpo_ros/sim/samplers.h"
+
+namespace trpo_ros {
+
+/// Everything one run needs. Field names follow the learner's parameters (config/*.yaml);
+/// setExperimentParameter() sets them by those names.
+struct ExperimentSettings {
+  std::string task = "cartpole";         ///< one of taskNames()
+  std::string algorithm = "single_path"; ///< one of experimentAlgorithms()
+  std::uint64_t seed = 0;                ///< policy initialisation, sampling, search
+  std::string model_directory;           ///< folder of the MuJoCo models (urdf/)
+  int iterations = 0;                    ///< > 0: this many iterations; 0: until total_steps
+  double total_steps = 1e6;              ///< env-step budget when iterations == 0
+  int eval_episodes = 3;                 ///< mean-action evaluation episodes per iteration
+  /// Hidden sizes, initial log-std, output scale, observation clip (the sizes and the
+  /// distribution are taken from the task).
+  PolicyArchitecture policy;
+  TrainerSettings trainer;      ///< TRPO variants; trpo.step_rule is set from the algorithm
+  int batch_steps = 25000;      ///< single-path environment steps per iteration
+  VineSettings vine;            ///< vine sizes; gamma and seeds are set from the run
+};
+
+/// The algorithm names: single_path, vine, natural_gradient, empirical_fisher, max_kl.
+const std::vector<std::string>& experimentAlgorithms();
+
+/// Sets one setting by the learner's parameter name ("batch_steps", "gamma",
+/// "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...; config/<task>.yaml
+/// flattened with '/'). Values are text as in YAML: numbers,
+/// true/false, lists "[64, 64]". The learner's transport keys (timeout,
+/// max_request_steps, workers, output, auto, mode, task, seed, model_directory) are
+/// accepted and ignored: a run sets them itself.
+/// @throws std::invalid_argument naming the key for an unknown key or a bad value.
+void setExperimentParameter(const std::string& key, const std::string& value,
+                            ExperimentSettings* settings);
+
+/// One iteration's numbers: the learner's progress.csv columns plus the evaluation.
+struct ExperimentRow {
+  IterationResult result;         ///< the Trainer's
+  double wall_seconds = 0.0;      ///< since the run started
+  double sampling_seconds = 0.0;  ///< simulation of this iteration
+  double eval_return = 0.0;       ///< mean-action return of the current policy / search mean
+};
+
+/// progress.csv header: the learner's columns (learner_ros.h), then eval_return.
+const std::string& experimentProgressHeader();
+/// One CSV line (with its newline) for a row, every double exact ("%.17g").
+std::string experimentProgressLine(const ExperimentRow& row);
+
+class Experiment {
+ public:
+  /// Loads the task, builds the trainer or the search. @throws std::invalid_argument for
+  /// an unknown algorithm or a bad setting; ModelError for a model that does not load.
+  explicit Experiment(const ExperimentSettings& settings);
+  ~Experiment();
+  Experiment(const Experiment&) = delete;
+  Experiment& operator=(const Experiment&) = delete;
+
+  /// True once the budget (iterations, or total_steps) is spent.
+  bool done() const;
+  /// One iteration: sample, update, evaluate.
+  ExperimentRow step();
+
+  const ExperimentSettings& settings() const { return settings_; }
+  std::uint64_t iteration() const { return iteration_; }
+  std::uint64_t envSteps() const { return env_steps_; }
+  /// Parameters trained (the whole theta).
+  int numParameters() const;
+  /// Mean undiscounted return of `theta`'s mean-action policy over eval_episodes.
+  double evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta);
+
+ private:
+  /// One episode of the mean action of eval_policy_ on `environment`; adds its steps.
+  double episodeReturn(Environment* environment, std::uint64_t* steps);
+
+  ExperimentSettings settings_;
+  std::unique_ptr<Environment> environment_;       ///< training samples
+  std::unique_ptr<Environment> eval_environment_;  ///< evaluation episodes only
+  std::unique_ptr<Trainer> trainer_;
+  std::unique_ptr<SinglePathSampler> single_path_;
+  std::unique_ptr<VineSampler> vine_;
+  std::unique_ptr<StochasticPolicy> eval_policy_;  ///< scratch policy for mean-action episodes
+  Eigen::VectorXd action_;
+  std::uint64_t iteration_ = 0;
+  std::uint64_t env_steps_ = 0;
+  double start_seconds_ = 0.0;
+};
+
+}  // namespace trpo_ros

@@ -1,0 +1,284 @@
+#include "trpo_ros/sim/experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace trpo_ros {
+namespace {
+
+// Reset-noise stream of the evaluation environment: apart from every sampler's stream.
+constexpr std::uint64_t kEvalStream = 0x6576616cULL;  // "eval"
+
+double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string trim(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) return "";
+  const auto last = text.find_last_not_of(" \t");
+  return text.substr(first, last - first + 1);
+}
+
+double parseDouble(const std::string& key, const std::string& text) {
+  const std::string t = trim(text);
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(t, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (t.empty() || used != t.size() || !std::isfinite(value)) {
+    throw std::invalid_argument("parameter " + key + ": '" + text + "' is not a finite number");
+  }
+  return value;
+}
+
+int parseInt(const std::string& key, const std::string& text) {
+  const double value = parseDouble(key, text);
+  if (value != std::floor(value) || std::fabs(value) > std::numeric_limits<int>::max()) {
+    throw std::invalid_argument("parameter " + key + ": '" + text + "' is not an integer");
+  }
+  return static_cast<int>(value);
+}
+
+bool parseBool(const std::string& key, const std::string& text) {
+  const std::string t = trim(text);
+  if (t == "true" || t == "True") return true;
+  if (t == "false" || t == "False") return false;
+  throw std::invalid_argument("parameter " + key + ": '" + text + "' is not true or false");
+}
+
+std::vector<int> parseIntList(const std::string& key, const std::string& text) {
+  const std::string t = trim(text);
+  if (t.size() < 2 || t.front() != '[' || t.back() != ']') {
+    throw std::invalid_argument("parameter " + key + ": '" + text +
+                                "' is not a list like [64, 64]");
+  }
+  std::vector<int> values;
+  std::istringstream items(t.substr(1, t.size() - 2));
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    if (trim(item).empty() && values.empty() && items.eof()) break;  // "[]"
+    values.push_back(parseInt(key, item));
+  }
+  return values;
+}
+
+StepRule stepRuleOf(const std::string& algorithm) {
+  if (algorithm == "natural_gradient") return StepRule::kNaturalGradientFixedStep;
+  if (algorithm == "empirical_fisher") return StepRule::kEmpiricalFisher;
+  if (algorithm == "max_kl") return StepRule::kMaxKl;
+  return StepRule::kTrpo;
+}
+
+std::string number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+  return buffer;
+}
+
+}  // namespace
+
+const std::vector<std::string>& experimentAlgorithms() {
+  static const std::vector<std::string> names = {
+      "single_path", "vine", "natural_gradient", "empirical_fisher", "max_kl"};
+  return names;
+}
+
+void setExperimentParameter(const std::string& key, const std::string& value,
+                            ExperimentSettings* settings) {
+  ExperimentSettings& s = *settings;
+  TrainerSettings& t = s.trainer;
+  using Setter = std::function<void()>;
+  const auto d = [&](double* field) { return Setter([&, field] { *field = parseDouble(key, value); }); };
+  const auto i = [&](int* field) { return Setter([&, field] { *field = parseInt(key, value); }); };
+  const auto b = [&](bool* field) { return Setter([&, field] { *field = parseBool(key, value); }); };
+  const auto l = [&](std::vector<int>* field) {
+    return Setter([&, field] { *field = parseIntList(key, value); });
+  };
+  const Setter ignore = [] {};
+  const std::map<std::string, Setter> setters = {
+      {"total_steps", d(&s.total_steps)},
+      {"iterations", i(&s.iterations)},
+      {"batch_steps", i(&s.batch_steps)},
+      {"policy/hidden_sizes", l(&s.policy.hidden_sizes)},
+      {"policy/initial_log_std", d(&s.policy.initial_log_std)},
+      {"policy/output_scale", d(&s.policy.output_scale)},
+      {"policy/observation_clip", d(&s.policy.observation_clip)},
+      {"vine/trunks", i(&s.vine.num_trunks)},
+      {"vine/trunk_length", i(&s.vine.trunk_length)},
+      {"vine/q_values", i(&s.vine.q_values_per_batch)},
+      {"vine/actions_per_state", i(&s.vine.actions_per_state)},
+      {"vine/rollout_length", i(&s.vine.rollout_length)},
+      {"gamma", d(&t.gamma)},
+      {"gae_lambda", d(&t.gae_lambda)},
+      {"standardize_advantages", b(&t.standardize_advantages)},
+      {"normalize_observations", b(&t.normalize_observations)},
+      {"trpo/max_kl", d(&t.trpo.max_kl)},
+      {"trpo/cg_iterations", i(&t.trpo.cg_iterations)},
+      {"trpo/cg_residual_tol", d(&t.trpo.cg_residual_tol)},
+      {"trpo/damping", d(&t.trpo.damping)},
+      {"trpo/fvp_subsample", d(&t.trpo.fvp_subsample)},
+      {"trpo/backtrack_ratio", d(&t.trpo.backtrack_ratio)},
+      {"trpo/max_backtracks", i(&t.trpo.max_backtracks)},
+      {"trpo/natural_step_size", d(&t.trpo.natural_step_size)},
+      // The algorithm decides the step rule; the config's (always "trpo") is not used.
+      {"trpo/step_rule", ignore},
+      {"value_function/hidden_sizes", l(&t.value_function.hidden_sizes)},
+      {"value_function/epochs", i(&t.value_function.epochs)},
+      {"value_function/minibatch_size", i(&t.value_function.minibatch_size)},
+      {"value_function/learning_rate", d(&t.value_function.learning_rate)},
+      {"timeout", ignore},
+      {"max_request_steps", ignore},
+      {"workers", ignore},
+      {"output", ignore},
+      {"auto", ignore},
+      {"mode", ignore},
+      {"task", ignore},
+      {"seed", ignore},
+      {"model_directory", ignore},
+  };
+  const auto found = setters.find(key);
+  if (found == setters.end()) {
+    throw std::invalid_argument("unknown parameter '" + key +
+                                "' (the learner's names, e.g. trpo/max_kl, vine/trunks)");
+  }
+  found->second();
+}
+
+const std::string& experimentProgressHeader() {
+  static const std::string header =
+      "iteration,policy_version,env_steps,episodes,wall_seconds,mean_return,kl,max_kl,entropy,"
+      "surrogate_before,surrogate_after,surrogate_improvement,expected_improvement,"
+      "cg_iterations,cg_residual,line_search_steps,step_accepted,value_loss,sampling_seconds,"
+      "update_seconds,eval_return";
+  return header;
+}
+
+std::string experimentProgressLine(const ExperimentRow& row) {
+  const IterationResult& r = row.result;
+  const TrpoStats& p = r.trpo;
+  std::ostringstream line;
+  line << r.iteration << ',' << r.policy_version << ',' << r.env_steps << ',' << r.episodes << ','
+       << number(row.wall_seconds) << ',' << number(r.mean_return) << ',' << number(p.mean_kl)
+       << ',' << number(p.max_kl) << ',' << number(p.entropy) << ','
+       << number(p.surrogate_before) << ',' << number(p.surrogate_after) << ','
+       << number(p.actual_improvement) << ',' << number(p.expected_improvement) << ','
+       << p.cg_iterations << ',' << number(p.cg_residual) << ',' << p.line_search_steps << ','
+       << (p.accepted ? 1 : 0) << ',' << number(r.value_loss) << ','
+       << number(row.sampling_seconds) << ',' << number(r.update_seconds) << ','
+       << number(row.eval_return) << '\n';
+  return line.str();
+}
+
+Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings) {
+  const std::vector<std::string>& algorithms = experimentAlgorithms();
+  if (std::find(algorithms.begin(), algorithms.end(), settings_.algorithm) == algorithms.end()) {
+    throw std::invalid_argument("unknown algorithm '" + settings_.algorithm +
+                                "': single_path, vine, natural_gradient, empirical_fisher or "
+                                "max_kl");
+  }
+  if (settings_.iterations < 0) throw std::invalid_argument("iterations must be >= 0");
+  if (settings_.iterations == 0 && !(settings_.total_steps > 0.0)) {
+    throw std::invalid_argument("total_steps must be > 0 when iterations is 0");
+  }
+  if (settings_.eval_episodes < 1) throw std::invalid_argument("eval_episodes must be >= 1");
+
+  EnvironmentSettings environment;
+  environment.task = settings_.task;
+  environment.model_directory = settings_.model_directory;
+  environment.seed = settings_.seed;
+  environment_ = std::make_unique<Environment>(environment);
+  environment.stream = kEvalStream;
+  eval_environment_ = std::make_unique<Environment>(environment);
+
+  PolicyArchitecture& a = settings_.policy;
+  a.distribution = environment_->isDiscrete() ? "categorical" : "gaussian";
+  a.observation_size = environment_->observationSize();
+  a.action_size = environment_->isDiscrete() ? environment_->numActions()
+                                             : environment_->actionSize();
+  eval_policy_ = std::make_unique<StochasticPolicy>(a, settings_.seed);
+  action_.resize(eval_policy_->actionSize());
+
+  settings_.trainer.trpo.step_rule = stepRuleOf(settings_.algorithm);
+  trainer_ = std::make_unique<Trainer>(a, settings_.trainer, settings_.seed);
+  if (settings_.algorithm == "vine") {
+    VineSettings v = settings_.vine;
+    v.gamma = settings_.trainer.gamma;
+    v.seed = settings_.seed;
+    v.worker_id = 0;
+    vine_ = std::make_unique<VineSampler>(environment_.get(), v);
+  } else {
+    SinglePathSettings p;
+    p.num_steps = settings_.batch_steps;
+    p.seed = settings_.seed;
+    p.worker_id = 0;
+    single_path_ = std::make_unique<SinglePathSampler>(environment_.get(), p);
+  }
+}
+
+Experiment::~Experiment() = default;
+
+bool Experiment::done() const {
+  if (settings_.iterations > 0) return iteration_ >= static_cast<std::uint64_t>(settings_.iterations);
+  return static_cast<double>(env_steps_) >= settings_.total_steps;
+}
+
+int Experiment::numParameters() const {
+  return eval_policy_->numParameters();
+}
+
+double Experiment::episodeReturn(Environment* environment, std::uint64_t* steps) {
+  environment->reset();
+  double total = 0.0;
+  while (true) {
+    eval_policy_->meanAction(environment->observation(), action_);
+    const StepResult r = environment->step(action_);
+    total += r.reward;
+    ++*steps;
+    if (r.done()) return total;
+  }
+}
+
+double Experiment::evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta) {
+  eval_policy_->setTheta(theta);
+  eval_environment_->seed(settings_.seed, kEvalStream);
+  std::uint64_t steps = 0;
+  double sum = 0.0;
+  for (int e = 0; e < settings_.eval_episodes; ++e) sum += episodeReturn(eval_environment_.get(), &steps);
+  return sum / settings_.eval_episodes;
+}
+
+ExperimentRow Experiment::step() {
+  if (iteration_ == 0) start_seconds_ = nowSeconds();
+  ExperimentRow row;
+  const double sample_start = nowSeconds();
+  std::vector<ExperienceBatch> batches(1);
+  StochasticPolicy sampling_policy = trainer_->policy();
+  batches[0].policy_version = trainer_->policyVersion();
+  if (vine_) {
+    vine_->sample(&sampling_policy, &batches[0]);
+  } else {
+    single_path_->sample(&sampling_policy, &batches[0].paths);
+  }
+  row.sampling_seconds = nowSeconds() - sample_start;
+  row.result = trainer_->update(batches);
+  iteration_ = trainer_->iteration();
+  env_steps_ = trainer_->envSteps();
+  // The evaluation runs the trained policy with its own normaliser.
+  *eval_policy_ = trainer_->policy();
+  row.eval_return = evaluate(trainer_->policy().theta());
+  row.wall_seconds = nowSeconds() - start_seconds_;
+  return row;
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,107 @@
+// The in-process experiment runner (sim/experiment.h) that `./trpo paper` drives.
+#include "trpo_ros/sim/experiment.h"
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace trpo_ros {
+namespace {
+
+// Cart-pole with config/cartpole.yaml's policy and batch (linear, 4000 steps).
+ExperimentSettings cartpole(const std::string& algorithm, int iterations) {
+  ExperimentSettings s;
+  s.task = "cartpole";
+  s.algorithm = algorithm;
+  s.model_directory = TRPO_SOURCE_DIR "/urdf";
+  s.seed = 3;
+  s.iterations = iterations;
+  setExperimentParameter("policy/hidden_sizes", "[]", &s);
+  setExperimentParameter("batch_steps", "4000", &s);
+  setExperimentParameter("vine/trunks", "8", &s);
+  setExperimentParameter("vine/trunk_length", "500", &s);
+  setExperimentParameter("vine/q_values", "800", &s);
+  setExperimentParameter("vine/rollout_length", "50", &s);
+  return s;
+}
+
+int fields(const std::string& line) {
+  std::istringstream in(line);
+  std::string field;
+  int n = 0;
+  while (std::getline(in, field, ',')) ++n;
+  return n;
+}
+
+TEST(Experiment, ParametersUseTheLearnersNames) {
+  ExperimentSettings s;
+  setExperimentParameter("trpo/max_kl", "0.02", &s);
+  setExperimentParameter("policy/hidden_sizes", "[30]", &s);
+  setExperimentParameter("value_function/hidden_sizes", "[64, 32]", &s);
+  setExperimentParameter("normalize_observations", "false", &s);
+  setExperimentParameter("timeout", "60.0", &s);  // transport key: accepted, unused
+  EXPECT_DOUBLE_EQ(s.trainer.trpo.max_kl, 0.02);
+  EXPECT_EQ(s.policy.hidden_sizes, std::vector<int>({30}));
+  EXPECT_EQ(s.trainer.value_function.hidden_sizes, std::vector<int>({64, 32}));
+  EXPECT_FALSE(s.trainer.normalize_observations);
+  setExperimentParameter("policy/hidden_sizes", "[]", &s);
+  EXPECT_TRUE(s.policy.hidden_sizes.empty());
+  EXPECT_THROW(setExperimentParameter("trpo/maxkl", "0.01", &s), std::invalid_argument);
+  EXPECT_THROW(setExperimentParameter("batch_steps", "12.5", &s), std::invalid_argument);
+  EXPECT_THROW(setExperimentParameter("gamma", "nan", &s), std::invalid_argument);
+  EXPECT_THROW(setExperimentParameter("policy/hidden_sizes", "30", &s), std::invalid_argument);
+}
+
+TEST(Experiment, UnknownAlgorithmIsRejected) {
+  ExperimentSettings s = cartpole("reinforce", 1);
+  EXPECT_THROW(Experiment experiment(s), std::invalid_argument);
+}
+
+TEST(Experiment, CartpoleSinglePathImproves) {
+  Experiment experiment(cartpole("single_path", 8));
+  EXPECT_EQ(experiment.numParameters(), 6);  // the paper's linear policy: 4 + 1 + log-std
+  std::vector<ExperimentRow> rows;
+  while (!experiment.done()) rows.push_back(experiment.step());
+  ASSERT_EQ(rows.size(), 8u);
+  EXPECT_EQ(rows.back().result.env_steps, 8u * 4000u);
+  EXPECT_EQ(experiment.envSteps(), 8u * 4000u);
+  // Measured with seed 3: about 20 at the start, the 500-step limit within 8 iterations.
+  EXPECT_LT(rows.front().result.mean_return, 100.0);
+  EXPECT_GT(rows.back().result.mean_return, 3.0 * rows.front().result.mean_return);
+  EXPECT_GT(rows.back().eval_return, 200.0);
+  EXPECT_EQ(fields(experimentProgressHeader()), 21);
+  EXPECT_EQ(fields(experimentProgressLine(rows.back())), 21);
+}
+
+TEST(Experiment, VineCountsItsBranchSteps) {
+  Experiment experiment(cartpole("vine", 1));
+  const ExperimentRow row = experiment.step();
+  EXPECT_TRUE(experiment.done());
+  // 8 x 500 trunk steps plus 800 branches of 1..50 steps each.
+  EXPECT_GE(row.result.env_steps, 8u * 500u + 800u);
+  EXPECT_LE(row.result.env_steps, 8u * 500u + 800u * 50u);
+  EXPECT_EQ(row.result.env_steps, experiment.envSteps());
+}
+
+TEST(Experiment, StepBudgetStopsAtTheFirstIterationPastIt) {
+  ExperimentSettings s = cartpole("natural_gradient", 0);
+  s.total_steps = 10000;
+  Experiment experiment(s);
+  int iterations = 0;
+  while (!experiment.done()) {
+    experiment.step();
+    ++iterations;
+  }
+  EXPECT_EQ(iterations, 3);  // 3 x 4000 >= 10000 > 2 x 4000
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
