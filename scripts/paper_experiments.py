@@ -1,0 +1,318 @@
+#!/usr/bin/python3
+"""./trpo paper [NAME...]: the TRPO paper's section 8.1 experiments, in-process.
+
+    ./trpo paper                 every experiment below, in order
+    ./trpo paper cartpole        one experiment (several names: several experiments)
+    ./trpo paper --list          the experiments, their runs and budgets
+    ./trpo paper --plot-only     redraw the pictures and tables from the runs on disk
+
+An experiment is a task x algorithms x seeds x budget. Each run is one
+`trpo_experiment` process (src/tools/trpo_experiment.cpp: the learner's Trainer and
+samplers, no ROS) whose settings are config/<config>.yaml, flattened to the learner's
+parameter names, plus the experiment's overrides below (the reduced budgets); nothing
+here repeats a default of the config files. Runs write
+docs/runs/paper/<experiment>/<label>-s<seed>/progress.csv (their logs go to
+runs/paper/, git-ignored); a run whose progress.csv exists is complete
+(trpo_experiment renames it into place only at the end) and is skipped, so an
+interrupted `./trpo paper` resumes. At most --jobs runs at a time, under nice.
+
+Then, per experiment, docs/paper_<experiment>.png in the style of the paper's
+Figure 4: the mean over seeds with a band of one standard deviation, one curve per
+algorithm, against iterations (the paper's x-axis) and against environment steps.
+The y value is eval_return, the same metric for every algorithm: the undiscounted
+return of the current policy's mean action (TRPO: the trained policy; CEM/CMA-ES: the
+search mean), averaged over 3 episodes (sim/experiment.h). For the natural gradient,
+the step sizes are swept in factors of three and the best by final return is drawn (the
+paper's choice); the table lists every step. Tables are printed as Markdown.
+"""
+import argparse
+import concurrent.futures
+import math
+import os
+import pathlib
+import statistics
+import subprocess
+import sys
+import time
+
+import yaml
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import plot_runs  # noqa: E402  (mean_std, interpolate)
+import rosrun  # noqa: E402  (read_csv)
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DOCS_RUNS = ROOT / "docs" / "runs" / "paper"
+LOGS = ROOT / "runs" / "paper"
+FINAL_ITERATIONS = 5  # iterations averaged per seed for the final return
+
+# Natural-gradient fixed steps (1/lambda of eq. 17), factors of three.
+def steps_of_three(low, high):
+    return [3.0 ** k for k in range(low, high + 1)]
+
+
+def natural_gradient_sweep(steps):
+    return [(f"natural_gradient-{s:.4g}", "natural_gradient", {"trpo/natural_step_size": s})
+            for s in steps]
+
+
+# name -> task, config file, seeds, iterations (or steps), overrides, and the runs:
+# (label, algorithm, overrides of that run).
+EXPERIMENTS = {
+    # a. Cart-pole, the paper's linear policy (6 parameters), config/cartpole.yaml as is.
+    "cartpole": dict(
+        task="cartpole", config="cartpole.yaml", seeds=5, iterations=50, params={},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-6, 0))
+        + [("empirical_fisher", "empirical_fisher", {}), ("max_kl", "max_kl", {}),
+           ("cem", "cem", {}), ("cma_es", "cma_es", {})]),
+    # b. Swimmer (paper variant, 30 hidden units). Reduced: 10k steps per single-path
+    # iteration (paper 50k); vine 8 x 1000 trunk steps and 250 Q-values of 50 steps
+    # (paper 16 x 1000, 500); CEM / CMA-ES populations of 20 episodes (20k steps).
+    "swimmer_paper": dict(
+        task="swimmer_paper", config="swimmer_paper.yaml", seeds=5, iterations=50,
+        params={"batch_steps": 10000, "vine/trunks": 8, "vine/q_values": 250},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-3, 0))
+        + [("empirical_fisher", "empirical_fisher", {}),
+           ("cem", "cem", {"cem/population": 20}),
+           ("cma_es", "cma_es", {"cma_es/population": 20})]),
+    # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 20k steps per
+    # single-path iteration and 50 iterations (paper 1M x 200); vine 8 x 1000 trunks and
+    # 500 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes.
+    "hopper_paper": dict(
+        task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=50,
+        params={"batch_steps": 20000, "vine/trunks": 8, "vine/q_values": 500},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-2, 0))
+        + [("cem", "cem", {"cem/population": 20})]),
+    "walker2d_paper": dict(
+        task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=50,
+        params={"batch_steps": 20000, "vine/trunks": 8, "vine/q_values": 500},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-2, 0))
+        + [("cem", "cem", {"cem/population": 20})]),
+    # d. Vine against single path on the standard hopper at equal simulator steps
+    # (1M, vine branches counted), config/hopper.yaml as is.
+    "hopper": dict(
+        task="hopper", config="hopper.yaml", seeds=3, steps=1e6, params={},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]),
+}
+
+
+def flatten(params, prefix=""):
+    """A config's nested mapping as the learner's parameter names: {"trpo/max_kl": 0.01}."""
+    flat = {}
+    for key, value in params.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(flatten(value, name + "/"))
+        else:
+            flat[name] = value
+    return flat
+
+
+def text(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(text(v) for v in value) + "]"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def run_folder(name, label, seed):
+    return DOCS_RUNS / name / f"{label}-s{seed}"
+
+
+def commands(name, spec, binary):
+    """(folder, command) of every run of one experiment."""
+    config = ROOT / "config" / spec["config"]
+    params = flatten(yaml.safe_load(config.read_text()) or {})
+    params.pop("iterations", None)
+    params.pop("total_steps", None)
+    params.update(spec["params"])
+    out = []
+    for label, algorithm, extra in spec["runs"]:
+        run_params = dict(params, **extra)
+        for seed in range(spec["seeds"]):
+            folder = run_folder(name, label, seed)
+            cmd = [str(binary), "--task", spec["task"], "--algorithm", algorithm,
+                   "--seed", str(seed), "--out", str(folder)]
+            if "iterations" in spec:
+                cmd += ["--iterations", str(spec["iterations"])]
+            else:
+                cmd += ["--steps", str(int(spec["steps"]))]
+            for key, value in sorted(run_params.items()):
+                cmd += ["--param", f"{key}={text(value)}"]
+            out.append((folder, cmd))
+    return out
+
+
+def run_one(folder, cmd):
+    log = LOGS / folder.relative_to(DOCS_RUNS) / "log.txt"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    start = time.time()
+    with open(log, "w") as f:
+        f.write(" ".join(cmd) + "\n")
+        f.flush()
+        code = subprocess.call(["nice", "-n", "10"] + cmd, stdout=f, stderr=subprocess.STDOUT)
+    return folder, code, time.time() - start, log
+
+
+def run_all(names, binary, jobs):
+    todo = []
+    for name in names:
+        for folder, cmd in commands(name, EXPERIMENTS[name], binary):
+            if (folder / "progress.csv").is_file():
+                continue
+            todo.append((folder, cmd))
+    print(f"paper: {len(todo)} runs to do, {jobs} at a time", flush=True)
+    failed = 0
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(run_one, folder, cmd) for folder, cmd in todo]
+        for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
+            folder, code, seconds, log = future.result()
+            status = "ok" if code == 0 else f"FAILED (exit {code}, log {log})"
+            failed += code != 0
+            print(f"  [{done}/{len(todo)}] {folder.relative_to(DOCS_RUNS)}: {status}, "
+                  f"{seconds:.0f} s", flush=True)
+    return failed
+
+
+def load(folder):
+    rows = rosrun.read_csv(folder / "progress.csv")
+    return [(int(r["iteration"]), float(r["env_steps"]), float(r["eval_return"]),
+             float(r["mean_return"])) for r in rows]
+
+
+def final(values):
+    return statistics.fmean(values[-FINAL_ITERATIONS:])
+
+
+def summarize(name, spec):
+    """label -> per-seed curves; only labels with every seed complete."""
+    curves = {}
+    for label, _, _ in spec["runs"]:
+        runs = [load(run_folder(name, label, s)) for s in range(spec["seeds"])]
+        runs = [r for r in runs if r]
+        if runs:
+            curves[label] = runs
+    return curves
+
+
+def best_natural_gradient(curves):
+    sweep = {k: v for k, v in curves.items() if k.startswith("natural_gradient-")}
+    if not sweep:
+        return None
+    return max(sweep, key=lambda k: statistics.fmean(final([p[2] for p in r]) for r in sweep[k]))
+
+
+def table(name, spec, curves, best):
+    print(f"\n### {name} ({spec['task']}, config/{spec['config']})\n")
+    print("| algorithm | seeds | iterations | env steps per run | final eval return | "
+          "final training return |")
+    print("|---|---|---|---|---|---|")
+    for label, runs in curves.items():
+        evals = [final([p[2] for p in r]) for r in runs]
+        trains = [final([p[3] for p in r if not math.isnan(p[3])] or [math.nan]) for r in runs]
+        em, es = plot_runs.mean_std(evals)
+        tm, ts = plot_runs.mean_std(trains)
+        steps = statistics.fmean(r[-1][1] for r in runs)
+        mark = " (best step)" if label == best else ""
+        print(f"| {label}{mark} | {len(runs)} | {runs[0][-1][0]} | {steps:,.0f} | "
+              f"{em:.1f} ± {es:.1f} | {tm:.1f} ± {ts:.1f} |")
+
+
+def plot(name, spec, curves, best):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (by_iteration, by_steps) = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
+    for label, runs in curves.items():
+        if label.startswith("natural_gradient-") and label != best:
+            continue
+        shown = label.replace("natural_gradient-", "natural gradient, step ").replace("_", " ")
+        # Against iterations: every seed has the same iterations.
+        n = min(len(r) for r in runs)
+        its = list(range(1, n + 1))
+        cols = [[r[i][2] for r in runs] for i in range(n)]
+        mean = [plot_runs.mean_std(c)[0] for c in cols]
+        std = [plot_runs.mean_std(c)[1] for c in cols]
+        line, = by_iteration.plot(its, mean, label=f"{shown} ({len(runs)})")
+        by_iteration.fill_between(its, [m - s for m, s in zip(mean, std)],
+                                  [m + s for m, s in zip(mean, std)],
+                                  color=line.get_color(), alpha=0.2)
+        # Against env steps: a common grid up to the shortest run.
+        end = min(r[-1][1] for r in runs)
+        grid = [end * i / 100 for i in range(101)]
+        per_seed = [plot_runs.interpolate([(p[1], p[2]) for p in r], grid) for r in runs]
+        xs, ms, lo, hi = [], [], [], []
+        for x, col in zip(grid, zip(*per_seed)):
+            if all(v is not None for v in col):
+                m, s = plot_runs.mean_std(list(col))
+                xs.append(x); ms.append(m); lo.append(m - s); hi.append(m + s)
+        by_steps.plot(xs, ms, color=line.get_color())
+        by_steps.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2)
+    for ax, xlabel in ((by_iteration, "iteration"), (by_steps, "environment steps")):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("return of the mean action")
+        ax.grid(alpha=0.3)
+    by_steps.set_xscale("log")
+    by_iteration.legend(fontsize=8)
+    fig.suptitle(f"{spec['task']}: mean over seeds, band one std (cf. the paper's Figure 4)")
+    fig.tight_layout()
+    out = ROOT / "docs" / f"paper_{name}.png"
+    fig.savefig(out)
+    print(f"\nwrote {out.relative_to(ROOT)}")
+
+
+def report(names):
+    for name in names:
+        spec = EXPERIMENTS[name]
+        curves = summarize(name, spec)
+        if not curves:
+            print(f"\n{name}: no complete runs yet")
+            continue
+        best = best_natural_gradient(curves)
+        table(name, spec, curves, best)
+        plot(name, spec, curves, best)
+
+
+def main(argv):
+    p = argparse.ArgumentParser(prog="./trpo paper", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("names", nargs="*", help="experiments (default: all): " + ", ".join(EXPERIMENTS))
+    p.add_argument("--binary", default=str(ROOT / ".ws" / "devel" / "lib" / "trpo_ros" /
+                                             "trpo_experiment"),
+                   help="the trpo_experiment executable (./trpo passes its workspace's)")
+    p.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
+    p.add_argument("--list", action="store_true", help="print the runs and exit")
+    p.add_argument("--plot-only", action="store_true", help="only the pictures and tables")
+    args = p.parse_args(argv)
+    unknown = [n for n in args.names if n not in EXPERIMENTS]
+    if unknown:
+        print(f"paper: unknown experiment {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}",
+              file=sys.stderr)
+        return 2
+    if args.jobs < 1:
+        print("paper: --jobs must be >= 1", file=sys.stderr)
+        return 2
+    names = args.names or list(EXPERIMENTS)
+    if args.list:
+        for name in names:
+            for folder, cmd in commands(name, EXPERIMENTS[name], args.binary):
+                done = "done" if (folder / "progress.csv").is_file() else "todo"
+                print(f"{done}  {' '.join(cmd)}")
+        return 0
+    failed = 0
+    if not args.plot_only:
+        if not os.access(args.binary, os.X_OK):
+            print(f"paper: {args.binary} is not built (./trpo setup)", file=sys.stderr)
+            return 2
+        failed = run_all(names, args.binary, args.jobs)
+    report(names)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
