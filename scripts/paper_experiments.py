@@ -73,30 +73,30 @@ EXPERIMENTS = {
         task="swimmer_paper", config="swimmer_paper.yaml", seeds=5, iterations=50,
         params={"batch_steps": 10000, "vine/trunks": 8, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-3, 0))
+        + natural_gradient_sweep(steps_of_three(-3, -1))
         + [("empirical_fisher", "empirical_fisher", {}),
            ("cem", "cem", {"cem/population": 20}),
            ("cma_es", "cma_es", {"cma_es/population": 20})]),
-    # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 20k steps per
-    # single-path iteration and 50 iterations (paper 1M x 200); vine 8 x 1000 trunks and
-    # 500 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes.
+    # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 15k steps per
+    # single-path iteration and 40 iterations (paper 1M x 200); vine 4 x 1000 trunk steps
+    # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes.
     "hopper_paper": dict(
-        task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=50,
-        params={"batch_steps": 20000, "vine/trunks": 8, "vine/q_values": 500},
+        task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=40,
+        params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-2, 0))
-        + [("cem", "cem", {"cem/population": 20})]),
-    "walker2d_paper": dict(
-        task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=50,
-        params={"batch_steps": 20000, "vine/trunks": 8, "vine/q_values": 500},
-        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-2, 0))
+        + natural_gradient_sweep(steps_of_three(-3, -2))
         + [("cem", "cem", {"cem/population": 20})]),
     # d. Vine against single path on the standard hopper at equal simulator steps
     # (1M, vine branches counted), config/hopper.yaml as is.
     "hopper": dict(
         task="hopper", config="hopper.yaml", seeds=3, steps=1e6, params={},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]),
+    "walker2d_paper": dict(
+        task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=40,
+        params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-3, -2))
+        + [("cem", "cem", {"cem/population": 20})]),
 }
 
 
@@ -201,10 +201,17 @@ def summarize(name, spec):
 
 
 def best_natural_gradient(curves):
+    """The step with the best final eval return; ties (cart-pole's 500-step limit) go to
+    the best mean over the whole curve, i.e. the fastest."""
     sweep = {k: v for k, v in curves.items() if k.startswith("natural_gradient-")}
     if not sweep:
         return None
-    return max(sweep, key=lambda k: statistics.fmean(final([p[2] for p in r]) for r in sweep[k]))
+
+    def score(label):
+        runs = sweep[label]
+        return (round(statistics.fmean(final([p[2] for p in r]) for r in runs), 1),
+                statistics.fmean(p[2] for r in runs for p in r))
+    return max(sweep, key=score)
 
 
 def table(name, spec, curves, best):
