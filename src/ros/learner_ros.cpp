@@ -21,6 +21,9 @@ namespace {
 
 constexpr char kLog[] = "learner";
 
+// Seconds without any batch after which the current request is published again.
+constexpr double kResendSeconds = 2.0;
+
 // progress.csv columns, in order (learner_ros.h says what each is).
 constexpr char kProgressHeader[] =
     "iteration,policy_version,env_steps,episodes,wall_seconds,mean_return,kl,max_kl,entropy,"
@@ -186,10 +189,7 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
           "~vine/q_values / actions_per_state (the rollout set) must not exceed the trunk "
           "states, trunks x trunk_length");
   for (int h : s.hidden_sizes) require(h >= 1, "~policy/hidden_sizes entries must be >= 1");
-  for (const std::string& name : p.unread()) {
-    ROS_WARN_STREAM_NAMED(kLog, "learner: parameter " << name << " is not a learner setting "
-                                                      << "(ignored; a typo in the config?)");
-  }
+  p.warnUnread();
   return s;
 }
 
@@ -316,6 +316,14 @@ void LearnerRos::resumeOrStart() {
   progress_path_ = (folder / "progress.csv").string();
   checkpoint_path_ = (folder / "checkpoint.bin").string();
   policy_path_ = (folder / "policy.trpo").string();
+  // A write killed half-way leaves its temporary file (writeFileAtomically writes
+  // NAME.tmp.XXXXXX, then renames it); the file it was to replace is intact.
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    for (const char* file : {"progress.csv", "checkpoint.bin", "policy.trpo"}) {
+      if (name.rfind(std::string(file) + ".tmp.", 0) == 0) std::filesystem::remove(entry.path());
+    }
+  }
 
   if (std::filesystem::exists(checkpoint_path_)) {
     trainer_->loadCheckpoint(checkpoint_path_);
@@ -424,14 +432,26 @@ void LearnerRos::requestLocked(std::uint32_t request_id, std::uint64_t amount,
     request.vine_gamma = settings_.trainer.gamma;
   }
   request_id_ = request_id;
+  request_ = request;
   request_time_ = ros::WallTime::now();
+  sent_time_ = request_time_;
   expected_answers_ = workers;
   answers_this_request_ = 0;
   first_answer_seconds_ = 0.0;
-  request_publisher_.publish(request);
+  ++sends_;
+  request_publisher_.publish(request_);
   ROS_DEBUG_STREAM_NAMED(kLog, "learner: version " << collect_version_ << " request "
                                                    << request_id << " to " << workers
                                                    << " workers for " << amount);
+}
+
+void LearnerRos::resendLocked() {
+  sent_time_ = ros::WallTime::now();
+  ++sends_;
+  ++resends_;
+  request_publisher_.publish(request_);
+  ROS_DEBUG_STREAM_NAMED(kLog, "learner: version " << collect_version_ << " request "
+                                                   << request_id_ << " sent again");
 }
 
 void LearnerRos::publishIdle() {
@@ -454,6 +474,8 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
     batches_.clear();
     answered_.clear();
     dropped_ = 0;
+    sends_ = 0;
+    resends_ = 0;
     last_batch_time_ = start;
     // The master keeps listing a worker that was killed, so the registered publishers
     // may overcount; the workers that answered last time are the better estimate.
@@ -479,7 +501,8 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
         std::ostringstream message;
         message << "no experience arrived for policy version " << collect_version_ << " within "
                 << settings_.timeout << " s (~timeout): got " << collected_ << " of " << needed
-                << " " << unit << " in " << batches_.size() << " batches; "
+                << " " << unit << " in " << batches_.size() << " batches, after "
+                << sends_ << " requests (" << resends_ << " of them sent again); "
                 << trajectory_subscriber_.getNumPublishers()
                 << " rollout workers registered on " << trajectory_subscriber_.getTopic();
         if (dropped_ > 0) {
@@ -502,6 +525,11 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
                            (now - last_batch_time_).toSec() >= straggler_wait;
       if (all_answered || stalled) {
         requestLocked(request_id_ + 1, needed - collected_, answers_this_request_);
+      } else if ((now - std::max(last_batch_time_, sent_time_)).toSec() >= kResendSeconds) {
+        // Nothing for a while: the request, or every answer to it, may have been lost
+        // (a connection not made yet, a worker that died). Workers answer a request
+        // sent again once more (without sampling it again if they already did).
+        resendLocked();
       }
       data_arrived_.wait_for(lock, std::chrono::milliseconds(20));
     }

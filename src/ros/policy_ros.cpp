@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/environment.h"
 
@@ -44,12 +45,13 @@ std::string setRealtimePriority(int priority) {
 
 PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) {
   PolicyNodeSettings s;
-  private_node.param("policy", s.policy, s.policy);
-  private_node.param("model_directory", s.model_directory, s.model_directory);
-  private_node.param("control_rate", s.control_rate, s.control_rate);
-  private_node.param("watchdog_timeout", s.watchdog_timeout, s.watchdog_timeout);
-  private_node.param("ignore_extra_joints", s.ignore_extra_joints, s.ignore_extra_joints);
-  private_node.param("realtime_priority", s.realtime_priority, s.realtime_priority);
+  ParameterReader p(private_node);
+  p.read("policy", &s.policy);
+  p.read("model_directory", &s.model_directory);
+  p.read("control_rate", &s.control_rate);
+  p.read("watchdog_timeout", &s.watchdog_timeout);
+  p.read("ignore_extra_joints", &s.ignore_extra_joints);
+  p.read("realtime_priority", &s.realtime_priority);
   if (s.realtime_priority < 0 || s.realtime_priority > 99) {
     throw std::invalid_argument("~realtime_priority must be 0 (off) or 1..99, got " +
                                 std::to_string(s.realtime_priority));
@@ -62,6 +64,7 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
     throw std::invalid_argument("~watchdog_timeout must be > 0 s, got " +
                                 std::to_string(s.watchdog_timeout));
   }
+  p.warnUnread();
   return s;
 }
 
@@ -262,10 +265,13 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
   // Seconds until the next control instant: more than half a period early means this
   // state falls between two instants (decimated); more than two periods early means the
   // clock jumped back, and a state more than a period late restarts the schedule.
-  const double early = next_command_ - stamp;
-  const bool scheduled = next_command_ != 0.0 && early <= 2.0 * period;
-  if (scheduled && early > 0.5 * period) return;
-  next_command_ = (scheduled && early > -period ? next_command_ : stamp) + period;
+  if (stamp != last_command_stamp_) {  // else the same state again: answer it again
+    const double early = next_command_ - stamp;
+    const bool scheduled = next_command_ != 0.0 && early <= 2.0 * period;
+    if (scheduled && early > 0.5 * period) return;
+    next_command_ = (scheduled && early > -period ? next_command_ : stamp) + period;
+  }
+  last_command_stamp_ = stamp;
   if (!computeControl()) {
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
                                     "controller: the policy's action is not finite; no command");

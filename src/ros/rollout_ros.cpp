@@ -136,26 +136,33 @@ void RolloutRos::onPolicy(const PolicyParams::ConstPtr& msg) {
 }
 
 void RolloutRos::onSampleRequest(const SampleRequest::ConstPtr& msg) {
-  // Every request message is answered, also one equal to the last: the learner repeats
-  // (version, request 1) when it retries a failed gathering, and the idle message in
-  // between may have been overwritten in the queue. Answering a duplicate costs one
-  // batch, which the learner drops.
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // The batch in progress answers a copy of its request too (the learner sends a
+    // request again when it hears nothing for a while, also while a long batch runs).
+    if (sampling_ && sampling_key_ == keyOf(*msg, policy_serial_)) return;
     request_ = *msg;
     answered_ = false;
   }
   wake_.notify_all();
 }
 
+RolloutRos::RequestKey RolloutRos::keyOf(const SampleRequest& request,
+                                         std::uint64_t policy_serial) {
+  return RequestKey(policy_serial, request.policy_version, request.request_id);
+}
+
 void RolloutRos::samplingLoop() {
   std::unique_ptr<StochasticPolicy> policy;
   std::uint64_t policy_serial = 0;
-  TrajectoryBatch msg;
+  TrajectoryBatch msg;  // the last answer, sent again for a copy of its request
+  bool have_answer = false;
+  RequestKey answer_key;
   while (true) {
     SampleRequest request;
     std::shared_ptr<const PolicyFileContents> contents;
     std::uint64_t serial = 0;
+    bool again = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       // Waits for a request of the policy version we hold, not yet answered.
@@ -172,34 +179,43 @@ void RolloutRos::samplingLoop() {
       contents = policy_;
       serial = policy_serial_;
       answered_ = true;
+      // The same request under the same policy message: its batch was lost or is late.
+      again = have_answer && answer_key == keyOf(request, serial);
+      sampling_ = !again;
+      sampling_key_ = keyOf(request, serial);
     }
     try {
-      if (!policy || serial != policy_serial) {
-        policy = std::make_unique<StochasticPolicy>(makePolicy(*contents));
-        policy_serial = serial;
-      }
-      const auto start = std::chrono::steady_clock::now();
-      sampleBatch(request, policy.get(), &msg);
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      // A worker that just started gets the latched request before its /trajectories
-      // connection to the learner exists; a batch published then is lost, and the
-      // learner would wait its whole ~timeout for it.
-      const ros::WallTime connect_deadline = ros::WallTime::now() + ros::WallDuration(10.0);
-      while (ros::ok() && trajectory_publisher_.getNumSubscribers() == 0 &&
-             ros::WallTime::now() < connect_deadline) {
-        ros::WallDuration(0.01).sleep();
+      if (!again) {
+        have_answer = false;
+        if (!policy || serial != policy_serial) {
+          policy = std::make_unique<StochasticPolicy>(makePolicy(*contents));
+          policy_serial = serial;
+        }
+        const auto start = std::chrono::steady_clock::now();
+        sampleBatch(request, policy.get(), &msg);
+        have_answer = true;
+        answer_key = keyOf(request, serial);
+        ROS_DEBUG_STREAM_NAMED(
+            kLog, worker_name_ << ": version " << request.policy_version << " request "
+                               << request.request_id << ": " << msg.simulator_steps
+                               << " steps in "
+                               << std::chrono::duration<double>(
+                                      std::chrono::steady_clock::now() - start)
+                                      .count()
+                               << " s");
+      } else {
+        ROS_DEBUG_STREAM_NAMED(kLog, worker_name_ << ": version " << request.policy_version
+                                                  << " request " << request.request_id
+                                                  << " again: batch sent again");
       }
       trajectory_publisher_.publish(msg);
-      ROS_DEBUG_STREAM_NAMED(kLog, worker_name_ << ": version " << request.policy_version
-                                                << " request " << request.request_id << ": "
-                                                << msg.simulator_steps << " steps in " << seconds
-                                                << " s");
     } catch (const std::invalid_argument& error) {
       ROS_ERROR_STREAM_NAMED(kLog, worker_name_ << ": cannot answer request "
                                                 << request.request_id << " of version "
                                                 << request.policy_version << ": " << error.what());
     }
+    std::lock_guard<std::mutex> lock(mutex_);
+    sampling_ = false;
   }
 }
 

@@ -8,19 +8,22 @@
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Float64.h>
 
+#include "trpo_ros/ros/parameters.h"
+
 namespace trpo_ros {
 
 SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node) {
   SimulatorSettings s;
-  private_node.param("task", s.task, s.task);
-  private_node.param("model_directory", s.model_directory, s.model_directory);
-  private_node.param("realtime_factor", s.realtime_factor, s.realtime_factor);
-  private_node.param("auto_reset", s.auto_reset, s.auto_reset);
-  private_node.param("seed", s.seed, s.seed);
-  private_node.param("start_paused", s.start_paused, s.start_paused);
-  private_node.param("wait_for_command", s.wait_for_command, s.wait_for_command);
-  private_node.param("command_timeout", s.command_timeout, s.command_timeout);
-  ros::param::param("/use_sim_time", s.publish_clock, false);
+  ParameterReader p(private_node);
+  p.read("task", &s.task);
+  p.read("model_directory", &s.model_directory);
+  p.read("realtime_factor", &s.realtime_factor);
+  p.read("auto_reset", &s.auto_reset);
+  p.read("seed", &s.seed);
+  p.read("start_paused", &s.start_paused);
+  p.read("wait_for_command", &s.wait_for_command);
+  p.read("command_timeout", &s.command_timeout);
+  p.read("/use_sim_time", &s.publish_clock);
   if (s.model_directory.empty()) {
     throw std::invalid_argument(
         "~model_directory is not set: give the folder of the MuJoCo models (the launch "
@@ -35,6 +38,7 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
     throw std::invalid_argument("~command_timeout must be > 0 s, got " +
                                 std::to_string(s.command_timeout));
   }
+  p.warnUnread();
   return s;
 }
 

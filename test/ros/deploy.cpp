@@ -66,9 +66,20 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
   std_srvs::SetBool pause_call;
   pause_call.request.data = true;
   ASSERT_TRUE(pause.call(pause_call));
-  test::spinFor(0.3);  // the last command in flight
   GetState state_call;
   ASSERT_TRUE(get_state.call(state_call));
+  ASSERT_EQ(state_call.response.state.ctrl.size(), 1u);
+  // The simulator applied one of the controller's last commands (those around the pause;
+  // the watchdog's zeros follow). It may still be on its way to this test.
+  const double ctrl = state_call.response.state.ctrl[0];
+  const std::size_t at_pause = got.commands.size();
+  const auto applied = [&] {
+    for (std::size_t i = at_pause >= 3 ? at_pause - 3 : 0; i < got.commands.size(); ++i) {
+      if (got.commands[i][0] == ctrl && ctrl != 0.0) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(test::spinUntil(applied, 10.0)) << "simulator ctrl " << ctrl;
 
   // Every command is the mean action of the policy at one of the joint states (or the
   // watchdog's zero effort before the first state arrived).
@@ -115,15 +126,6 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
   std::printf("commands: %zu, %.2f Hz in simulated time, %.1f Hz wall (realtime_factor 4)\n",
               got.commands.size(), sim_rate, wall_rate);
   EXPECT_NEAR(sim_rate, 50.0, 2.5);
-
-  // The simulator applied the controller's last commands.
-  ASSERT_EQ(state_call.response.state.ctrl.size(), 1u);
-  bool applied = false;
-  for (std::size_t i = got.commands.size() >= 3 ? got.commands.size() - 3 : 0;
-       i < got.commands.size(); ++i) {
-    applied = applied || state_call.response.state.ctrl[0] == got.commands[i][0];
-  }
-  EXPECT_TRUE(applied) << "simulator ctrl " << state_call.response.state.ctrl[0];
 }
 
 }  // namespace

@@ -50,12 +50,17 @@ TEST(LearnerTimeout, UpdateWithoutDataFailsWithAReason) {
 
 TEST(LearnerTimeout, SavePolicyIsServedWhileAnUpdateWaits) {
   ASSERT_TRUE(ros::service::waitForService("/learner/save_policy", ros::Duration(30.0)));
+  ros::NodeHandle node;
+  SampleRequest request;
+  ros::Subscriber requests = node.subscribe<SampleRequest>(
+      "/learner/sample_request", 1, [&](const SampleRequest::ConstPtr& msg) { request = *msg; });
   std::future<Update> pending = std::async(std::launch::async, [] {
     Update update;
     test::callUpdate(1, &update);
     return update;
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The update is waiting once the learner asks for experience.
+  ASSERT_TRUE(test::spinUntil([&] { return !request.mode.empty(); }, 10.0));
   SavePolicy save;
   save.request.path = tempPath("policy.trpo");
   ASSERT_TRUE(ros::service::call("/learner/save_policy", save));

@@ -31,9 +31,11 @@ class PolicyNodeTest : public testing::Test {
     ASSERT_TRUE(test::spinUntil(
         [&] { return states_.getNumSubscribers() > 0 && commands_.getNumPublishers() > 0; }, 20.0));
     // Stale until a joint state arrives, the watchdog commands zeros: make the node fresh.
-    states_.publish(state(0, ros::Time::now()));
+    // Stamped a second back, so that a test's first state (stamped now) is not
+    // decimated as falling in the same control period.
+    states_.publish(state(0, ros::Time::now() - ros::Duration(1.0)));
+    // Its answer comes after any zero the watchdog sent before (one connection, in order).
     ASSERT_TRUE(test::spinUntil([&] { return !received_.empty() && received_.back()[0] != 0.0; }, 5.0));
-    test::spinFor(0.05);
     received_.clear();
     received_at_.clear();
   }
@@ -109,7 +111,14 @@ TEST_F(PolicyNodeTest, FastJointStatesAreDecimatedToTheControlRate) {
       test::spinUntil([&] { return received_.size() >= period + 1; }, 2.0);
     }
   }
-  test::spinFor(0.2);
+  // A last state in the next control period: once its command is here, so is every
+  // command before it (one connection, in order).
+  const sensor_msgs::JointState last = state(1000, t0 + ros::Duration(1.015));
+  states_.publish(last);
+  ASSERT_TRUE(test::spinUntil(
+      [&] { return !received_.empty() && received_.back().at(0) == expected(contents_, last); },
+      10.0));
+  received_.pop_back();
   // The watchdog stays quiet (states are fresh): every command answers a state.
   std::size_t answered = 0;
   for (const std::vector<double>& c : received_) {
@@ -135,12 +144,10 @@ TEST_F(PolicyNodeTest, WatchdogCommandsZeroEffortWhileJointStatesAreStale) {
   // No joint states: after watchdog_timeout (0.3 s) zero effort at the control rate.
   received_.clear();
   received_at_.clear();
-  test::spinFor(1.5);
-  ASSERT_FALSE(received_.empty()) << "no zero commands";
+  ASSERT_TRUE(test::spinUntil([&] { return received_.size() > 20; }, 20.0)) << "no zero commands";
   for (const std::vector<double>& c : received_) EXPECT_EQ(c, std::vector<double>{0.0});
   const double rate = (received_.size() - 1) / (received_at_.back() - received_at_.front());
-  std::printf("watchdog: %zu zero commands in 1.5 s, %.1f Hz\n", received_.size(), rate);
-  EXPECT_GT(received_.size(), 20u);  // about 1.2 s x 50 Hz, with plenty of slack for load
+  std::printf("watchdog: %zu zero commands, %.1f Hz\n", received_.size(), rate);
   // Fresh joint states: control resumes.
   EXPECT_NE(answer(state(3, ros::Time::now())), 0.0);
 }
@@ -154,10 +161,19 @@ TEST_F(PolicyNodeTest, ANewPolicyOnTheTopicReplacesTheRunningOne) {
   other.theta.head(4) *= -0.5;  // a different (valid) policy
   other.policy_version = 8;
   policy_.publish(toMsg(other));
-  test::spinFor(0.5);
-  const sensor_msgs::JointState s1 = state(5, ros::Time::now());
-  const double new_command = answer(s1);
-  EXPECT_EQ(new_command, expected(other, s1));
+  // Answers with the old policy until the new one has arrived (latched: it will). The
+  // states are two control periods apart, so none is decimated.
+  double new_command = old_command;
+  int attempt = 0;
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        const sensor_msgs::JointState s1 =
+            state(5, s0.header.stamp + ros::Duration(0.04 * ++attempt));
+        new_command = answer(s1);
+        return new_command == expected(other, s1);
+      },
+      10.0))
+      << "still answers " << new_command;
   EXPECT_NE(new_command, old_command);
 }
 

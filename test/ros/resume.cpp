@@ -1,27 +1,29 @@
 // A learner killed with SIGKILL mid-training and started again on the same output
 // folder resumes at the last completed iteration with a bit-identical policy; the
-// checkpoint is never left half-written (every restart loads it); progress.csv ends
-// with each iteration exactly once.
+// checkpoint is never left half-written (every restart loads it), nor is any temporary
+// file left behind; progress.csv ends with each iteration exactly once.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <map>
+#include <memory>
+#include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
 #include <trpo_ros/PolicyParams.h>
-#include <trpo_ros/TrainingStats.h>
 
 #include "deploy_helpers.h"
 #include "trpo_ros/core/policy_file.h"
+
+extern char** environ;
 
 namespace trpo_ros {
 namespace {
@@ -35,15 +37,46 @@ std::string learnerExecutable() {
   return self.substr(0, self.rfind('/')) + "/learner_node";
 }
 
-pid_t startLearner() {
+// Starts learner_node as /learner with its stdout and stderr appended to `log`, line
+// by line (what a killed instance printed is kept), and none of this node's sockets.
+pid_t startLearner(const std::string& log) {
   const std::string executable = learnerExecutable();
+  std::vector<std::string> variables = {"ROSCONSOLE_STDOUT_LINE_BUFFERED=1"};
+  for (char** v = environ; *v != nullptr; ++v) variables.emplace_back(*v);
+  std::vector<char*> envp;
+  for (std::string& v : variables) envp.push_back(v.data());
+  envp.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::execl(executable.c_str(), executable.c_str(), "__name:=learner", static_cast<char*>(nullptr));
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::close_range(3, ~0U, 0);
+    char* const argv[] = {const_cast<char*>(executable.c_str()),
+                          const_cast<char*>("__name:=learner"), nullptr};
+    ::execve(executable.c_str(), argv, envp.data());
     ::_exit(127);
   }
   return pid;
 }
+
+// The /policy messages one learner instance published, from a subscription of its own
+// (so nothing a killed instance sent can be mistaken for the next one's).
+class PolicyLog {
+ public:
+  explicit PolicyLog(ros::NodeHandle& node)
+      : subscriber_(node.subscribe<PolicyParams>(
+            "/policy", 100, [this](const PolicyParams::ConstPtr& msg) { policies_.push_back(*msg); })) {}
+  const std::vector<PolicyParams>& policies() const { return policies_; }
+  /// Newest version received, or -1.
+  long newest() const { return policies_.empty() ? -1 : static_cast<long>(policies_.back().version); }
+
+ private:
+  std::vector<PolicyParams> policies_;
+  ros::Subscriber subscriber_;
+};
 
 // Iteration numbers of progress.csv's rows (its first column).
 std::vector<int> progressIterations(const std::string& path) {
@@ -53,6 +86,11 @@ std::vector<int> progressIterations(const std::string& path) {
   std::getline(in, line);  // header
   while (std::getline(in, line)) iterations.push_back(std::stoi(line.substr(0, line.find(','))));
   return iterations;
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 std::vector<int> range(int first, int last) {
@@ -71,77 +109,94 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   std::string output;
   ASSERT_TRUE(node.getParam("/learner/output", output));
   const std::string progress = output + "/progress.csv";
+  // Every instance's output, shown when an assertion about it fails.
+  const std::string log = output + ".learner.log";
+  const auto learnerOutput = [&] { return "\nlearner output (" + log + "):\n" + readAll(log); };
 
-  int instance = 0;
-  std::map<int, std::vector<PolicyParams>> policies;  // per learner instance, in order
-  std::vector<TrainingStats> stats;                   // of the current instance
-  ros::Subscriber policy_subscriber = node.subscribe<PolicyParams>(
-      "/policy", 10, [&](const PolicyParams::ConstPtr& msg) { policies[instance].push_back(*msg); });
-  ros::Subscriber stats_subscriber = node.subscribe<TrainingStats>(
-      "/learner/stats", 100, [&](const TrainingStats::ConstPtr& msg) { stats.push_back(*msg); });
-
-  pid_t learner = startLearner();
+  // The instances that get killed never run out of iterations; the last one is given
+  // three more than it resumes from (~iterations is read at start), trains them and exits.
+  node.setParam("/learner/iterations", 1000);
+  auto log_of_instance = std::make_unique<PolicyLog>(node);
+  pid_t learner = startLearner(log);
   ASSERT_GT(learner, 0);
-  const std::vector<double> kill_delays = {0.0, 0.12, 0.25};  // s after an iteration's stats
+  long start_version = 0;  // the policy version the running instance started from
+  int final_iterations = 0;
+  const std::vector<double> kill_delays = {0.0, 0.12, 0.25};  // s after a new policy
   for (std::size_t kill = 0; kill < kill_delays.size(); ++kill) {
     // Let this instance complete at least two iterations, then kill it at a moment that
     // varies from run to run (gathering, updating or writing).
-    const std::size_t seen_before = stats.size();
-    ASSERT_TRUE(test::spinUntil([&] { return stats.size() >= seen_before + 2; }, 60.0))
-        << "instance " << instance << " does not train";
+    ASSERT_TRUE(test::spinUntil([&] { return log_of_instance->newest() >= start_version + 2; }, 60.0))
+        << "instance " << kill << " does not train" << learnerOutput();
     test::spinFor(kill_delays[kill]);
     ASSERT_EQ(::kill(learner, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(learner, &status, 0), learner);
-    test::spinFor(0.3);  // take in what the killed instance sent
-    const std::uint32_t completed = stats.back().iteration;
-    const std::vector<PolicyParams> before = policies[instance];
+    // A row is written before its checkpoint: the checkpoint holds `rows` or `rows - 1`
+    // iterations; and every policy published was checkpointed first.
+    const long rows = static_cast<long>(progressIterations(progress).size());
+    const std::vector<PolicyParams> before = log_of_instance->policies();
+    log_of_instance.reset();
 
     // Start again on the same folder; it must publish the checkpoint's policy.
-    ++instance;
-    stats.clear();
-    learner = startLearner();
-    ASSERT_GT(learner, 0);
-    ASSERT_TRUE(test::spinUntil([&] { return !policies[instance].empty(); }, 30.0))
-        << "the restarted learner published no policy (checkpoint unreadable?)";
-    const PolicyParams resumed = policies[instance].front();
-    // Every iteration whose stats came out was checkpointed; the killed one may have
-    // completed one more before the signal.
-    EXPECT_GE(resumed.version, completed);
-    EXPECT_LE(resumed.version, completed + 1);
-    bool compared = false;
-    for (const PolicyParams& p : before) {
-      if (p.version == resumed.version) {
-        EXPECT_TRUE(samePolicy(p, resumed)) << "policy version " << p.version << " differs";
-        compared = true;
-      }
+    if (kill + 1 == kill_delays.size()) {
+      final_iterations = static_cast<int>(rows) + 3;
+      node.setParam("/learner/iterations", final_iterations);
     }
-    // The instance published version `completed` before its stats; only a kill between
-    // a checkpoint and its publication leaves nothing to compare with.
-    EXPECT_TRUE(compared || resumed.version == completed + 1);
-    EXPECT_EQ(loadPolicyFile(output + "/policy.trpo").theta,
-              Eigen::Map<const Eigen::VectorXd>(resumed.theta.data(), resumed.theta.size()));
-    EXPECT_EQ(progressIterations(progress), range(1, static_cast<int>(resumed.version)));
-    // It continues with the next iteration (within one ~timeout retry, 20 s, should
-    // the first batch after the restart be lost on a connection not yet made).
-    ASSERT_TRUE(test::spinUntil([&] { return !stats.empty(); }, 60.0));
-    EXPECT_EQ(stats.front().iteration, resumed.version + 1);
+    log_of_instance = std::make_unique<PolicyLog>(node);
+    learner = startLearner(log);
+    ASSERT_GT(learner, 0);
+    ASSERT_TRUE(test::spinUntil([&] { return log_of_instance->newest() >= 0; }, 30.0))
+        << "the restarted learner published no policy" << learnerOutput();
+    const PolicyParams resumed = log_of_instance->policies().front();
+    const long version = static_cast<long>(resumed.version);
+    EXPECT_TRUE(version == rows || version == rows - 1)
+        << "resumed at version " << version << " with " << rows << " rows in progress.csv";
+    ASSERT_FALSE(before.empty());
+    EXPECT_GE(version, static_cast<long>(before.back().version));
+    // The same version as one the killed instance published: the same policy, bit for
+    // bit. (A kill between a checkpoint and its publication leaves none to compare.)
+    const auto same = std::find_if(before.begin(), before.end(),
+                                   [&](const PolicyParams& p) { return p.version == resumed.version; });
+    if (same != before.end()) {
+      EXPECT_TRUE(samePolicy(*same, resumed)) << "policy version " << version << " differs";
+    } else {
+      EXPECT_GT(version, static_cast<long>(before.back().version));
+    }
+    // The files were cut back to the checkpoint (the instance may have done its next
+    // iteration since, so they may be further on, never with an iteration twice).
+    const PolicyFileContents file = loadPolicyFile(output + "/policy.trpo");
+    if (file.policy_version == resumed.version) {
+      EXPECT_EQ(file.theta,
+                Eigen::Map<const Eigen::VectorXd>(resumed.theta.data(), resumed.theta.size()));
+    } else {
+      EXPECT_GT(file.policy_version, resumed.version);
+    }
+    const std::vector<int> iterations = progressIterations(progress);
+    EXPECT_GE(static_cast<long>(iterations.size()), version);
+    EXPECT_EQ(iterations, range(1, static_cast<int>(iterations.size())));
+    start_version = version;
   }
 
   // The last instance trains to the end by itself and exits.
   int status = -1;
   bool exited = false;
   ASSERT_TRUE(test::spinUntil(
-      [&] { return exited || (exited = ::waitpid(learner, &status, WNOHANG) == learner); }, 60.0));
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
-  EXPECT_EQ(progressIterations(progress), range(1, 10));
+      [&] { return exited || (exited = ::waitpid(learner, &status, WNOHANG) == learner); }, 60.0))
+      << learnerOutput();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status << learnerOutput();
+  EXPECT_EQ(progressIterations(progress), range(1, final_iterations));
   const PolicyFileContents final_policy = loadPolicyFile(output + "/policy.trpo");
-  EXPECT_EQ(final_policy.policy_version, 10U);
-  ASSERT_FALSE(policies[instance].empty());
-  const PolicyParams& last = policies[instance].back();
-  EXPECT_EQ(last.version, 10U);
-  EXPECT_EQ(final_policy.theta, Eigen::Map<const Eigen::VectorXd>(last.theta.data(), last.theta.size()));
-  std::filesystem::remove_all(output);
+  EXPECT_EQ(final_policy.policy_version, static_cast<std::uint32_t>(final_iterations));
+  // Each restart removed what a killed write left; the last instance ended cleanly.
+  std::set<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(output)) {
+    files.insert(entry.path().filename().string());
+  }
+  EXPECT_EQ(files, (std::set<std::string>{"checkpoint.bin", "policy.trpo", "progress.csv"}));
+  if (!HasFailure()) {
+    std::filesystem::remove_all(output);
+    std::filesystem::remove(log);
+  }
 }
 
 }  // namespace

@@ -34,12 +34,33 @@ class SimulatorTest : public testing::Test {
     ASSERT_TRUE(test::spinUntil([&] { return command_.getNumSubscribers() > 0; }, 20.0));
   }
 
-  /// Publishes a command and waits until the (paused) simulator has taken it.
-  void command(const std::vector<double>& efforts) {
+  /// Publishes a (non-zero) command and waits until the paused simulator holds it,
+  /// leaving its state as it was. A step is the only sign that a command was taken, so:
+  /// from a fresh episode (whose first step never ends it, which would zero the command)
+  /// step once, look at the control used, put the state back, until it is the command.
+  testing::AssertionResult command(const std::vector<double>& efforts) {
+    GetState saved, fresh;
+    std_srvs::Trigger reset;
+    if (!get_state_.call(saved) || !reset_.call(reset) || !get_state_.call(fresh)) {
+      return testing::AssertionFailure() << "get_state or reset failed";
+    }
     std_msgs::Float64MultiArray msg;
     msg.data = efforts;
     command_.publish(msg);
-    test::spinFor(0.3);  // the paused simulator serves callbacks every 50 ms
+    const auto restore = [&](const SimStateMsg& state) {
+      SetState set;
+      set.request.state = state;
+      return set_state_.call(set) && set.response.success;
+    };
+    const bool taken = test::spinUntil(
+        [&] {
+          const bool used = stepOnce().ctrl == efforts;
+          return restore(fresh.response.state) && used;
+        },
+        20.0);
+    if (!taken) return testing::AssertionFailure() << "the simulator did not take the command";
+    if (!restore(saved.response.state)) return testing::AssertionFailure() << "set_state failed";
+    return testing::AssertionSuccess();
   }
 
   SimStateMsg stepOnce() {
@@ -75,7 +96,7 @@ void expectIdentical(const SimStateMsg& a, const SimStateMsg& b, int step) {
 
 TEST_F(SimulatorTest, FutureAfterSetStateEqualsRecorded) {
   const std::vector<double> efforts = {0.4, -0.3, 0.8};
-  command(efforts);
+  ASSERT_TRUE(command(efforts));
   const SimStateMsg start = stepOnce();
   ASSERT_EQ(start.ctrl, efforts);
   ASSERT_EQ(start.qpos.size(), 6u);
@@ -86,11 +107,11 @@ TEST_F(SimulatorTest, FutureAfterSetStateEqualsRecorded) {
   EXPECT_LT(recorded.back().episode_step, 120u) << "expected a reset within the recording";
 
   // Elsewhere in between: other commands, a reset.
-  command({-1.0, 1.0, -1.0});
+  ASSERT_TRUE(command({-1.0, 1.0, -1.0}));
   for (int i = 0; i < 30; ++i) stepOnce();
   std_srvs::Trigger reset;
   ASSERT_TRUE(reset_.call(reset));
-  command(efforts);
+  ASSERT_TRUE(command(efforts));
 
   SetState set;
   set.request.state = start;
@@ -109,16 +130,33 @@ TEST_F(SimulatorTest, StepOnlyWhilePausedAndClockInSimulatedTime) {
       "/clock", 100, [&](const rosgraph_msgs::Clock::ConstPtr& m) { clocks.push_back(m->clock.toSec()); });
   auto joints = node_.subscribe<sensor_msgs::JointState>(
       "/joint_states", 100, [&](const sensor_msgs::JointState::ConstPtr& m) { states.push_back(*m); });
-  ASSERT_TRUE(test::spinUntil([&] { return joints.getNumPublishers() > 0 && clock.getNumPublishers() > 0; }, 10.0));
+  // Connected both ways once a step's joint state and clock have come (the messages of
+  // steps before may be lost); from then on every message arrives, in order.
+  Step probe;
+  probe.request.steps = 1;
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return step_.call(probe) &&
+               test::spinUntil([&] { return !states.empty() && !clocks.empty(); }, 0.5);
+      },
+      20.0));
 
   Step call;
   call.request.steps = 5;
   ASSERT_TRUE(step_.call(call));
-  ASSERT_TRUE(test::spinUntil([&] { return states.size() >= 5 && clocks.size() >= 5; }, 5.0));
-  ASSERT_EQ(states.size(), 5u);
-  for (std::size_t i = 1; i < clocks.size(); ++i) {
-    EXPECT_NEAR(clocks[i] - clocks[i - 1], 0.008, 1e-9);  // hopper dt
-    EXPECT_NEAR(states[i].header.stamp.toSec(), clocks[i], 1e-9);
+  // The last of the five states is the one the call returned; the five are the last
+  // five received (and each step published one clock message first).
+  const auto last_arrived = [&] {
+    return !states.empty() && states.back().position == call.response.state.qpos &&
+           !clocks.empty() && clocks.back() == states.back().header.stamp.toSec();
+  };
+  ASSERT_TRUE(test::spinUntil(last_arrived, 10.0));
+  ASSERT_GE(states.size(), 5u);
+  ASSERT_GE(clocks.size(), 5u);
+  for (std::size_t i = 1; i < 5; ++i) {
+    const std::size_t c = clocks.size() - 5 + i, s = states.size() - 5 + i;
+    EXPECT_NEAR(clocks[c] - clocks[c - 1], 0.008, 1e-9);  // hopper dt
+    EXPECT_NEAR(states[s].header.stamp.toSec(), clocks[c], 1e-9);
   }
   const std::vector<std::string> expected_joints = {"rootx", "rootz", "rooty",
                                                     "thigh_joint", "leg_joint", "foot_joint"};
@@ -137,7 +175,7 @@ TEST_F(SimulatorTest, StepOnlyWhilePausedAndClockInSimulatedTime) {
 }
 
 TEST_F(SimulatorTest, ResetStartsANewEpisodeWithZeroCommand) {
-  command({0.5, 0.5, 0.5});
+  ASSERT_TRUE(command({0.5, 0.5, 0.5}));
   for (int i = 0; i < 3; ++i) stepOnce();
   std_srvs::Trigger reset;
   ASSERT_TRUE(reset_.call(reset));

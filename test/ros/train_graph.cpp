@@ -108,10 +108,11 @@ TEST(TrainGraph, UpdatesImproveTheReturnAndSurviveAWorkerKilled) {
     ASSERT_TRUE(test::callUpdate(1, &update));
     ASSERT_TRUE(update.response.success) << update.response.message;
     EXPECT_EQ(update.response.stats.back().policy_version, ++version);
-    test::spinFor(0.5);
+    // Its batch, if it sent one, may still be on its way to this test.
+    test::spinUntil([&] { return senders.count("/rollout_2") > 0; }, 0.5);
   }
   EXPECT_EQ(senders.count("/rollout_2"), 1U);
-  EXPECT_EQ(senders.count("/rollout_0"), 1U);
+  EXPECT_TRUE(test::spinUntil([&] { return senders.count("/rollout_0") > 0; }, 10.0));
   ::kill(joined, SIGINT);
   ::waitpid(joined, nullptr, 0);
   std::string output;  // the learner is idle now: its folder can go

@@ -42,7 +42,9 @@ TEST(TrainVine, VineIterationsImproveTheReturn) {
   EXPECT_GT(stats.back().mean_return, 3.0 * stats.front().mean_return)
       << "first " << stats.front().mean_return << ", last " << stats.back().mean_return;
   // ~stats carries the same numbers.
-  ASSERT_TRUE(test::spinUntil([&] { return published.size() == 8U; }, 5.0));
+  // (Should this test's subscription have been slow to connect, it missed the first.)
+  ASSERT_TRUE(test::spinUntil(
+      [&] { return !published.empty() && published.back().iteration == 8U; }, 10.0));
   EXPECT_EQ(published.back().env_steps, stats.back().env_steps);
   EXPECT_EQ(published.back().mean_return, stats.back().mean_return);
   std::string output;  // the learner is idle now: its folder can go

@@ -10,8 +10,12 @@
 ///     workers that answered: when all asked workers answered (a share is capped at
 ///     ~max_request_steps), or when some answered and the others are late by more than
 ///     max(1 s, twice the first answer's time) (a killed worker stays registered with the
-///     master, so lateness, not the publisher count, says it is gone). So workers may
-///     join or leave at any time. Batches of another version are dropped;
+///     master, so lateness, not the publisher count, says it is gone). When no batch
+///     at all arrives for 2 s, it publishes the current request again: a request or a
+///     batch lost to a connection not made yet (a worker or a learner just started) is
+///     recovered, and a worker that already answered sends its answer again (the
+///     learner keeps one per worker and request). So workers may join or leave at any
+///     time. Batches of another version are dropped;
 ///  2. runs ONE Trainer::update on the batches (sorted by request and worker, so the
 ///     result does not depend on arrival order);
 ///  3. appends a row to `<output>/progress.csv`, writes `<output>/checkpoint.bin` and
@@ -36,7 +40,9 @@
 ///
 /// Resume: when <output>/checkpoint.bin exists at start, the trainer is restored from it
 /// (bit-identical policy, value function, normaliser and counters), progress.csv is cut
-/// back to the checkpoint's iteration, and training continues from there.
+/// back to the checkpoint's iteration, temporary files of writes a crash cut short are
+/// removed, and training continues from there (up to the ~iterations of this start:
+/// resuming with more extends the training; with fewer or equal, the node just exits).
 ///
 /// Threads: services and the auto-training thread never block the trajectory
 /// subscriber, which has its own callback queue and spinner.
@@ -137,6 +143,8 @@ class LearnerRos {
   /// Publishes request `request_id` for `amount` (steps or Q-values) split over
   /// `workers` (>= 1) workers. Caller holds data_mutex_.
   void requestLocked(std::uint32_t request_id, std::uint64_t amount, std::uint64_t workers);
+  /// Publishes the current request again. Caller holds data_mutex_.
+  void resendLocked();
   void publishIdle();
   /// Environment steps (single path) or Q-values (vine) a batch contributes.
   std::uint64_t amountOf(const TrajectoryBatch& msg) const;
@@ -167,6 +175,10 @@ class LearnerRos {
   bool collecting_ = false;
   std::uint32_t collect_version_ = 0;
   std::uint32_t request_id_ = 0;        ///< current request of this version
+  SampleRequest request_;               ///< the message of request_id_
+  ros::WallTime sent_time_;             ///< when request_ was last published
+  std::uint64_t sends_ = 0;             ///< request messages published in this gathering
+  std::uint64_t resends_ = 0;           ///< of them, sent again after ~2 s of silence
   std::uint64_t collected_ = 0;         ///< amount gathered so far
   std::vector<std::pair<std::pair<std::uint32_t, std::string>, ExperienceBatch>> batches_;
   std::set<std::pair<std::uint32_t, std::string>> answered_;  ///< (request, worker)

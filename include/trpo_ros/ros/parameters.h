@@ -34,6 +34,14 @@ class ParameterReader {
     *value = parsed;
   }
 
+  /// Logs a warning for each parameter of unread() (a typo in a launch or config file).
+  void warnUnread() const {
+    for (const std::string& name : unread()) {
+      ROS_WARN_STREAM("parameter " << name << " is not a setting of " << ros::this_node::getName()
+                                   << " (ignored; a typo in the config?)");
+    }
+  }
+
   /// Parameters in the node's namespace (and below) that were never read.
   std::vector<std::string> unread() const {
     std::vector<std::string> names, unread;

@@ -16,8 +16,11 @@
 /// `~control_rate`. A command answers the first joint state stamped at or after the
 /// next control instant (period dt, with half a period of tolerance for jitter), so a
 /// faster joint-state stream is decimated to the control rate and the command follows
-/// its joint state without waiting for a timer. Stamps and ages are in ROS time
-/// (simulated time under /use_sim_time).
+/// its joint state without waiting for a timer. A state stamped at the instant of the
+/// last command is answered again: it is the same state offered again (simulator_node
+/// re-publishes its first state until a command reaches it, and the first answer may be
+/// lost to a connection not made yet). Stamps and ages are in ROS time (simulated time
+/// under /use_sim_time).
 ///
 /// Bad input, each rejected with a throttled error (no command from it): an unknown
 /// joint (not one the policy reads, unless `~ignore_extra_joints`), a missing joint,
@@ -108,6 +111,7 @@ class PolicyRos {
   PolicyNodeSettings settings_;
   std::unique_ptr<Controller> controller_;
   double next_command_ = 0.0;  ///< next control instant (s, joint-state stamp time); 0: none
+  double last_command_stamp_ = -1.0;  ///< stamp (s) of the state the last command answered
   ros::Time last_good_state_;  ///< receipt time of the last accepted joint state
   bool have_good_state_ = false;
   bool stale_ = true;          ///< watchdog state, for logging transitions once

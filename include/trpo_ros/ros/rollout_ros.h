@@ -7,10 +7,14 @@
 /// Protocol with the learner (learner_ros.h):
 ///  - `policy` (trpo_ros/PolicyParams, latched by the learner): the policy to sample with.
 ///  - `learner/sample_request` (trpo_ros/SampleRequest, latched): what to sample. Each
-///    request message whose version equals the worker's policy is answered once, by ONE
+///    request message whose version equals the worker's policy is answered by ONE
 ///    trpo_ros/TrajectoryBatch on `trajectories` (single path or vine, as the request
-///    says, sized by it). A new policy message also re-arms the last request, so a
-///    restarted learner (same latched request, new policy message) is served again.
+///    says, sized by it). The learner sends a request again when it hears nothing for a
+///    while (its answer may have been lost): a copy of the request being sampled is
+///    answered by that batch; a copy of the last one answered, under the same policy
+///    message, by sending the same batch again without sampling it again. A new policy
+///    message re-arms the last request, so a restarted learner (same latched request,
+///    new policy message) is served again, with a new batch.
 ///  - `~rollout_from_state` (trpo_ros/RolloutFromState): K actions of the current policy
 ///    at a saved state and their branch returns with common random numbers; the same
 ///    request (state, K, horizon, seed) gives the same answer.
@@ -25,6 +29,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include <ros/ros.h>
 
@@ -78,6 +83,10 @@ class RolloutRos {
   bool onRolloutFromState(RolloutFromState::Request& request,
                           RolloutFromState::Response& response);
 
+  /// (policy message serial, policy version, request id): what a batch answers.
+  using RequestKey = std::tuple<std::uint64_t, std::uint32_t, std::uint32_t>;
+  static RequestKey keyOf(const SampleRequest& request, std::uint64_t policy_serial);
+
   /// Waits for requests and answers them until stop_ is set.
   void samplingLoop();
   /// One batch for `request` with `policy` into `msg`.
@@ -97,6 +106,8 @@ class RolloutRos {
   std::uint64_t policy_serial_ = 0;                   ///< counts policy messages
   SampleRequest request_;                             ///< latest request
   bool answered_ = false;  ///< request_ was answered since the last policy message
+  bool sampling_ = false;  ///< a batch for sampling_key_ is being sampled
+  RequestKey sampling_key_;
   bool stop_ = false;
 
   // Sampling thread only.
