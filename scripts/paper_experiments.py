@@ -51,13 +51,13 @@ def steps_of_three(low, high):
     return [3.0 ** k for k in range(low, high + 1)]
 
 
-def natural_gradient_sweep(steps):
-    return [(f"natural_gradient-{s:.4g}", "natural_gradient", {"trpo/natural_step_size": s})
-            for s in steps]
+def natural_gradient_sweep(steps, seeds=None):
+    return [(f"natural_gradient-{s:.4g}", "natural_gradient", {"trpo/natural_step_size": s},
+             seeds) for s in steps]
 
 
 # name -> task, config file, seeds, iterations (or steps), overrides, and the runs:
-# (label, algorithm, overrides of that run).
+# (label, algorithm, overrides of that run[, seeds of that run if fewer]).
 EXPERIMENTS = {
     # a. Cart-pole, the paper's linear policy (6 parameters), config/cartpole.yaml as is.
     "cartpole": dict(
@@ -68,15 +68,16 @@ EXPERIMENTS = {
            ("cem", "cem", {}), ("cma_es", "cma_es", {})]),
     # b. Swimmer (paper variant, 30 hidden units). Reduced: 10k steps per single-path
     # iteration (paper 50k); vine 8 x 1000 trunk steps and 250 Q-values of 50 steps
-    # (paper 16 x 1000, 500); CEM / CMA-ES populations of 20 episodes (20k steps).
+    # (paper 16 x 1000, 500); CEM / CMA-ES populations of 20 episodes (20k steps); the
+    # natural-gradient sweep and the empirical FIM on 3 seeds.
     "swimmer_paper": dict(
         task="swimmer_paper", config="swimmer_paper.yaml", seeds=5, iterations=50,
         params={"batch_steps": 10000, "vine/trunks": 8, "vine/q_values": 250},
-        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-3, -1))
-        + [("empirical_fisher", "empirical_fisher", {}),
-           ("cem", "cem", {"cem/population": 20}),
-           ("cma_es", "cma_es", {"cma_es/population": 20})]),
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {}),
+              ("cem", "cem", {"cem/population": 20}),
+              ("cma_es", "cma_es", {"cma_es/population": 20})]
+        + natural_gradient_sweep(steps_of_three(-3, -1), seeds=3)
+        + [("empirical_fisher", "empirical_fisher", {}, 3)]),
     # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 15k steps per
     # single-path iteration and 40 iterations (paper 1M x 200); vine 4 x 1000 trunk steps
     # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes.
@@ -84,7 +85,7 @@ EXPERIMENTS = {
         task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-3, -2))
+        + natural_gradient_sweep([3.0 ** -2])
         + [("cem", "cem", {"cem/population": 20})]),
     # d. Vine against single path on the standard hopper at equal simulator steps
     # (1M, vine branches counted), config/hopper.yaml as is.
@@ -95,7 +96,7 @@ EXPERIMENTS = {
         task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-3, -2))
+        + natural_gradient_sweep([3.0 ** -2])
         + [("cem", "cem", {"cem/population": 20})]),
 }
 
@@ -132,9 +133,9 @@ def commands(name, spec, binary):
     params.pop("total_steps", None)
     params.update(spec["params"])
     out = []
-    for label, algorithm, extra in spec["runs"]:
+    for label, algorithm, extra, *seeds in spec["runs"]:
         run_params = dict(params, **extra)
-        for seed in range(spec["seeds"]):
+        for seed in range(seeds[0] if seeds and seeds[0] else spec["seeds"]):
             folder = run_folder(name, label, seed)
             cmd = [str(binary), "--task", spec["task"], "--algorithm", algorithm,
                    "--seed", str(seed), "--out", str(folder)]
@@ -192,7 +193,7 @@ def final(values):
 def summarize(name, spec):
     """label -> per-seed curves; only labels with every seed complete."""
     curves = {}
-    for label, _, _ in spec["runs"]:
+    for label, *_ in spec["runs"]:
         runs = [load(run_folder(name, label, s)) for s in range(spec["seeds"])]
         runs = [r for r in runs if r]
         if runs:
