@@ -74,8 +74,9 @@ CrossEntropyMethod::CrossEntropyMethod(const Eigen::Ref<const Eigen::VectorXd>& 
     throw std::invalid_argument("CrossEntropyMethod: elite_fraction must be in (0, 1], got " +
                                 std::to_string(settings.elite_fraction));
   if (!(settings.initial_std > 0.0 && std::isfinite(settings.initial_std)))
-    throw std::invalid_argument("CrossEntropyMethod: initial_std must be positive and finite, got " +
-                                std::to_string(settings.initial_std));
+    throw std::invalid_argument(
+        "CrossEntropyMethod: initial_std must be positive and finite, got " +
+        std::to_string(settings.initial_std));
   if (!(settings.extra_std >= 0.0 && std::isfinite(settings.extra_std)))
     throw std::invalid_argument("CrossEntropyMethod: extra_std must be >= 0 and finite, got " +
                                 std::to_string(settings.extra_std));

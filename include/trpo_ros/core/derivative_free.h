@@ -26,12 +26,11 @@
 /// ADDED VARIANCE decreases linearly to 0 over T generations, i.e. the added standard
 /// deviation is extra_std sqrt(max(0, 1 - t/T)); it applies from generation 0.
 /// Defaults are this project's choice: population 100, elite fraction 0.2, initial std
-/// 1, no extra noise unless asked (Szita & Lorincz's Tetris runs: N = 100, rho = 0.1,
-/// Z_t = max(5 - t/10, 0)).
+/// 1, no extra noise unless asked (Szita & Lorincz's Tetris runs: N = 100, rho = 0.1).
 ///
-/// CMA-ES (Hansen & Ostermeier 1996): the standard (mu/mu_w, lambda)-CMA-ES of Hansen's tutorial ("The CMA
-/// Evolution Strategy: A Tutorial", arXiv:1604.00772, Table 1 defaults and the summary
-/// in appendix A), positive recombination weights only, c_m = 1:
+/// CMA-ES (Hansen & Ostermeier 1996): the standard (mu/mu_w, lambda)-CMA-ES of Hansen's
+/// tutorial ("The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772, Table 1 defaults
+/// and the summary in appendix A), positive recombination weights only, c_m = 1:
 ///   lambda = 4 + floor(3 ln n), mu = floor(lambda / 2)
 ///   w_i = (ln((lambda + 1) / 2) - ln i) / sum_j (...),  i = 1..mu;  mu_eff = 1 / sum w_i^2
 ///   c_sigma = (mu_eff + 2) / (n + mu_eff + 5)
@@ -45,6 +44,7 @@
 ///   p_sigma <- (1 - c_sigma) p_sigma + sqrt(c_sigma (2 - c_sigma) mu_eff) B <z>_w
 ///              (B <z>_w = C^{-1/2} <y>_w)
 ///   h_sigma = [|p_sigma| / sqrt(1 - (1 - c_sigma)^(2 (g + 1))) < (1.4 + 2 / (n + 1)) E|N(0,I)|]
+///             (g = generation(), the tells before this one)
 ///   p_c <- (1 - c_c) p_c + h_sigma sqrt(c_c (2 - c_c) mu_eff) <y>_w
 ///   C <- (1 - c_1 - c_mu + (1 - h_sigma) c_1 c_c (2 - c_c)) C
 ///        + c_1 p_c p_c^T                                   (rank-one update)
