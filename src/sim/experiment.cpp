@@ -90,7 +90,7 @@ std::string number(double value) {
 
 const std::vector<std::string>& experimentAlgorithms() {
   static const std::vector<std::string> names = {
-      "single_path", "vine", "natural_gradient", "empirical_fisher", "max_kl"};
+      "single_path", "vine", "natural_gradient", "empirical_fisher", "max_kl", "cem", "cma_es"};
   return names;
 }
 
@@ -137,6 +137,13 @@ void setExperimentParameter(const std::string& key, const std::string& value,
       {"value_function/epochs", i(&t.value_function.epochs)},
       {"value_function/minibatch_size", i(&t.value_function.minibatch_size)},
       {"value_function/learning_rate", d(&t.value_function.learning_rate)},
+      {"cem/population", i(&s.cem.population)},
+      {"cem/elite_fraction", d(&s.cem.elite_fraction)},
+      {"cem/initial_std", d(&s.cem.initial_std)},
+      {"cem/extra_std", d(&s.cem.extra_std)},
+      {"cem/extra_std_generations", i(&s.cem.extra_std_generations)},
+      {"cma_es/population", i(&s.cma_es.population)},
+      {"cma_es/initial_sigma", d(&s.cma_es.initial_sigma)},
       {"timeout", ignore},
       {"max_request_steps", ignore},
       {"workers", ignore},
@@ -150,7 +157,8 @@ void setExperimentParameter(const std::string& key, const std::string& value,
   const auto found = setters.find(key);
   if (found == setters.end()) {
     throw std::invalid_argument("unknown parameter '" + key +
-                                "' (the learner's names, e.g. trpo/max_kl, vine/trunks)");
+                                "' (the learner's names, e.g. trpo/max_kl, vine/trunks, or "
+                                "cem/..., cma_es/...)");
   }
   found->second();
 }
@@ -184,8 +192,8 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
   const std::vector<std::string>& algorithms = experimentAlgorithms();
   if (std::find(algorithms.begin(), algorithms.end(), settings_.algorithm) == algorithms.end()) {
     throw std::invalid_argument("unknown algorithm '" + settings_.algorithm +
-                                "': single_path, vine, natural_gradient, empirical_fisher or "
-                                "max_kl");
+                                "': single_path, vine, natural_gradient, empirical_fisher, "
+                                "max_kl, cem or cma_es");
   }
   if (settings_.iterations < 0) throw std::invalid_argument("iterations must be >= 0");
   if (settings_.iterations == 0 && !(settings_.total_steps > 0.0)) {
@@ -209,6 +217,17 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
   eval_policy_ = std::make_unique<StochasticPolicy>(a, settings_.seed);
   action_.resize(eval_policy_->actionSize());
 
+  if (derivativeFree()) {
+    const int n = eval_policy_->numNetworkParameters();
+    candidate_theta_ = eval_policy_->theta();
+    const Eigen::VectorXd initial = candidate_theta_.head(n);
+    if (settings_.algorithm == "cem") {
+      cem_ = std::make_unique<CrossEntropyMethod>(initial, settings_.cem, settings_.seed);
+    } else {
+      cma_es_ = std::make_unique<CmaEs>(initial, settings_.cma_es, settings_.seed);
+    }
+    return;
+  }
   settings_.trainer.trpo.step_rule = stepRuleOf(settings_.algorithm);
   trainer_ = std::make_unique<Trainer>(a, settings_.trainer, settings_.seed);
   if (settings_.algorithm == "vine") {
@@ -228,13 +247,17 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
 
 Experiment::~Experiment() = default;
 
+bool Experiment::derivativeFree() const {
+  return settings_.algorithm == "cem" || settings_.algorithm == "cma_es";
+}
+
 bool Experiment::done() const {
   if (settings_.iterations > 0) return iteration_ >= static_cast<std::uint64_t>(settings_.iterations);
   return static_cast<double>(env_steps_) >= settings_.total_steps;
 }
 
 int Experiment::numParameters() const {
-  return eval_policy_->numParameters();
+  return derivativeFree() ? eval_policy_->numNetworkParameters() : eval_policy_->numParameters();
 }
 
 double Experiment::episodeReturn(Environment* environment, std::uint64_t* steps) {
@@ -260,6 +283,12 @@ double Experiment::evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta) {
 
 ExperimentRow Experiment::step() {
   if (iteration_ == 0) start_seconds_ = nowSeconds();
+  ExperimentRow row = derivativeFree() ? derivativeFreeStep() : trpoStep();
+  row.wall_seconds = nowSeconds() - start_seconds_;
+  return row;
+}
+
+ExperimentRow Experiment::trpoStep() {
   ExperimentRow row;
   const double sample_start = nowSeconds();
   std::vector<ExperienceBatch> batches(1);
@@ -277,7 +306,49 @@ ExperimentRow Experiment::step() {
   // The evaluation runs the trained policy with its own normaliser.
   *eval_policy_ = trainer_->policy();
   row.eval_return = evaluate(trainer_->policy().theta());
-  row.wall_seconds = nowSeconds() - start_seconds_;
+  return row;
+}
+
+ExperimentRow Experiment::derivativeFreeStep() {
+  ExperimentRow row;
+  const double sample_start = nowSeconds();
+  const Eigen::MatrixXd& candidates = cem_ ? cem_->ask() : cma_es_->ask();
+  const int n = static_cast<int>(candidates.rows());
+  Eigen::VectorXd scores(candidates.cols());
+  std::uint64_t steps = 0;
+  for (Eigen::Index c = 0; c < candidates.cols(); ++c) {
+    candidate_theta_.head(n) = candidates.col(c);
+    eval_policy_->setTheta(candidate_theta_);
+    scores(c) = episodeReturn(environment_.get(), &steps);
+  }
+  row.sampling_seconds = nowSeconds() - sample_start;
+  const double update_start = nowSeconds();
+  if (cem_) {
+    cem_->tell(scores);
+  } else {
+    cma_es_->tell(scores);
+  }
+  ++iteration_;
+  env_steps_ += steps;
+
+  IterationResult& r = row.result;
+  r.update_seconds = nowSeconds() - update_start;
+  r.iteration = iteration_;
+  r.policy_version = static_cast<std::uint32_t>(iteration_);
+  r.env_steps = env_steps_;
+  r.batch_env_steps = steps;
+  r.episodes = static_cast<int>(candidates.cols());
+  r.mean_return = scores.mean();
+  r.samples = static_cast<int>(steps);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.trpo.accepted = true;
+  r.trpo.mean_kl = r.trpo.max_kl = r.trpo.entropy = nan;
+  r.trpo.surrogate_before = r.trpo.surrogate_after = nan;
+  r.trpo.actual_improvement = r.trpo.expected_improvement = r.trpo.cg_residual = nan;
+  r.value_loss = nan;
+
+  candidate_theta_.head(n) = cem_ ? cem_->mean() : cma_es_->mean();
+  row.eval_return = evaluate(candidate_theta_);
   return row;
 }
 

@@ -42,9 +42,9 @@ constexpr char kUsage[] =
     "usage: trpo_experiment --task TASK --algorithm ALGORITHM --out DIR [--seed N]\n"
     "         [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]\n"
     "         [--param KEY=VALUE ...] [--model-directory DIR]\n"
-    "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl\n"
+    "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
-    "       batch_steps, trpo/max_kl, vine/trunks; sim/experiment.h)\n";
+    "       batch_steps, trpo/max_kl, vine/trunks) or cem/..., cma_es/... (sim/experiment.h)\n";
 
 struct BadArguments : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -98,6 +98,49 @@ TEST(Experiment, StepBudgetStopsAtTheFirstIterationPastIt) {
   EXPECT_EQ(iterations, 3);  // 3 x 4000 >= 10000 > 2 x 4000
 }
 
+// Cart-pole pays +1 per step, so a generation's steps are its population times its mean
+// score: the candidate episodes, and only they, are counted.
+void expectCandidateEpisodesCounted(const std::string& algorithm, const std::string& key,
+                                    int population) {
+  ExperimentSettings s = cartpole(algorithm, 2);
+  setExperimentParameter(key, std::to_string(population), &s);
+  Experiment experiment(s);
+  EXPECT_EQ(experiment.numParameters(), 5);  // 4 weights + bias; the log-std is not searched
+  std::uint64_t steps = 0;
+  while (!experiment.done()) {
+    const ExperimentRow row = experiment.step();
+    EXPECT_EQ(row.result.episodes, population);
+    EXPECT_DOUBLE_EQ(static_cast<double>(row.result.batch_env_steps),
+                     population * row.result.mean_return);
+    steps += row.result.batch_env_steps;
+    EXPECT_EQ(row.result.env_steps, steps);
+    EXPECT_GE(row.eval_return, 1.0);
+    EXPECT_LE(row.eval_return, 500.0);
+  }
+  EXPECT_EQ(experiment.iteration(), 2u);
+  EXPECT_GE(steps, 2u * static_cast<std::uint64_t>(population));
+}
+
+TEST(Experiment, CemCountsItsCandidateEpisodes) {
+  expectCandidateEpisodesCounted("cem", "cem/population", 12);
+}
+
+TEST(Experiment, CmaEsCountsItsCandidateEpisodes) {
+  expectCandidateEpisodesCounted("cma_es", "cma_es/population", 8);
+}
+
+TEST(Experiment, CemFindsABalancingLinearPolicy) {
+  ExperimentSettings s = cartpole("cem", 10);
+  setExperimentParameter("cem/population", "30", &s);
+  Experiment experiment(s);
+  ExperimentRow first = experiment.step();
+  ExperimentRow last = first;
+  while (!experiment.done()) last = experiment.step();
+  // Measured with seed 3: the search mean's return goes from about 60 to over 300.
+  EXPECT_GT(last.eval_return, 3.0 * first.eval_return);
+  EXPECT_GT(last.eval_return, 250.0);
+}
+
 }  // namespace
 }  // namespace trpo_ros
 

@@ -9,13 +9,21 @@
 ///  - single_path, vine: TRPO (StepRule::kTrpo) with single-path or vine batches;
 ///  - natural_gradient: single path with StepRule::kNaturalGradientFixedStep
 ///    (trpo.natural_step_size is the fixed step 1/lambda);
-///  - empirical_fisher, max_kl: single path with StepRule::kEmpiricalFisher / kMaxKl.
+///  - empirical_fisher, max_kl: single path with StepRule::kEmpiricalFisher / kMaxKl;
+///  - cem, cma_es: derivative-free search (derivative_free.h) over the policy NETWORK's
+///    parameters (the Gaussian log-std does not enter a mean-action policy, so it is left
+///    out of the search). The score of a candidate theta is the undiscounted return of its
+///    deterministic policy (mean action; argmax for a discrete task) over ONE episode from
+///    a reset of the training environment; the observation normaliser stays the identity
+///    (clipped at policy.observation_clip). One iteration = one generation.
 ///
 /// Every simulated environment step counts in env_steps: single-path batches, vine trunks
-/// and branches. The evaluation episodes below do not (no algorithm learns from them).
+/// and branches, CEM/CMA candidate episodes. The evaluation episodes below do not (no
+/// algorithm learns from them).
 ///
 /// Evaluation, the same metric for every algorithm: after each iteration, the mean
-/// undiscounted return of the current policy's mean action over eval_episodes episodes from resets of a separate
+/// undiscounted return of the current policy's mean action (TRPO: the trained policy;
+/// CEM/CMA: the search mean) over eval_episodes episodes from resets of a separate
 /// environment whose reset noise is re-seeded identically every iteration, so successive
 /// evaluations start from the same states.
 
@@ -27,6 +35,7 @@
 
 #include <Eigen/Core>
 
+#include "trpo_ros/core/derivative_free.h"
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/sim/environment.h"
@@ -50,14 +59,19 @@ struct ExperimentSettings {
   TrainerSettings trainer;      ///< TRPO variants; trpo.step_rule is set from the algorithm
   int batch_steps = 25000;      ///< single-path environment steps per iteration
   VineSettings vine;            ///< vine sizes; gamma and seeds are set from the run
+  CemSettings cem;              ///< cem only
+  CmaEsSettings cma_es;         ///< cma_es only
 };
 
-/// The algorithm names: single_path, vine, natural_gradient, empirical_fisher, max_kl.
+/// The algorithm names: single_path, vine, natural_gradient, empirical_fisher, max_kl,
+/// cem, cma_es.
 const std::vector<std::string>& experimentAlgorithms();
 
 /// Sets one setting by the learner's parameter name ("batch_steps", "gamma",
 /// "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...; config/<task>.yaml
-/// flattened with '/'). Values are text as in YAML: numbers,
+/// flattened with '/') or by a derivative-free name ("cem/population",
+/// "cem/elite_fraction", "cem/initial_std", "cem/extra_std", "cem/extra_std_generations",
+/// "cma_es/population", "cma_es/initial_sigma"). Values are text as in YAML: numbers,
 /// true/false, lists "[64, 64]". The learner's transport keys (timeout,
 /// max_request_steps, workers, output, auto, mode, task, seed, model_directory) are
 /// accepted and ignored: a run sets them itself.
@@ -67,9 +81,9 @@ void setExperimentParameter(const std::string& key, const std::string& value,
 
 /// One iteration's numbers: the learner's progress.csv columns plus the evaluation.
 struct ExperimentRow {
-  IterationResult result;         ///< the Trainer's
+  IterationResult result;         ///< TRPO: the Trainer's; CEM/CMA: counters, NaN statistics
   double wall_seconds = 0.0;      ///< since the run started
-  double sampling_seconds = 0.0;  ///< simulation of this iteration
+  double sampling_seconds = 0.0;  ///< simulation of this iteration (CEM/CMA: candidate episodes)
   double eval_return = 0.0;       ///< mean-action return of the current policy / search mean
 };
 
@@ -89,28 +103,34 @@ class Experiment {
 
   /// True once the budget (iterations, or total_steps) is spent.
   bool done() const;
-  /// One iteration: sample, update, evaluate.
+  /// One iteration: sample (or score a generation), update, evaluate.
   ExperimentRow step();
 
   const ExperimentSettings& settings() const { return settings_; }
   std::uint64_t iteration() const { return iteration_; }
   std::uint64_t envSteps() const { return env_steps_; }
-  /// Parameters trained (the whole theta).
+  /// Parameters searched (CEM/CMA) or trained (TRPO: the whole theta).
   int numParameters() const;
   /// Mean undiscounted return of `theta`'s mean-action policy over eval_episodes.
   double evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta);
 
  private:
+  bool derivativeFree() const;
   /// One episode of the mean action of eval_policy_ on `environment`; adds its steps.
   double episodeReturn(Environment* environment, std::uint64_t* steps);
+  ExperimentRow trpoStep();
+  ExperimentRow derivativeFreeStep();
 
   ExperimentSettings settings_;
-  std::unique_ptr<Environment> environment_;       ///< training samples
+  std::unique_ptr<Environment> environment_;       ///< training samples / candidate episodes
   std::unique_ptr<Environment> eval_environment_;  ///< evaluation episodes only
   std::unique_ptr<Trainer> trainer_;
   std::unique_ptr<SinglePathSampler> single_path_;
   std::unique_ptr<VineSampler> vine_;
+  std::unique_ptr<CrossEntropyMethod> cem_;
+  std::unique_ptr<CmaEs> cma_es_;
   std::unique_ptr<StochasticPolicy> eval_policy_;  ///< scratch policy for mean-action episodes
+  Eigen::VectorXd candidate_theta_;  ///< full theta of a candidate: [searched; log-std]
   Eigen::VectorXd action_;
   std::uint64_t iteration_ = 0;
   std::uint64_t env_steps_ = 0;
