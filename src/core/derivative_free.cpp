@@ -10,21 +10,6 @@ namespace trpo_ros {
 
 namespace {
 
-// Fills `out` with N(0, 1) draws by Box-Muller on mt19937_64 (the same sequence with
-// every standard library, unlike std::normal_distribution). Allocates nothing.
-void fillStandardNormal(std::mt19937_64* engine, Eigen::Ref<Eigen::MatrixXd> out) {
-  const auto uniform = [engine] { return static_cast<double>((*engine)() >> 11) * 0x1.0p-53; };
-  const Eigen::Index size = out.size();
-  double* data = out.data();
-  for (Eigen::Index i = 0; i < size; i += 2) {
-    const double u1 = 1.0 - uniform();  // in (0, 1]: the log stays finite
-    const double u2 = uniform();
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    data[i] = radius * std::cos(2.0 * M_PI * u2);
-    if (i + 1 < size) data[i + 1] = radius * std::sin(2.0 * M_PI * u2);
-  }
-}
-
 void checkInitialMean(const char* who, const Eigen::Ref<const Eigen::VectorXd>& mean) {
   if (mean.size() < 1) throw std::invalid_argument(std::string(who) + ": initial mean is empty");
   if (!mean.allFinite())
@@ -65,7 +50,7 @@ void rankBest(const Eigen::Ref<const Eigen::VectorXd>& scores, int count,
 
 CrossEntropyMethod::CrossEntropyMethod(const Eigen::Ref<const Eigen::VectorXd>& initial_mean,
                                        const CemSettings& settings, std::uint64_t seed)
-    : settings_(settings), engine_(seed) {
+    : settings_(settings), normal_(seed) {
   checkInitialMean("CrossEntropyMethod", initial_mean);
   if (settings.population < 1)
     throw std::invalid_argument("CrossEntropyMethod: population must be >= 1, got " +
@@ -105,7 +90,7 @@ double CrossEntropyMethod::extraVariance() const {
 
 const Eigen::MatrixXd& CrossEntropyMethod::ask() {
   if (!sampled_) {
-    fillStandardNormal(&engine_, candidates_);
+    normal_.fill(candidates_);
     sample_std_ = (std_.array().square() + extraVariance()).sqrt();
     candidates_ = (sample_std_.asDiagonal() * candidates_).colwise() + mean_;
     sampled_ = true;
@@ -132,7 +117,7 @@ void CrossEntropyMethod::tell(const Eigen::Ref<const Eigen::VectorXd>& scores) {
 
 CmaEs::CmaEs(const Eigen::Ref<const Eigen::VectorXd>& initial_mean, const CmaEsSettings& settings,
              std::uint64_t seed)
-    : engine_(seed) {
+    : normal_(seed) {
   checkInitialMean("CmaEs", initial_mean);
   if (settings.population == 1 || settings.population < 0)
     throw std::invalid_argument("CmaEs: population must be >= 2 (or 0 for the default), got " +
@@ -181,7 +166,7 @@ Eigen::MatrixXd CmaEs::covariance() const { return c_.selfadjointView<Eigen::Low
 
 const Eigen::MatrixXd& CmaEs::ask() {
   if (!sampled_) {
-    fillStandardNormal(&engine_, z_);
+    normal_.fill(z_);
     candidates_.noalias() = d_.asDiagonal() * z_;  // D z, staged in candidates_
     y_.noalias() = b_ * candidates_;
     candidates_ = (sigma_ * y_).colwise() + mean_;

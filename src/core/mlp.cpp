@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 #include <string>
+
+#include "trpo_ros/core/normal_source.h"
 
 namespace trpo_ros {
 
@@ -21,32 +22,6 @@ void ensureSize(Matrix<Scalar>* m, Eigen::Index rows, Eigen::Index cols) {
   if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
 }
 
-// Standard normal draws from Box-Muller on mt19937_64: unlike std::normal_distribution,
-// the sequence is the same with every standard library.
-class NormalSource {
- public:
-  explicit NormalSource(std::uint64_t seed) : engine_(seed) {}
-  double next() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    // u1 in (0, 1] keeps the log finite.
-    const double u1 = 1.0 - uniform();
-    const double u2 = uniform();
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 2.0 * M_PI * u2;
-    spare_ = radius * std::sin(angle);
-    has_spare_ = true;
-    return radius * std::cos(angle);
-  }
-
- private:
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 }  // namespace
 

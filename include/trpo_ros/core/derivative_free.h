@@ -61,11 +61,12 @@
 /// n x lambda product of ask() at large n (one buffer per generation at n = 1200).
 
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+
+#include "trpo_ros/core/normal_source.h"
 
 namespace trpo_ros {
 
@@ -114,7 +115,7 @@ class CrossEntropyMethod {
  private:
   CemSettings settings_;
   int elite_count_;
-  std::mt19937_64 engine_;
+  NormalSource normal_;
   Eigen::VectorXd mean_;
   Eigen::VectorXd std_;
   Eigen::VectorXd sample_std_;   ///< sqrt(s^2 + e_t), workspace
@@ -175,7 +176,7 @@ class CmaEs {
   double mu_eff_;
   double c_sigma_, d_sigma_, c_c_, c_1_, c_mu_, chi_n_;
   double eigen_interval_;  ///< generations between eigendecompositions
-  std::mt19937_64 engine_;
+  NormalSource normal_;
 
   Eigen::VectorXd mean_;
   double sigma_;
