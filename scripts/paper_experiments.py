@@ -14,7 +14,9 @@ here repeats a default of the config files. Runs write
 docs/runs/paper/<experiment>/<label>-s<seed>/progress.csv (their logs go to
 runs/paper/, git-ignored); a run whose progress.csv exists is complete
 (trpo_experiment renames it into place only at the end) and is skipped, so an
-interrupted `./trpo paper` resumes. At most --jobs runs at a time, under nice.
+interrupted `./trpo paper` resumes; a run whose progress.csv.partial changed in the last
+minute is running in another `./trpo paper` (it writes a row per iteration) and is left
+to it. At most --jobs runs at a time, under nice.
 
 Then, per experiment, docs/paper_<experiment>.png in the style of the paper's
 Figure 4: the mean over seeds with a band of one standard deviation, one curve per
@@ -149,6 +151,11 @@ def commands(name, spec, binary):
     return out
 
 
+def running_elsewhere(folder):
+    partial = folder / "progress.csv.partial"
+    return partial.is_file() and time.time() - partial.stat().st_mtime < 60
+
+
 def run_one(folder, cmd):
     log = LOGS / folder.relative_to(DOCS_RUNS) / "log.txt"
     log.parent.mkdir(parents=True, exist_ok=True)
@@ -164,7 +171,7 @@ def run_all(names, binary, jobs):
     todo = []
     for name in names:
         for folder, cmd in commands(name, EXPERIMENTS[name], binary):
-            if (folder / "progress.csv").is_file():
+            if (folder / "progress.csv").is_file() or running_elsewhere(folder):
                 continue
             todo.append((folder, cmd))
     print(f"paper: {len(todo)} runs to do, {jobs} at a time", flush=True)
