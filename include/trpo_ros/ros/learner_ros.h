@@ -41,8 +41,8 @@
 /// Resume: when <output>/checkpoint.bin exists at start, the trainer is restored from it
 /// (bit-identical policy, value function, normaliser and counters), progress.csv is cut
 /// back to the checkpoint's iteration, temporary files of writes a crash cut short are
-/// removed, and training continues from there (up to the ~iterations of this start:
-/// resuming with more extends the training; with fewer or equal, the node just exits).
+/// removed, and training continues from there (with ~auto, up to the ~iterations of
+/// this start: a larger number extends the training; one already reached exits at once).
 ///
 /// Threads: services and the auto-training thread never block the trajectory
 /// subscriber, which has its own callback queue and spinner.
