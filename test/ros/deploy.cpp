@@ -1,6 +1,7 @@
 // deploy.launch drives the simulator: a cart-pole policy deployed as /controller
 // answers every joint state at the control rate with the policy's mean action, the
 // simulator applies it, and the pole stays up for the whole episode.
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -93,28 +94,43 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
     policy.meanAction(observation, action);
     expected.push_back({std::min(1.0, std::max(-1.0, action(0)))});
   }
-  std::size_t matched = 0, zeros = 0, next = 0;
-  for (const std::vector<double>& command : got.commands) {
-    ASSERT_EQ(command.size(), 1u);
-    bool found = false;
-    for (std::size_t j = next; j < expected.size() && j < next + 5 && !found; ++j) {
-      if (command == expected[j]) {
-        found = true;
-        next = j + 1;
-      }
+  // This test's subscriptions connect while the nodes already run: the first commands may
+  // answer states it never saw, and the initial state re-offered before the controller
+  // connected has no answer. From the first command that answers a state seen here on,
+  // every command answers one of the next few states (or is the watchdog's zero).
+  const auto answered = [&](const std::vector<double>& command, std::size_t from,
+                            std::size_t to) -> std::size_t {
+    for (std::size_t j = from; j < std::min(to, expected.size()); ++j) {
+      if (command == expected[j]) return j;
     }
-    if (found) {
+    return expected.size();
+  };
+  std::size_t start = 0, next = expected.size();
+  for (; start < got.commands.size() && next == expected.size(); ++start) {
+    ASSERT_EQ(got.commands[start].size(), 1u);
+    next = answered(got.commands[start], 0, expected.size());
+  }
+  ASSERT_LT(next, expected.size()) << "no command answers a joint state seen by the test";
+  const std::size_t first_answered_state = next++;
+  std::size_t matched = 1, zeros = 0;
+  for (std::size_t i = start; i < got.commands.size(); ++i) {
+    const std::vector<double>& command = got.commands[i];
+    ASSERT_EQ(command.size(), 1u);
+    const std::size_t j = answered(command, next, next + 5);
+    if (j < expected.size()) {
       ++matched;
+      next = j + 1;
     } else if (command[0] == 0.0) {
       ++zeros;
     } else {
-      ADD_FAILURE() << "command " << command[0] << " is not the policy's action at a recent state";
+      ADD_FAILURE() << "command " << i << " (" << command[0]
+                    << ") is not the policy's action at a recent state";
     }
   }
-  EXPECT_GE(matched, got.commands.size() - 5) << "zeros " << zeros;
-  // Lockstep: one command per joint state (the states published before the controller
-  // subscribed excepted).
-  EXPECT_NEAR(static_cast<double>(matched), static_cast<double>(got.states.size()), 5.0);
+  EXPECT_GE(matched + 5, got.commands.size() - start + 1) << "zeros " << zeros;
+  // Lockstep: one command per joint state from the first answered one on.
+  EXPECT_NEAR(static_cast<double>(matched),
+              static_cast<double>(got.states.size() - first_answered_state), 5.0);
 
   // Control rate: 1/dt = 50 Hz of simulated time.
   ASSERT_GE(got.commands.size(), 500u);
