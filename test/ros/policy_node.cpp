@@ -137,9 +137,10 @@ TEST_F(PolicyNodeTest, FastJointStatesAreDecimatedToTheControlRate) {
 }
 
 TEST_F(PolicyNodeTest, WatchdogCommandsZeroEffortWhileJointStatesAreStale) {
+  const ros::Time t0 = ros::Time::now();
   for (int k = 0; k < 10; ++k) {
-    EXPECT_NE(answer(state(k, ros::Time::now())), 0.0);
-    test::spinFor(0.02);
+    // Stamped two control periods apart: each one answered, none decimated.
+    EXPECT_NE(answer(state(k, t0 + ros::Duration(0.04 * k))), 0.0);
   }
   // No joint states: after watchdog_timeout (0.3 s) zero effort at the control rate.
   received_.clear();
