@@ -78,16 +78,18 @@ EXPERIMENTS = {
         runs=[("single_path", "single_path", {}), ("vine", "vine", {}),
               ("cem", "cem", {"cem/population": 20}),
               ("cma_es", "cma_es", {"cma_es/population": 20})]
-        + natural_gradient_sweep(steps_of_three(-3, -1), seeds=3)
+        + natural_gradient_sweep(steps_of_three(-3, 1), seeds=3)
         + [("empirical_fisher", "empirical_fisher", {}, 3)]),
     # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 15k steps per
     # single-path iteration and 40 iterations (paper 1M x 200); vine 4 x 1000 trunk steps
-    # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes.
+    # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes;
+    # natural gradient at steps 1/3 and 1 (hopper), 1 (walker): on the swimmer, step 1
+    # gives about TRPO's KL of 0.01 per iteration (the KL grows as the step squared).
     "hopper_paper": dict(
         task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep([3.0 ** -2])
+        + natural_gradient_sweep(steps_of_three(-1, 0))
         + [("cem", "cem", {"cem/population": 20})]),
     # d. Vine against single path on the standard hopper at equal simulator steps
     # (1M, vine branches counted), config/hopper.yaml as is.
@@ -98,7 +100,7 @@ EXPERIMENTS = {
         task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep([3.0 ** -2])
+        + natural_gradient_sweep([1.0])
         + [("cem", "cem", {"cem/population": 20})]),
 }
 
