@@ -25,11 +25,13 @@ class SimulatorTest : public testing::Test {
                              "/simulator/pause", "/simulator/reset"}) {
       ASSERT_TRUE(ros::service::waitForService(name, ros::Duration(20.0))) << name;
     }
-    step_ = node_.serviceClient<Step>("/simulator/step");
-    get_state_ = node_.serviceClient<GetState>("/simulator/get_state");
-    set_state_ = node_.serviceClient<SetState>("/simulator/set_state");
-    pause_ = node_.serviceClient<std_srvs::SetBool>("/simulator/pause");
-    reset_ = node_.serviceClient<std_srvs::Trigger>("/simulator/reset");
+    // Persistent: hundreds of calls over one connection each, not a master lookup and a
+    // new connection per call (one of those failed under load in a clean-clone run).
+    step_ = node_.serviceClient<Step>("/simulator/step", true);
+    get_state_ = node_.serviceClient<GetState>("/simulator/get_state", true);
+    set_state_ = node_.serviceClient<SetState>("/simulator/set_state", true);
+    pause_ = node_.serviceClient<std_srvs::SetBool>("/simulator/pause", true);
+    reset_ = node_.serviceClient<std_srvs::Trigger>("/simulator/reset", true);
     command_ = node_.advertise<std_msgs::Float64MultiArray>("/command", 1, true);
     ASSERT_TRUE(test::spinUntil([&] { return command_.getNumSubscribers() > 0; }, 20.0));
   }
