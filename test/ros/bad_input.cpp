@@ -53,15 +53,42 @@ class BadInputTest : public testing::Test {
         20.0));
   }
 
-  std::vector<double> appliedControl(const std::vector<double>& command) {
-    std_msgs::Float64MultiArray msg;
-    msg.data = command;
-    command_.publish(msg);
-    test::spinFor(0.3);  // the paused simulator serves callbacks every 50 ms
+  std::vector<double> stepOnce() {
     Step call;
     call.request.steps = 1;
     EXPECT_TRUE(step_.call(call));
     return call.response.state.ctrl;
+  }
+
+  /// Publishes a good `command` to the paused simulator; returns the control of the first
+  /// step (tried every 50 ms for up to 10 s) that applies `expected`, else of the last.
+  std::vector<double> appliedControl(const std::vector<double>& command,
+                                     const std::vector<double>& expected) {
+    publishCommand(command);
+    std::vector<double> ctrl;
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
+    do {
+      test::spinFor(0.05);  // the paused simulator serves its callbacks every 50 ms
+      ctrl = stepOnce();
+    } while (ctrl != expected && ros::WallTime::now() < deadline);
+    return ctrl;
+  }
+
+  /// Publishes a `command` the simulator must reject; returns the control of a step taken
+  /// after the error naming `rejection` arrived on /rosout (so after it was handled).
+  std::vector<double> controlAfterRejected(const std::vector<double>& command,
+                                           const std::vector<std::string>& rejection) {
+    publishCommand(command);
+    EXPECT_TRUE(test::spinUntil([&] { return logs_.has("/simulator", Log::ERROR, rejection); },
+                                10.0))
+        << rejection.back();
+    return stepOnce();
+  }
+
+  void publishCommand(const std::vector<double>& command) {
+    std_msgs::Float64MultiArray msg;
+    msg.data = command;
+    command_.publish(msg);
   }
 
   sensor_msgs::JointState goodJointState() {
@@ -111,13 +138,16 @@ class BadInputTest : public testing::Test {
 };
 
 TEST_F(BadInputTest, SimulatorRejectsWrongSizeAndNanCommands) {
-  EXPECT_EQ(appliedControl({0.5}), std::vector<double>{0.5});
-  EXPECT_EQ(appliedControl({0.1, 0.2}), std::vector<double>{0.5}) << "held the last good command";
-  EXPECT_TRUE(logs_.has("/simulator", Log::ERROR, {"command rejected", "2 efforts", "expected 1"}));
-  EXPECT_EQ(appliedControl({kNaN}), std::vector<double>{0.5});
-  EXPECT_TRUE(logs_.has("/simulator", Log::ERROR, {"command rejected", "cart_force", "not finite"}));
-  EXPECT_EQ(appliedControl({-0.25}), std::vector<double>{-0.25}) << "still serving";
-  EXPECT_EQ(appliedControl({3.0}), std::vector<double>{1.0}) << "clamped to the control range";
+  using Control = std::vector<double>;
+  EXPECT_EQ(appliedControl({0.5}, {0.5}), Control{0.5});
+  EXPECT_EQ(controlAfterRejected({0.1, 0.2}, {"command rejected", "2 efforts", "expected 1"}),
+            Control{0.5})
+      << "held the last good command";
+  EXPECT_EQ(controlAfterRejected({kNaN}, {"command rejected", "cart_force", "not finite"}),
+            Control{0.5})
+      << "held the last good command";
+  EXPECT_EQ(appliedControl({-0.25}, {-0.25}), Control{-0.25}) << "still serving";
+  EXPECT_EQ(appliedControl({3.0}, {1.0}), Control{1.0}) << "clamped to the control range";
 }
 
 TEST_F(BadInputTest, SimulatorRejectsBadSimStates) {
