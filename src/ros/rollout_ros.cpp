@@ -282,7 +282,7 @@ bool RolloutRos::onRolloutFromState(RolloutFromState::Request& request,
                                   " steps exceeds ~max_rollout_steps " +
                                   std::to_string(settings_.max_rollout_steps));
     }
-    const SimState state = fromMsg(request.state);
+    const SimSnapshot state = fromMsg(request.state);
     if (!service_policy_ || serial != service_policy_serial_) {
       service_policy_ = std::make_unique<StochasticPolicy>(makePolicy(*contents));
       service_policy_serial_ = serial;

@@ -21,8 +21,8 @@ void checkFinite(const std::vector<double>& values, const char* field) {
 
 }  // namespace
 
-SimStateMsg toMsg(const SimState& state) {
-  SimStateMsg msg;
+SimState toMsg(const SimSnapshot& state) {
+  SimState msg;
   msg.task = state.task;
   msg.time = state.time;
   msg.qpos = state.qpos;
@@ -37,7 +37,7 @@ SimStateMsg toMsg(const SimState& state) {
   return msg;
 }
 
-SimState fromMsg(const SimStateMsg& msg) {
+SimSnapshot fromMsg(const SimState& msg) {
   if (!std::isfinite(msg.time)) {
     throw std::invalid_argument("SimState message: time is not finite");
   }
@@ -53,7 +53,7 @@ SimState fromMsg(const SimStateMsg& msg) {
                                 std::to_string(msg.rng_state.size()) + " words, expected " +
                                 std::to_string(Rng::kStateWords));
   }
-  SimState state;
+  SimSnapshot state;
   state.task = msg.task;
   state.time = msg.time;
   state.qpos = msg.qpos;

@@ -249,13 +249,13 @@ Eigen::Map<const Eigen::VectorXd> Environment::control() const {
   return Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu);
 }
 
-SimState Environment::snapshot() const {
-  SimState state;
+SimSnapshot Environment::snapshot() const {
+  SimSnapshot state;
   snapshot(&state);
   return state;
 }
 
-void Environment::snapshot(SimState* state) const {
+void Environment::snapshot(SimSnapshot* state) const {
   state->task = task_.name;
   state->time = data_->time;
   copyOut(data_->qpos, model_->nq, &state->qpos);
@@ -269,7 +269,7 @@ void Environment::snapshot(SimState* state) const {
   state->episode_step = static_cast<std::uint32_t>(episode_step_);
 }
 
-void Environment::restore(const SimState& state) {
+void Environment::restore(const SimSnapshot& state) {
   if (state.task != task_.name) {
     throw std::invalid_argument("SimState.task: '" + state.task + "', this environment runs '" +
                                 task_.name + "'");

@@ -193,7 +193,7 @@ double VineSampler::branchReturn(const Eigen::Ref<const Eigen::VectorXd>& action
   return q;
 }
 
-std::uint64_t VineSampler::evaluateActions(const SimState& state,
+std::uint64_t VineSampler::evaluateActions(const SimSnapshot& state,
                                            const Eigen::Ref<const Eigen::MatrixXd>& actions,
                                            std::uint64_t crn_seed, int rollout_length,
                                            StochasticPolicy* policy, Eigen::VectorXd* q) {
@@ -220,7 +220,7 @@ std::uint64_t VineSampler::evaluateActions(const SimState& state,
   return steps;
 }
 
-std::uint64_t VineSampler::rolloutFromState(const SimState& state, int actions_per_state,
+std::uint64_t VineSampler::rolloutFromState(const SimSnapshot& state, int actions_per_state,
                                             int rollout_length, std::uint64_t seed,
                                             StochasticPolicy* policy, Eigen::MatrixXd* actions,
                                             Eigen::VectorXd* q) {

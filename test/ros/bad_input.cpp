@@ -153,10 +153,10 @@ TEST_F(BadInputTest, SimulatorRejectsWrongSizeAndNanCommands) {
 TEST_F(BadInputTest, SimulatorRejectsBadSimStates) {
   GetState get;
   ASSERT_TRUE(get_state_.call(get));
-  const SimStateMsg good = get.response.state;
+  const SimState good = get.response.state;
   struct Case {
     const char* field;
-    SimStateMsg state;
+    SimState state;
   };
   std::vector<Case> cases;
   cases.push_back({"qpos", good});

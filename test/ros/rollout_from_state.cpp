@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
-#include "trpo_ros/ros/sim_state_conversions.h"  // before RolloutFromState.h
+#include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/RolloutFromState.h>
 
 #include "deploy_helpers.h"
@@ -39,7 +39,7 @@ Environment makeEnvironment(const std::string& task) {
 }
 
 // A state a few steps into an episode.
-SimState someState() {
+SimSnapshot someState() {
   Environment environment = makeEnvironment("cartpole");
   environment.reset();
   for (int i = 0; i < 5; ++i) environment.step(Eigen::VectorXd::Constant(1, 0.3));

@@ -49,7 +49,7 @@ class SimulatorTest : public testing::Test {
     std_msgs::Float64MultiArray msg;
     msg.data = efforts;
     command_.publish(msg);
-    const auto restore = [&](const SimStateMsg& state) {
+    const auto restore = [&](const SimState& state) {
       SetState set;
       set.request.state = state;
       return set_state_.call(set) && set.response.success;
@@ -65,7 +65,7 @@ class SimulatorTest : public testing::Test {
     return testing::AssertionSuccess();
   }
 
-  SimStateMsg stepOnce() {
+  SimState stepOnce() {
     Step call;
     call.request.steps = 1;
     EXPECT_TRUE(step_.call(call));
@@ -84,7 +84,7 @@ class SimulatorTest : public testing::Test {
   ros::Publisher command_;
 };
 
-void expectIdentical(const SimStateMsg& a, const SimStateMsg& b, int step) {
+void expectIdentical(const SimState& a, const SimState& b, int step) {
   // Bit-identical: exact comparison of every field.
   EXPECT_EQ(a.time, b.time) << "step " << step;
   EXPECT_EQ(a.qpos, b.qpos) << "step " << step;
@@ -99,12 +99,12 @@ void expectIdentical(const SimStateMsg& a, const SimStateMsg& b, int step) {
 TEST_F(SimulatorTest, FutureAfterSetStateEqualsRecorded) {
   const std::vector<double> efforts = {0.4, -0.3, 0.8};
   ASSERT_TRUE(command(efforts));
-  const SimStateMsg start = stepOnce();
+  const SimState start = stepOnce();
   ASSERT_EQ(start.ctrl, efforts);
   ASSERT_EQ(start.qpos.size(), 6u);
   // 120 steps: the hopper falls under constant torques and auto_reset starts a new
   // episode from the restored reset-noise generator.
-  std::vector<SimStateMsg> recorded;
+  std::vector<SimState> recorded;
   for (int i = 0; i < 120; ++i) recorded.push_back(stepOnce());
   EXPECT_LT(recorded.back().episode_step, 120u) << "expected a reset within the recording";
 
@@ -186,7 +186,7 @@ TEST_F(SimulatorTest, ResetStartsANewEpisodeWithZeroCommand) {
   ASSERT_TRUE(get_state_.call(get));
   EXPECT_EQ(get.response.state.episode_step, 0u);
   EXPECT_EQ(get.response.state.time, 0.0);
-  const SimStateMsg after = stepOnce();
+  const SimState after = stepOnce();
   EXPECT_EQ(after.ctrl, std::vector<double>(3, 0.0));
 }
 

@@ -304,7 +304,7 @@ TEST(Environment, PaperHopperGivesNoAliveBonusOnTheTerminalStep) {
   for (const std::string task : {"hopper", "hopper_paper"}) {
     SCOPED_TRACE(task);
     Environment env(settingsFor(task));
-    SimState state = env.snapshot();
+    SimSnapshot state = env.snapshot();
     state.qpos[2] = 0.19;  // just below the pitch threshold 0.2 rad, turning fast
     state.qvel[2] = 5.0;
     env.restore(state);
@@ -322,7 +322,7 @@ TEST(Environment, WalkerPaperPenalisesHardLandingsOnly) {
   // Standing still: foot forces about the weight, no penalty beyond the formula.
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
   // A drop: the robot starts 0.3 m up, moving down at 3 m/s, and lands within a few steps.
-  SimState drop = paper.snapshot();
+  SimSnapshot drop = paper.snapshot();
   drop.qpos[1] = 1.55;
   drop.qvel[1] = -3.0;
   double largest_penalty = 0.0;
@@ -338,7 +338,7 @@ TEST(Environment, WalkerPaperPenalisesHardLandingsOnly) {
   }
   EXPECT_GT(largest_penalty, 0.05) << "landing from a drop should be penalised";
   // The benchmark walker has no such term.
-  SimState plain_drop = plain.snapshot();
+  SimSnapshot plain_drop = plain.snapshot();
   plain_drop.qpos = drop.qpos;
   plain_drop.qvel = drop.qvel;
   plain.restore(plain_drop);
@@ -352,7 +352,7 @@ TEST(Environment, WalkerPaperPenalisesHardLandingsOnly) {
 
 TEST(Environment, TerminationAndTruncation) {
   Environment hopper(settingsFor("hopper"));
-  SimState state = hopper.snapshot();
+  SimSnapshot state = hopper.snapshot();
   state.qpos[2] = 0.25;  // pitch beyond 0.2 rad
   hopper.restore(state);
   EXPECT_TRUE(hopper.isTerminal());
@@ -367,7 +367,7 @@ TEST(Environment, TerminationAndTruncation) {
   }
   // Truncation does not hide a termination on the same step.
   Environment cartpole(settingsFor("cartpole"));
-  SimState edge = cartpole.snapshot();
+  SimSnapshot edge = cartpole.snapshot();
   edge.episode_step = 499;
   edge.qpos[1] = 0.2094;  // 12 degrees is 0.20944 rad
   edge.qvel[1] = 3.0;
@@ -407,7 +407,7 @@ TEST(Environment, CartPoleAccelerationsAreBartos) {
 
 TEST(Environment, CartPoleFailsAtTwelveDegreesOrTheTrackEnd) {
   Environment env(settingsFor("cartpole"));
-  SimState state = env.snapshot();
+  SimSnapshot state = env.snapshot();
   state.qpos = {0.0, 0.2};
   state.qvel = {0.0, 0.0};
   env.restore(state);
@@ -432,7 +432,7 @@ TEST(Environment, RestoreReplaysBitIdentically) {
     for (const Eigen::VectorXd& action : randomActions(env, 30, 1)) {
       if (env.step(action).done()) env.reset();
     }
-    const SimState saved = env.snapshot();
+    const SimSnapshot saved = env.snapshot();
     const auto actions = randomActions(env, 300, 2);
     const Trace first = replay(&env, actions);
 
@@ -450,7 +450,7 @@ TEST(Environment, RestoreReplaysBitIdentically) {
 
     // A snapshot right after restore is the saved state.
     env.restore(saved);
-    const SimState again = env.snapshot();
+    const SimSnapshot again = env.snapshot();
     EXPECT_EQ(again.qpos, saved.qpos);
     EXPECT_EQ(again.qvel, saved.qvel);
     EXPECT_EQ(again.qacc_warmstart, saved.qacc_warmstart);
@@ -467,7 +467,7 @@ TEST(Environment, WarmStartIsPartOfTheState) {
   Environment env(settingsFor("walker2d", 5));
   for (int i = 0; i < 60; ++i) env.step(Eigen::VectorXd::Zero(6));  // standing on its feet
   ASSERT_GT(env.data()->ncon, 0);
-  SimState saved = env.snapshot();
+  SimSnapshot saved = env.snapshot();
   const auto actions = randomActions(env, 100, 2);
   const Trace first = replay(&env, actions);
   std::fill(saved.qacc_warmstart.begin(), saved.qacc_warmstart.end(), 0.0);
@@ -478,16 +478,16 @@ TEST(Environment, WarmStartIsPartOfTheState) {
 TEST(Environment, RestoreValidatesEveryFieldAndChangesNothingOnError) {
   Environment env(settingsFor("hopper"));
   env.step(Eigen::Vector3d(0.1, 0.2, 0.3));
-  const SimState good = env.snapshot();
-  const auto expectRejected = [&](SimState bad, const std::string& field) {
+  const SimSnapshot good = env.snapshot();
+  const auto expectRejected = [&](SimSnapshot bad, const std::string& field) {
     const std::string message = messageOf<std::invalid_argument>([&] { env.restore(bad); });
     EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
-    const SimState now = env.snapshot();
+    const SimSnapshot now = env.snapshot();
     EXPECT_EQ(now.qpos, good.qpos) << field;
     EXPECT_EQ(now.rng_state, good.rng_state) << field;
     EXPECT_EQ(now.episode_step, good.episode_step) << field;
   };
-  SimState bad = good;
+  SimSnapshot bad = good;
   bad.task = "walker2d";
   expectRejected(bad, "task");
   bad = good;

@@ -133,7 +133,7 @@ TEST(SinglePathSampler, ObservationsChainWithinSegments) {
   PathBatch batch;
   sampler.sample(&policy, &batch);
   Environment replay(settingsFor("hopper"));
-  SimState state = replay.snapshot();
+  SimSnapshot state = replay.snapshot();
   const int end = batch.segment_ends.front();
   // First state: qpos[1:] and clipped qvel in the observation; x is 0 plus noise and does
   // not enter it, so set x = 0 (forward rewards use differences only).
@@ -247,7 +247,7 @@ TEST(VineSampler, CommonRandomNumbersGiveIdenticalQForIdenticalActions) {
   Environment env(settingsFor("hopper"));
   StochasticPolicy policy = mlpPolicy(env, 5);  // log-std 0: noise matters
   for (int i = 0; i < 20; ++i) env.step(Eigen::Vector3d(0.2, -0.1, 0.3));
-  const SimState state = env.snapshot();
+  const SimSnapshot state = env.snapshot();
   VineSampler vine(&env, VineSettings{});
   Eigen::MatrixXd actions(3, 3);
   actions.col(0) << 0.5, -0.5, 0.2;
@@ -275,7 +275,7 @@ TEST(VineSampler, CommonRandomNumbersGiveIdenticalQForIdenticalActions) {
 TEST(VineSampler, QEstimatesAgreeWithBruteForceMonteCarloOnCartPole) {
   Environment env(settingsFor("cartpole"));
   StochasticPolicy policy = linearCartPolePolicy({0.05, 1.0, 0.1, 0.2}, -1.0);
-  SimState state = env.snapshot();
+  SimSnapshot state = env.snapshot();
   state.qpos = {0.3, 0.12};
   state.qvel = {0.2, 0.6};
   const double gamma = 0.99;
@@ -431,7 +431,7 @@ TEST(VineSampler, RolloutFromStateIsReproducibleFromItsSeed) {
   Environment env(settingsFor("walker2d"));
   StochasticPolicy policy = mlpPolicy(env, 2);
   for (int i = 0; i < 10; ++i) env.step(Eigen::VectorXd::Constant(6, 0.1));
-  const SimState state = env.snapshot();
+  const SimSnapshot state = env.snapshot();
   VineSampler vine(&env, VineSettings{});
   Eigen::MatrixXd actions, again_actions, other_actions;
   Eigen::VectorXd q, again_q, other_q;

@@ -33,7 +33,7 @@
 
 #include <ros/ros.h>
 
-#include "trpo_ros/ros/sim_state_conversions.h"  // before the services using SimState
+#include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/PolicyParams.h>
 #include <trpo_ros/RolloutFromState.h>
 #include <trpo_ros/SampleRequest.h>

@@ -40,7 +40,7 @@
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 
-#include "trpo_ros/ros/sim_state_conversions.h"  // before the services using SimState
+#include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/GetState.h>
 #include <trpo_ros/SetState.h>
 #include <trpo_ros/Step.h>

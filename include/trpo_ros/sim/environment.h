@@ -113,14 +113,14 @@ class Environment {
   Eigen::Map<const Eigen::VectorXd> control() const;
 
   /// Snapshot of everything that determines the future (sim_state.h).
-  SimState snapshot() const;
+  SimSnapshot snapshot() const;
   /// Same into an existing state, reusing its vectors' storage.
-  void snapshot(SimState* state) const;
+  void snapshot(SimSnapshot* state) const;
   /// Restores a snapshot. @throws std::invalid_argument, naming the field, if the task
   /// differs, a size does not fit the model, an entry is not finite, the generator
   /// state is invalid, or episode_step exceeds the episode limit. Nothing is changed
   /// when it throws.
-  void restore(const SimState& state);
+  void restore(const SimSnapshot& state);
 
   /// The MuJoCo model and data, for stepping or rendering outside the task (e.g. the
   /// raw-stepping benchmark, TF publishing). Changing the data bypasses the task.

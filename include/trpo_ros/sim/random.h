@@ -1,7 +1,7 @@
 #pragma once
 /// @file random.h
 /// The simulation layer's random numbers: xoshiro256** (Blackman and Vigna 2018), whose
-/// whole state is four 64-bit words, so it travels in a SimState and restores exactly.
+/// whole state is four 64-bit words, so it travels in a SimSnapshot and restores exactly.
 /// Seeding expands (seed, stream) with splitmix64, so streams of different workers or
 /// purposes never share a state for the same seed.
 

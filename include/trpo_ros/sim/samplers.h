@@ -91,7 +91,7 @@ class VineSampler {
   /// restores `state`, applies column k, then follows the policy with noise from a
   /// generator seeded by crn_seed, identical for every branch. q: K (resized).
   /// @return environment steps spent.
-  std::uint64_t evaluateActions(const SimState& state,
+  std::uint64_t evaluateActions(const SimSnapshot& state,
                                 const Eigen::Ref<const Eigen::MatrixXd>& actions,
                                 std::uint64_t crn_seed, int rollout_length,
                                 StochasticPolicy* policy, Eigen::VectorXd* q);
@@ -100,7 +100,7 @@ class VineSampler {
   /// every action of a discrete task) and their branch returns, all drawn from `seed`
   /// alone, so the same request gives the same answer. actions: action size x K,
   /// q: K (both resized). @return environment steps spent.
-  std::uint64_t rolloutFromState(const SimState& state, int actions_per_state,
+  std::uint64_t rolloutFromState(const SimSnapshot& state, int actions_per_state,
                                  int rollout_length, std::uint64_t seed,
                                  StochasticPolicy* policy, Eigen::MatrixXd* actions,
                                  Eigen::VectorXd* q);
@@ -123,7 +123,7 @@ class VineSampler {
   Rng trunk_rng_;   ///< policy noise along the trunks
   Rng choice_rng_;  ///< rollout-set choice, branch actions, common-random-number seeds
   std::vector<int> rollout_set_;  ///< trunk columns of the chosen states, ascending
-  std::vector<SimState> states_;  ///< their snapshots
+  std::vector<SimSnapshot> states_;  ///< their snapshots
   Eigen::VectorXd noise_;
   Eigen::VectorXd branch_distribution_;
   Eigen::VectorXd branch_action_;

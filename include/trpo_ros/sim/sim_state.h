@@ -10,7 +10,7 @@
 
 namespace trpo_ros {
 
-struct SimState {
+struct SimSnapshot {
   std::string task;                     ///< task name; restore checks it
   double time = 0.0;                    ///< simulated seconds
   std::vector<double> qpos;             ///< nq joint positions (m, rad)
