@@ -32,6 +32,7 @@ import concurrent.futures
 import math
 import os
 import pathlib
+import shlex
 import statistics
 import subprocess
 import sys
@@ -303,7 +304,8 @@ def main(argv):
                                              "trpo_experiment"),
                    help="the trpo_experiment executable (./trpo passes its workspace's)")
     p.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
-    p.add_argument("--list", action="store_true", help="print the runs and exit")
+    p.add_argument("--list", action="store_true",
+                   help="print every run's command (shell-quoted) and whether it is done")
     p.add_argument("--plot-only", action="store_true", help="only the pictures and tables")
     args = p.parse_args(argv)
     unknown = [n for n in args.names if n not in EXPERIMENTS]
@@ -319,7 +321,7 @@ def main(argv):
         for name in names:
             for folder, cmd in commands(name, EXPERIMENTS[name], args.binary):
                 done = "done" if (folder / "progress.csv").is_file() else "todo"
-                print(f"{done}  {' '.join(cmd)}")
+                print(f"{done}  {shlex.join(cmd)}")
         return 0
     failed = 0
     if not args.plot_only:
