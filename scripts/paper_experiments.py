@@ -171,21 +171,21 @@ def run_one(folder, cmd):
 
 
 def run_all(names, binary, jobs):
-    todo = []
+    pending = []
     for name in names:
         for folder, cmd in commands(name, EXPERIMENTS[name], binary):
             if (folder / "progress.csv").is_file() or running_elsewhere(folder):
                 continue
-            todo.append((folder, cmd))
-    print(f"paper: {len(todo)} runs to do, {jobs} at a time", flush=True)
+            pending.append((folder, cmd))
+    print(f"paper: {len(pending)} runs to do, {jobs} at a time", flush=True)
     failed = 0
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_one, folder, cmd) for folder, cmd in todo]
+        futures = [pool.submit(run_one, folder, cmd) for folder, cmd in pending]
         for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
             folder, code, seconds, log = future.result()
             status = "ok" if code == 0 else f"FAILED (exit {code}, log {log})"
             failed += code != 0
-            print(f"  [{done}/{len(todo)}] {folder.relative_to(DOCS_RUNS)}: {status}, "
+            print(f"  [{done}/{len(pending)}] {folder.relative_to(DOCS_RUNS)}: {status}, "
                   f"{seconds:.0f} s", flush=True)
     return failed
 
@@ -320,7 +320,7 @@ def main(argv):
     if args.list:
         for name in names:
             for folder, cmd in commands(name, EXPERIMENTS[name], args.binary):
-                done = "done" if (folder / "progress.csv").is_file() else "todo"
+                done = "done" if (folder / "progress.csv").is_file() else "pending"
                 print(f"{done}  {shlex.join(cmd)}")
         return 0
     failed = 0

@@ -23,6 +23,21 @@
 namespace trpo_ros {
 namespace {
 
+/// Calls ~update in the background; returns once the learner asks for experience (then
+/// in *request) or after 10 s. The update is left waiting for data.
+std::future<Update> updateInBackground(ros::NodeHandle& node, SampleRequest* request) {
+  ros::Subscriber requests = node.subscribe<SampleRequest>(
+      "/learner/sample_request", 1,
+      [request](const SampleRequest::ConstPtr& msg) { *request = *msg; });
+  std::future<Update> pending = std::async(std::launch::async, [] {
+    Update update;
+    test::callUpdate(1, &update);
+    return update;
+  });
+  test::spinUntil([&] { return !request->mode.empty(); }, 10.0);
+  return pending;
+}
+
 std::string tempPath(const std::string& name) {
   return "/tmp/trpo_learner_timeout_" + std::to_string(::getpid()) + "_" + name;
 }
@@ -52,13 +67,7 @@ TEST(LearnerTimeout, SavePolicyIsServedWhileAnUpdateWaits) {
   ASSERT_TRUE(ros::service::waitForService("/learner/save_policy", ros::Duration(30.0)));
   ros::NodeHandle node;
   SampleRequest request;
-  ros::Subscriber requests = node.subscribe<SampleRequest>(
-      "/learner/sample_request", 1, [&](const SampleRequest::ConstPtr& msg) { request = *msg; });
-  std::future<Update> pending = std::async(std::launch::async, [] {
-    Update update;
-    test::callUpdate(1, &update);
-    return update;
-  });
+  std::future<Update> pending = updateInBackground(node, &request);
   // The update is waiting once the learner asks for experience.
   ASSERT_TRUE(test::spinUntil([&] { return !request.mode.empty(); }, 10.0));
   SavePolicy save;
@@ -91,13 +100,7 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
         }
       });
   SampleRequest request;
-  ros::Subscriber requests = node.subscribe<SampleRequest>(
-      "/learner/sample_request", 1, [&](const SampleRequest::ConstPtr& msg) { request = *msg; });
-  std::future<Update> pending = std::async(std::launch::async, [] {
-    Update update;
-    test::callUpdate(1, &update);
-    return update;
-  });
+  std::future<Update> pending = updateInBackground(node, &request);
   // Answer the learner's request with a batch whose arrays do not fit its sizes.
   ASSERT_TRUE(test::spinUntil([&] { return !request.mode.empty(); }, 10.0));
   ASSERT_TRUE(test::spinUntil([&] { return trajectories.getNumSubscribers() > 0; }, 10.0));
