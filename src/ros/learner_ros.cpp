@@ -590,6 +590,12 @@ void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
   {
     std::lock_guard<std::mutex> lock(data_mutex_);
     if (!collecting_ || msg->policy_version != collect_version_ || answered_.count(key)) return;
+    // Full already: a second late answer may come in before gather() wakes up and stops;
+    // an iteration's batch is never larger than it needs to be.
+    if (collected_ >= batchAmount()) {
+      ++dropped_;
+      return;
+    }
     answered_.insert(key);
     last_batch_time_ = ros::WallTime::now();
     if (msg->request_id == request_id_ && answers_this_request_++ == 0) {
