@@ -200,6 +200,7 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
     throw std::invalid_argument("total_steps must be > 0 when iterations is 0");
   }
   if (settings_.eval_episodes < 1) throw std::invalid_argument("eval_episodes must be >= 1");
+  if (settings_.eval_every < 1) throw std::invalid_argument("eval_every must be >= 1");
 
   EnvironmentSettings environment;
   environment.task = settings_.task;
@@ -281,6 +282,11 @@ double Experiment::evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta) {
   return sum / settings_.eval_episodes;
 }
 
+double Experiment::evaluateIfDue(const Eigen::Ref<const Eigen::VectorXd>& theta) {
+  const bool due = iteration_ % static_cast<std::uint64_t>(settings_.eval_every) == 0 || done();
+  return due ? evaluate(theta) : std::numeric_limits<double>::quiet_NaN();
+}
+
 ExperimentRow Experiment::step() {
   if (iteration_ == 0) start_seconds_ = nowSeconds();
   ExperimentRow row = derivativeFree() ? derivativeFreeStep() : trpoStep();
@@ -305,7 +311,7 @@ ExperimentRow Experiment::trpoStep() {
   env_steps_ = trainer_->envSteps();
   // The evaluation runs the trained policy with its own normaliser.
   *eval_policy_ = trainer_->policy();
-  row.eval_return = evaluate(trainer_->policy().theta());
+  row.eval_return = evaluateIfDue(trainer_->policy().theta());
   return row;
 }
 
@@ -348,7 +354,7 @@ ExperimentRow Experiment::derivativeFreeStep() {
   r.value_loss = nan;
 
   candidate_theta_.head(n) = cem_ ? cem_->mean() : cma_es_->mean();
-  row.eval_return = evaluate(candidate_theta_);
+  row.eval_return = evaluateIfDue(candidate_theta_);
   return row;
 }
 

@@ -8,7 +8,7 @@
 ///
 ///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR
 ///       [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]
-///       [--param KEY=VALUE ...] [--model-directory DIR]
+///       [--eval-every N] [--param KEY=VALUE ...] [--model-directory DIR]
 ///
 /// Writes DIR/progress.csv (the learner's columns plus eval_return), one row per
 /// iteration; while running the file is DIR/progress.csv.partial, renamed when the budget
@@ -41,7 +41,7 @@ using trpo_ros::ExperimentSettings;
 constexpr char kUsage[] =
     "usage: trpo_experiment --task TASK --algorithm ALGORITHM --out DIR [--seed N]\n"
     "         [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]\n"
-    "         [--param KEY=VALUE ...] [--model-directory DIR]\n"
+    "         [--eval-every N] [--param KEY=VALUE ...] [--model-directory DIR]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
     "       batch_steps, trpo/max_kl, vine/trunks) or cem/..., cma_es/... (sim/experiment.h)\n";
@@ -74,7 +74,7 @@ Options parse(int argc, char** argv) {
   Options o;
   o.settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   std::vector<std::pair<std::string, std::string>> params;
-  double iterations = -1.0, steps = -1.0, natural_step = -1.0, eval_episodes = -1.0;
+  double iterations = -1.0, steps = -1.0, natural_step = -1.0, eval_episodes = -1.0, eval_every = -1.0;
   bool have_task = false, have_algorithm = false;
   for (int i = 1; i < argc; ++i) {
     const std::string option = argv[i];
@@ -111,6 +111,11 @@ Options parse(int argc, char** argv) {
       eval_episodes = parseNumber(option, value);
       if (eval_episodes < 1 || eval_episodes != std::floor(eval_episodes)) {
         throw BadArguments("--eval-episodes must be an integer >= 1");
+      }
+    } else if (option == "--eval-every") {
+      eval_every = parseNumber(option, value);
+      if (eval_every < 1 || eval_every != std::floor(eval_every)) {
+        throw BadArguments("--eval-every must be an integer >= 1");
       }
     } else if (option == "--param") {
       const auto equals = value.find('=');
@@ -152,6 +157,7 @@ Options parse(int argc, char** argv) {
   }
   if (natural_step > 0) o.settings.trainer.trpo.natural_step_size = natural_step;
   if (eval_episodes > 0) o.settings.eval_episodes = static_cast<int>(eval_episodes);
+  if (eval_every > 0) o.settings.eval_every = static_cast<int>(eval_every);
   return o;
 }
 

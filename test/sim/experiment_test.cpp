@@ -1,6 +1,7 @@
 // The in-process experiment runner (sim/experiment.h) that `./trpo paper` drives.
 #include "trpo_ros/sim/experiment.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -96,6 +97,27 @@ TEST(Experiment, StepBudgetStopsAtTheFirstIterationPastIt) {
     ++iterations;
   }
   EXPECT_EQ(iterations, 3);  // 3 x 4000 >= 10000 > 2 x 4000
+}
+
+// Skipping evaluations must not change training: the evaluation has its own environment
+// and draws no random numbers.
+TEST(Experiment, EvalEveryEvaluatesOnScheduleAndAtTheEnd) {
+  Experiment every_iteration(cartpole("single_path", 5));
+  ExperimentSettings s = cartpole("single_path", 5);
+  s.eval_every = 3;
+  Experiment sparse(s);
+  for (int i = 1; i <= 5; ++i) {
+    const ExperimentRow dense_row = every_iteration.step();
+    const ExperimentRow sparse_row = sparse.step();
+    EXPECT_EQ(sparse_row.result.mean_return, dense_row.result.mean_return) << "iteration " << i;
+    if (i == 3 || i == 5) {
+      EXPECT_EQ(sparse_row.eval_return, dense_row.eval_return) << "iteration " << i;
+    } else {
+      EXPECT_TRUE(std::isnan(sparse_row.eval_return)) << "iteration " << i;
+    }
+  }
+  s.eval_every = 0;
+  EXPECT_THROW(Experiment bad(s), std::invalid_argument);
 }
 
 // Cart-pole pays +1 per step, so a generation's steps are its population times its mean

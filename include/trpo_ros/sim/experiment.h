@@ -52,7 +52,8 @@ struct ExperimentSettings {
   std::string model_directory;           ///< folder of the MuJoCo models (urdf/)
   int iterations = 0;                    ///< > 0: this many iterations; 0: until total_steps
   double total_steps = 1e6;              ///< env-step budget when iterations == 0
-  int eval_episodes = 3;                 ///< mean-action evaluation episodes per iteration
+  int eval_episodes = 3;                 ///< mean-action evaluation episodes per evaluation
+  int eval_every = 1;                    ///< evaluate every this many iterations and at the end
   /// Hidden sizes, initial log-std, output scale, observation clip (the sizes and the
   /// distribution are taken from the task).
   PolicyArchitecture policy;
@@ -85,6 +86,7 @@ struct ExperimentRow {
   double wall_seconds = 0.0;      ///< since the run started
   double sampling_seconds = 0.0;  ///< simulation of this iteration (CEM/CMA: candidate episodes)
   double eval_return = 0.0;       ///< mean-action return of the current policy / search mean
+                                  ///< (NaN in an iteration without evaluation, see eval_every)
 };
 
 /// progress.csv header: the learner's columns (learner_ros.h), then eval_return.
@@ -116,6 +118,8 @@ class Experiment {
 
  private:
   bool derivativeFree() const;
+  /// Mean-action return of `theta` if this iteration evaluates (eval_every), else NaN.
+  double evaluateIfDue(const Eigen::Ref<const Eigen::VectorXd>& theta);
   /// One episode of the mean action of eval_policy_ on `environment`; adds its steps.
   double episodeReturn(Environment* environment, std::uint64_t* steps);
   ExperimentRow trpoStep();
