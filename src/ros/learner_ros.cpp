@@ -47,6 +47,17 @@ StepRule parseStepRule(const std::string& name) {
                               "' is unknown: trpo, natural_gradient, empirical_fisher or max_kl");
 }
 
+template <typename T>
+void readKnob(ParameterReader* p, const char* name, T* field) {
+  p->read(name, field);
+}
+// trpo/step_rule is a name in the config (training_parameters.h).
+void readKnob(ParameterReader* p, const char* name, StepRule* rule) {
+  std::string text = "trpo";
+  p->read(name, &text);
+  *rule = parseStepRule(text);
+}
+
 void require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument(message);
 }
@@ -129,44 +140,11 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   p.read("mode", &s.mode);
   p.read("seed", &s.seed);
   p.read("auto", &s.auto_train);
-  p.read("iterations", &s.iterations);
-  p.read("total_steps", &s.total_steps);
   p.read("output", &s.output);
   p.read("timeout", &s.timeout);
   p.read("workers", &s.workers);
-  p.read("policy/hidden_sizes", &s.hidden_sizes);
-  p.read("policy/initial_log_std", &s.initial_log_std);
-  p.read("policy/output_scale", &s.output_scale);
-  p.read("policy/observation_clip", &s.observation_clip);
-  p.read("batch_steps", &s.batch_steps);
   p.read("max_request_steps", &s.max_request_steps);
-  p.read("vine/trunks", &s.vine_trunks);
-  p.read("vine/trunk_length", &s.vine_trunk_length);
-  p.read("vine/q_values", &s.vine_q_values);
-  p.read("vine/actions_per_state", &s.vine_actions_per_state);
-  p.read("vine/rollout_length", &s.vine_rollout_length);
-
-  TrainerSettings& t = s.trainer;
-  p.read("gamma", &t.gamma);
-  p.read("gae_lambda", &t.gae_lambda);
-  p.read("standardize_advantages", &t.standardize_advantages);
-  p.read("normalize_observations", &t.normalize_observations);
-  std::string step_rule = "trpo";
-  p.read("trpo/step_rule", &step_rule);
-  t.trpo.step_rule = parseStepRule(step_rule);
-  p.read("trpo/max_kl", &t.trpo.max_kl);
-  p.read("trpo/cg_iterations", &t.trpo.cg_iterations);
-  p.read("trpo/cg_residual_tol", &t.trpo.cg_residual_tol);
-  p.read("trpo/damping", &t.trpo.damping);
-  p.read("trpo/fvp_subsample", &t.trpo.fvp_subsample);
-  p.read("trpo/backtrack_ratio", &t.trpo.backtrack_ratio);
-  p.read("trpo/max_backtracks", &t.trpo.max_backtracks);
-  p.read("trpo/natural_step_size", &t.trpo.natural_step_size);
-  ValueFunctionSettings& v = t.value_function;
-  p.read("value_function/hidden_sizes", &v.hidden_sizes);
-  p.read("value_function/epochs", &v.epochs);
-  p.read("value_function/minibatch_size", &v.minibatch_size);
-  p.read("value_function/learning_rate", &v.learning_rate);
+  forEachTrainingParameter(&s, [&p](const char* name, auto* field) { readKnob(&p, name, field); });
 
   require(!s.model_directory.empty(),
           "~model_directory is not set: give the folder of the MuJoCo models (the launch files "
@@ -180,15 +158,16 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   require(s.workers >= 0, "~workers must be >= 0 (0: those registered)");
   require(s.batch_steps >= 1, "~batch_steps must be >= 1");
   require(s.max_request_steps >= 1, "~max_request_steps must be >= 1");
-  require(s.vine_trunks >= 1 && s.vine_trunk_length >= 1 && s.vine_rollout_length >= 1 &&
-              s.vine_actions_per_state >= 1 && s.vine_q_values >= s.vine_actions_per_state,
+  require(s.vine.num_trunks >= 1 && s.vine.trunk_length >= 1 && s.vine.rollout_length >= 1 &&
+              s.vine.actions_per_state >= 1 &&
+              s.vine.q_values_per_batch >= s.vine.actions_per_state,
           "~vine/trunks, trunk_length, rollout_length and actions_per_state must be >= 1 and "
           "~vine/q_values >= actions_per_state");
-  require(static_cast<double>(s.vine_q_values) / s.vine_actions_per_state <=
-              static_cast<double>(s.vine_trunks) * s.vine_trunk_length,
+  require(static_cast<double>(s.vine.q_values_per_batch) / s.vine.actions_per_state <=
+              static_cast<double>(s.vine.num_trunks) * s.vine.trunk_length,
           "~vine/q_values / actions_per_state (the rollout set) must not exceed the trunk "
           "states, trunks x trunk_length");
-  for (int h : s.hidden_sizes) require(h >= 1, "~policy/hidden_sizes entries must be >= 1");
+  for (int h : s.policy.hidden_sizes) require(h >= 1, "~policy/hidden_sizes entries must be >= 1");
   p.warnUnread();
   return s;
 }
@@ -204,17 +183,13 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   action_low_ = environment.controlLow();
   action_high_ = environment.controlHigh();
 
-  PolicyArchitecture architecture;
+  PolicyArchitecture architecture = settings_.policy;
   architecture.distribution = environment.isDiscrete() ? "categorical" : "gaussian";
   architecture.observation_size = environment.observationSize();
   architecture.action_size =
       environment.isDiscrete() ? environment.numActions() : environment.actionSize();
-  architecture.hidden_sizes = settings_.hidden_sizes;
-  architecture.initial_log_std = settings_.initial_log_std;
-  architecture.output_scale = settings_.output_scale;
-  architecture.observation_clip = settings_.observation_clip;
   if (settings_.mode == "vine" && environment.isDiscrete()) {
-    require(settings_.vine_actions_per_state == environment.numActions(),
+    require(settings_.vine.actions_per_state == environment.numActions(),
             "~vine/actions_per_state must equal the " + std::to_string(environment.numActions()) +
                 " actions of task " + settings_.task + " (eq. 15: one branch per action)");
   }
@@ -228,8 +203,9 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
     const double per_iteration =
         settings_.mode == "single_path"
             ? settings_.batch_steps
-            : static_cast<double>(settings_.vine_trunks) * settings_.vine_trunk_length +
-                  static_cast<double>(settings_.vine_q_values) * settings_.vine_rollout_length;
+            : static_cast<double>(settings_.vine.num_trunks) * settings_.vine.trunk_length +
+                  static_cast<double>(settings_.vine.q_values_per_batch) *
+                      settings_.vine.rollout_length;
     settings_.iterations = static_cast<int>(std::ceil(settings_.total_steps / per_iteration));
   }
 
@@ -242,22 +218,21 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
                              << settings_.workers << ", output '"
                              << settings_.output << "', timeout " << settings_.timeout << " s");
   ROS_INFO_STREAM_NAMED(
-      kLog, "learner: policy hidden_sizes " << join(settings_.hidden_sizes) << " ("
-                                            << trainer_->policy().numParameters()
-                                            << " parameters), initial_log_std "
-                                            << settings_.initial_log_std << ", observation_clip "
-                                            << settings_.observation_clip);
+      kLog, "learner: policy hidden_sizes "
+                << join(settings_.policy.hidden_sizes) << " (" << trainer_->policy().numParameters()
+                << " parameters), initial_log_std " << settings_.policy.initial_log_std
+                << ", observation_clip " << settings_.policy.observation_clip);
   if (settings_.mode == "single_path") {
     ROS_INFO_STREAM_NAMED(kLog, "learner: batch_steps " << settings_.batch_steps
                                                         << ", max_request_steps "
                                                         << settings_.max_request_steps);
   } else {
     ROS_INFO_STREAM_NAMED(
-        kLog, "learner: vine trunks " << settings_.vine_trunks << " x "
-                                      << settings_.vine_trunk_length << " steps, q_values "
-                                      << settings_.vine_q_values << ", actions_per_state "
-                                      << settings_.vine_actions_per_state << ", rollout_length "
-                                      << settings_.vine_rollout_length);
+        kLog, "learner: vine trunks " << settings_.vine.num_trunks << " x "
+                                      << settings_.vine.trunk_length << " steps, q_values "
+                                      << settings_.vine.q_values_per_batch << ", actions_per_state "
+                                      << settings_.vine.actions_per_state << ", rollout_length "
+                                      << settings_.vine.rollout_length);
   }
   const TrainerSettings& t = settings_.trainer;
   ROS_INFO_STREAM_NAMED(
@@ -399,8 +374,9 @@ void LearnerRos::writeOutputs(const TrainingStats& stats) {
 }
 
 std::uint64_t LearnerRos::batchAmount() const {
-  return settings_.mode == "single_path" ? static_cast<std::uint64_t>(settings_.batch_steps)
-                                         : static_cast<std::uint64_t>(settings_.vine_q_values);
+  return settings_.mode == "single_path"
+             ? static_cast<std::uint64_t>(settings_.batch_steps)
+             : static_cast<std::uint64_t>(settings_.vine.q_values_per_batch);
 }
 
 std::uint64_t LearnerRos::amountOf(const TrajectoryBatch& msg) const {
@@ -419,16 +395,17 @@ void LearnerRos::requestLocked(std::uint32_t request_id, std::uint64_t amount,
     request.steps = static_cast<std::uint32_t>(
         std::min<std::uint64_t>(settings_.max_request_steps, ceilDiv(amount, workers)));
   } else {
-    const std::uint64_t k = settings_.vine_actions_per_state;
+    const std::uint64_t k = settings_.vine.actions_per_state;
     const std::uint64_t q = ceilDiv(ceilDiv(amount, workers), k) * k;
     std::uint64_t trunks = std::max<std::uint64_t>(
-        1, ceilDiv(static_cast<std::uint64_t>(settings_.vine_trunks) * q, settings_.vine_q_values));
-    trunks = std::max(trunks, ceilDiv(q / k, settings_.vine_trunk_length));
+        1, ceilDiv(static_cast<std::uint64_t>(settings_.vine.num_trunks) * q,
+                   settings_.vine.q_values_per_batch));
+    trunks = std::max(trunks, ceilDiv(q / k, settings_.vine.trunk_length));
     request.vine_trunks = static_cast<std::uint32_t>(trunks);
-    request.vine_trunk_length = static_cast<std::uint32_t>(settings_.vine_trunk_length);
+    request.vine_trunk_length = static_cast<std::uint32_t>(settings_.vine.trunk_length);
     request.vine_q_values = static_cast<std::uint32_t>(q);
     request.vine_actions_per_state = static_cast<std::uint32_t>(k);
-    request.vine_rollout_length = static_cast<std::uint32_t>(settings_.vine_rollout_length);
+    request.vine_rollout_length = static_cast<std::uint32_t>(settings_.vine.rollout_length);
     request.vine_gamma = settings_.trainer.gamma;
   }
   request_id_ = request_id;
@@ -572,9 +549,9 @@ void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
     const bool vine = settings_.mode == "vine";
     if (vine && (msg->vine_states == 0 ||
                  msg->vine_actions_per_state !=
-                     static_cast<std::uint32_t>(settings_.vine_actions_per_state))) {
+                     static_cast<std::uint32_t>(settings_.vine.actions_per_state))) {
       throw std::invalid_argument("mode vine needs vine states with " +
-                                  std::to_string(settings_.vine_actions_per_state) +
+                                  std::to_string(settings_.vine.actions_per_state) +
                                   " actions each");
     }
     if (!vine && (msg->vine_states != 0 || msg->num_steps == 0)) {

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -73,6 +72,35 @@ std::vector<int> parseIntList(const std::string& key, const std::string& text) {
   return values;
 }
 
+// setExperimentParameter parses a value by the type of its field.
+void assign(const std::string& key, const std::string& text, double* field) {
+  *field = parseDouble(key, text);
+}
+void assign(const std::string& key, const std::string& text, int* field) {
+  *field = parseInt(key, text);
+}
+void assign(const std::string& key, const std::string& text, bool* field) {
+  *field = parseBool(key, text);
+}
+void assign(const std::string& key, const std::string& text, std::vector<int>* field) {
+  *field = parseIntList(key, text);
+}
+// The algorithm decides the step rule (stepRuleOf); the config's is not used.
+void assign(const std::string&, const std::string&, StepRule*) {}
+
+// The experiment's own knobs, beside forEachTrainingParameter's: the derivative-free
+// searches'.
+template <typename Visitor>
+void forEachDerivativeFreeParameter(ExperimentSettings* s, Visitor&& visit) {
+  visit("cem/population", &s->cem.population);
+  visit("cem/elite_fraction", &s->cem.elite_fraction);
+  visit("cem/initial_std", &s->cem.initial_std);
+  visit("cem/extra_std", &s->cem.extra_std);
+  visit("cem/extra_std_generations", &s->cem.extra_std_generations);
+  visit("cma_es/population", &s->cma_es.population);
+  visit("cma_es/initial_sigma", &s->cma_es.initial_sigma);
+}
+
 StepRule stepRuleOf(const std::string& algorithm) {
   if (algorithm == "natural_gradient") return StepRule::kNaturalGradientFixedStep;
   if (algorithm == "empirical_fisher") return StepRule::kEmpiricalFisher;
@@ -96,71 +124,20 @@ const std::vector<std::string>& experimentAlgorithms() {
 
 void setExperimentParameter(const std::string& key, const std::string& value,
                             ExperimentSettings* settings) {
-  ExperimentSettings& s = *settings;
-  TrainerSettings& t = s.trainer;
-  using Setter = std::function<void()>;
-  const auto d = [&](double* field) { return Setter([&, field] { *field = parseDouble(key, value); }); };
-  const auto i = [&](int* field) { return Setter([&, field] { *field = parseInt(key, value); }); };
-  const auto b = [&](bool* field) { return Setter([&, field] { *field = parseBool(key, value); }); };
-  const auto l = [&](std::vector<int>* field) {
-    return Setter([&, field] { *field = parseIntList(key, value); });
+  bool found = false;
+  const auto set = [&](const char* name, auto* field) {
+    if (found || key != name) return;
+    found = true;
+    assign(key, value, field);
   };
-  const Setter ignore = [] {};
-  const std::map<std::string, Setter> setters = {
-      {"total_steps", d(&s.total_steps)},
-      {"iterations", i(&s.iterations)},
-      {"batch_steps", i(&s.batch_steps)},
-      {"policy/hidden_sizes", l(&s.policy.hidden_sizes)},
-      {"policy/initial_log_std", d(&s.policy.initial_log_std)},
-      {"policy/output_scale", d(&s.policy.output_scale)},
-      {"policy/observation_clip", d(&s.policy.observation_clip)},
-      {"vine/trunks", i(&s.vine.num_trunks)},
-      {"vine/trunk_length", i(&s.vine.trunk_length)},
-      {"vine/q_values", i(&s.vine.q_values_per_batch)},
-      {"vine/actions_per_state", i(&s.vine.actions_per_state)},
-      {"vine/rollout_length", i(&s.vine.rollout_length)},
-      {"gamma", d(&t.gamma)},
-      {"gae_lambda", d(&t.gae_lambda)},
-      {"standardize_advantages", b(&t.standardize_advantages)},
-      {"normalize_observations", b(&t.normalize_observations)},
-      {"trpo/max_kl", d(&t.trpo.max_kl)},
-      {"trpo/cg_iterations", i(&t.trpo.cg_iterations)},
-      {"trpo/cg_residual_tol", d(&t.trpo.cg_residual_tol)},
-      {"trpo/damping", d(&t.trpo.damping)},
-      {"trpo/fvp_subsample", d(&t.trpo.fvp_subsample)},
-      {"trpo/backtrack_ratio", d(&t.trpo.backtrack_ratio)},
-      {"trpo/max_backtracks", i(&t.trpo.max_backtracks)},
-      {"trpo/natural_step_size", d(&t.trpo.natural_step_size)},
-      // The algorithm decides the step rule; the config's (always "trpo") is not used.
-      {"trpo/step_rule", ignore},
-      {"value_function/hidden_sizes", l(&t.value_function.hidden_sizes)},
-      {"value_function/epochs", i(&t.value_function.epochs)},
-      {"value_function/minibatch_size", i(&t.value_function.minibatch_size)},
-      {"value_function/learning_rate", d(&t.value_function.learning_rate)},
-      {"cem/population", i(&s.cem.population)},
-      {"cem/elite_fraction", d(&s.cem.elite_fraction)},
-      {"cem/initial_std", d(&s.cem.initial_std)},
-      {"cem/extra_std", d(&s.cem.extra_std)},
-      {"cem/extra_std_generations", i(&s.cem.extra_std_generations)},
-      {"cma_es/population", i(&s.cma_es.population)},
-      {"cma_es/initial_sigma", d(&s.cma_es.initial_sigma)},
-      {"timeout", ignore},
-      {"max_request_steps", ignore},
-      {"workers", ignore},
-      {"output", ignore},
-      {"auto", ignore},
-      {"mode", ignore},
-      {"task", ignore},
-      {"seed", ignore},
-      {"model_directory", ignore},
-  };
-  const auto found = setters.find(key);
-  if (found == setters.end()) {
+  forEachTrainingParameter(settings, set);
+  forEachDerivativeFreeParameter(settings, set);
+  const std::vector<std::string>& transport = transportParameterNames();
+  if (!found && std::find(transport.begin(), transport.end(), key) == transport.end()) {
     throw std::invalid_argument("unknown parameter '" + key +
                                 "' (the learner's names, e.g. trpo/max_kl, vine/trunks, or "
                                 "cem/..., cma_es/...)");
   }
-  found->second();
 }
 
 const std::string& experimentProgressHeader() {

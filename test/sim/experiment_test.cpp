@@ -56,6 +56,47 @@ TEST(Experiment, ParametersUseTheLearnersNames) {
   EXPECT_THROW(setExperimentParameter("policy/hidden_sizes", "30", &s), std::invalid_argument);
 }
 
+std::string errorOf(const std::string& key, const std::string& value) {
+  ExperimentSettings s;
+  try {
+    setExperimentParameter(key, value, &s);
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(Experiment, ParameterErrorsNameTheKey) {
+  EXPECT_EQ(errorOf("trpo/maxkl", "0.01"),
+            "unknown parameter 'trpo/maxkl' (the learner's names, e.g. trpo/max_kl, "
+            "vine/trunks, or cem/..., cma_es/...)");
+  EXPECT_EQ(errorOf("gamma", "nan"), "parameter gamma: 'nan' is not a finite number");
+  EXPECT_EQ(errorOf("vine/trunks", "2.5"), "parameter vine/trunks: '2.5' is not an integer");
+  EXPECT_EQ(errorOf("standardize_advantages", "1"),
+            "parameter standardize_advantages: '1' is not true or false");
+  EXPECT_EQ(errorOf("value_function/hidden_sizes", "64"),
+            "parameter value_function/hidden_sizes: '64' is not a list like [64, 64]");
+}
+
+TEST(Experiment, AlgorithmDecidesTheStepRuleAndRunKeysAreIgnored) {
+  ExperimentSettings s;
+  const ExperimentSettings defaults;
+  setExperimentParameter("trpo/step_rule", "natural_gradient", &s);
+  EXPECT_EQ(s.trainer.trpo.step_rule, StepRule::kTrpo);
+  for (const char* key : {"seed", "task", "mode", "workers", "max_request_steps"}) {
+    setExperimentParameter(key, "7", &s);
+  }
+  EXPECT_EQ(s.seed, defaults.seed);
+  EXPECT_EQ(s.task, defaults.task);
+  setExperimentParameter("cem/population", "40", &s);
+  setExperimentParameter("cma_es/initial_sigma", "0.25", &s);
+  setExperimentParameter("vine/actions_per_state", "2", &s);
+  EXPECT_EQ(s.cem.population, 40);
+  EXPECT_EQ(s.cma_es.initial_sigma, 0.25);
+  EXPECT_EQ(s.vine.actions_per_state, 2);
+  EXPECT_EQ(s.vine.rollout_length, defaults.vine.rollout_length);
+}
+
 TEST(Experiment, UnknownAlgorithmIsRejected) {
   ExperimentSettings s = cartpole("reinforce", 1);
   EXPECT_THROW(Experiment experiment(s), std::invalid_argument);

@@ -69,43 +69,30 @@
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/ros/batch_conversions.h"
+#include "trpo_ros/sim/training_parameters.h"
 
 namespace trpo_ros {
 
 /// Parameters of the learner, read once at start (private namespace; the config/*.yaml
-/// files document each knob).
-struct LearnerSettings {
+/// files document each knob). The training knobs (~iterations, ~total_steps, ~policy/...,
+/// ~batch_steps, ~vine/..., ~gamma, ~trpo/..., ~value_function/...) are the base
+/// TrainingParameters, read through forEachTrainingParameter (training_parameters.h);
+/// the others say how this node runs.
+struct LearnerSettings : TrainingParameters {
+  /// ~policy/hidden_sizes defaults to [64, 64] here (TrainingParameters': [], linear).
+  LearnerSettings() { policy.hidden_sizes = {64, 64}; }
+
   std::string task = "cartpole";     ///< ~task: one of taskNames()
   std::string model_directory;       ///< ~model_directory: folder of urdf/<robot>.xml (required)
   std::string mode = "single_path";  ///< ~mode: "single_path" or "vine"
   int seed = 0;                      ///< ~seed: policy and value initialisation, FVP subsamples
   bool auto_train = false;           ///< ~auto: train ~iterations by itself, then shut down
-  int iterations = 0;                ///< ~iterations: total; 0 = ceil(~total_steps / steps per iteration)
-  double total_steps = 1e6;          ///< ~total_steps: budget in environment steps when ~iterations is 0
   std::string output;                ///< ~output: folder of progress.csv, policy and checkpoint ("": none)
   double timeout = 60.0;             ///< ~timeout: seconds without any batch before an iteration fails
   /// ~workers: rollout workers expected (train.launch sets it), over which the first
   /// request is split; 0: the workers registered on the topic.
   int workers = 0;
-
-  // Policy (~policy/...).
-  std::vector<int> hidden_sizes = {64, 64};  ///< ~policy/hidden_sizes: tanh layers; [] = linear
-  double initial_log_std = 0.0;              ///< ~policy/initial_log_std
-  double output_scale = 0.01;                ///< ~policy/output_scale: initial output-layer row norm
-  double observation_clip = 5.0;             ///< ~policy/observation_clip: normaliser clip
-
-  // Single path.
-  int batch_steps = 25000;         ///< ~batch_steps: environment steps per iteration
-  int max_request_steps = 50000;   ///< ~max_request_steps: most steps asked of one worker at once
-
-  // Vine (~vine/..., paper Table 2).
-  int vine_trunks = 16;             ///< ~vine/trunks: trunk rollouts per iteration
-  int vine_trunk_length = 1000;     ///< ~vine/trunk_length: environment steps per trunk
-  int vine_q_values = 2500;         ///< ~vine/q_values: rollout-set states x K per iteration
-  int vine_actions_per_state = 4;   ///< ~vine/actions_per_state: K (discrete: number of actions)
-  int vine_rollout_length = 100;    ///< ~vine/rollout_length: environment steps per branch
-
-  TrainerSettings trainer;  ///< ~gamma, ~gae_lambda, ~trpo/..., ~value_function/...
+  int max_request_steps = 50000;     ///< ~max_request_steps: most steps asked of one worker at once
 };
 
 /// The learner node.

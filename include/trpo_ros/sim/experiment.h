@@ -28,7 +28,6 @@
 /// evaluations start from the same states.
 
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,42 +39,36 @@
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/samplers.h"
+#include "trpo_ros/sim/training_parameters.h"
 
 namespace trpo_ros {
 
-/// Everything one run needs. Field names follow the learner's parameters (config/*.yaml);
-/// setExperimentParameter() sets them by those names.
-struct ExperimentSettings {
+/// Everything one run needs: the learner's training knobs (training_parameters.h, set by
+/// their names with setExperimentParameter()) and the run's own settings. Of the knobs,
+/// trainer.trpo.step_rule is set from the algorithm, vine.gamma and vine.seed from
+/// trainer.gamma and seed, and policy's distribution and sizes from the task.
+struct ExperimentSettings : TrainingParameters {
   std::string task = "cartpole";         ///< one of taskNames()
   std::string algorithm = "single_path"; ///< one of experimentAlgorithms()
   std::uint64_t seed = 0;                ///< policy initialisation, sampling, search
   std::string model_directory;           ///< folder of the MuJoCo models (urdf/)
-  int iterations = 0;                    ///< > 0: this many iterations; 0: until total_steps
-  double total_steps = 1e6;              ///< env-step budget when iterations == 0
   int eval_episodes = 3;                 ///< mean-action evaluation episodes per evaluation
   int eval_every = 1;                    ///< evaluate every this many iterations and at the end
-  /// Hidden sizes, initial log-std, output scale, observation clip (the sizes and the
-  /// distribution are taken from the task).
-  PolicyArchitecture policy;
-  TrainerSettings trainer;      ///< TRPO variants; trpo.step_rule is set from the algorithm
-  int batch_steps = 25000;      ///< single-path environment steps per iteration
-  VineSettings vine;            ///< vine sizes; gamma and seeds are set from the run
-  CemSettings cem;              ///< cem only
-  CmaEsSettings cma_es;         ///< cma_es only
+  CemSettings cem;                       ///< cem only
+  CmaEsSettings cma_es;                  ///< cma_es only
 };
 
 /// The algorithm names: single_path, vine, natural_gradient, empirical_fisher, max_kl,
 /// cem, cma_es.
 const std::vector<std::string>& experimentAlgorithms();
 
-/// Sets one setting by the learner's parameter name ("batch_steps", "gamma",
-/// "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...; config/<task>.yaml
-/// flattened with '/') or by a derivative-free name ("cem/population",
+/// Sets one setting by the learner's parameter name (a name of forEachTrainingParameter:
+/// "batch_steps", "gamma", "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...;
+/// config/<task>.yaml flattened with '/') or by a derivative-free name ("cem/population",
 /// "cem/elite_fraction", "cem/initial_std", "cem/extra_std", "cem/extra_std_generations",
 /// "cma_es/population", "cma_es/initial_sigma"). Values are text as in YAML: numbers,
-/// true/false, lists "[64, 64]". The learner's transport keys (timeout,
-/// max_request_steps, workers, output, auto, mode, task, seed, model_directory) are
-/// accepted and ignored: a run sets them itself.
+/// true/false, lists "[64, 64]". "trpo/step_rule" and the learner's transport keys
+/// (transportParameterNames()) are accepted and ignored: a run sets them itself.
 /// @throws std::invalid_argument naming the key for an unknown key or a bad value.
 void setExperimentParameter(const std::string& key, const std::string& value,
                             ExperimentSettings* settings);

@@ -1,0 +1,12 @@
+#include "trpo_ros/sim/training_parameters.h"
+
+namespace trpo_ros {
+
+const std::vector<std::string>& transportParameterNames() {
+  static const std::vector<std::string> names = {
+      "timeout", "max_request_steps", "workers", "output", "auto",
+      "mode",    "task",              "seed",    "model_directory"};
+  return names;
+}
+
+}  // namespace trpo_ros
