@@ -165,8 +165,10 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
 
 
 def evaluate(task, policy, episodes, log_path):
-    """Mean-action episodes of a trained policy, run through the simulator node."""
+    """Mean-action episodes of a trained policy, run through the simulator node. As fast
+    as possible: deploy.launch runs in lockstep, so the returns do not depend on speed."""
     print(f"evaluating {pathlib.Path(policy).name} for {episodes} episodes in the simulator node ...",
           flush=True)
     with open(log_path, "w") as log:
-        return deploy(task, policy, private_master_env(), log, episodes=episodes)
+        return deploy(task, policy, private_master_env(), log, episodes=episodes,
+                      realtime_factor=0.0)
