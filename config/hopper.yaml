@@ -1,11 +1,13 @@
 # Default training parameters of task hopper.
 # The task follows Gymnasium's Hopper-v4 (config/tasks.md), so results compare with
 # published numbers (../shared/reference/trpo-implementations.md, section 3). Defaults:
-# RL-Zoo's TRPO settings for Hopper (64-64 tanh, 2048 steps per iteration, gamma 0.99,
-# lambda 0.95, max KL 0.01, damping 0.1, 15 CG iterations, normalised observations):
-# measured in-process (seed 1, 1M steps) they reached training returns of 2000-3400
-# after 500k steps, where 25000-step batches (modular_rl's battery) learn far slower
-# per step. The vine knobs are the paper's Table 2 column of the same robot.
+# RL-Zoo's TRPO settings for Hopper (64-64 tanh, 2048 steps per iteration, max KL 0.01,
+# damping 0.1, 15 CG iterations, normalised observations), except the discount and GAE
+# lambda: gamma 0.995 and lambda 0.97 as in modular_rl's battery (the paper authors' own
+# code) instead of RL-Zoo's 0.99 and 0.95. Measured in-process (trpo_experiment, 1M steps,
+# docs/results.md): with 0.99/0.95, 2 of seeds 0-5 settled on a poor gait (evaluation
+# 1653 and 2087); with 0.995/0.97 every seed learned the fast gait (3439 to 3721). The
+# vine knobs are the paper's Table 2 column of the same robot.
 # train.launch loads this file into the learner's and each rollout node's private
 # namespace; the task and mode come from train.launch's args. Every knob is below.
 # Units: steps are environment steps (frame_skip MuJoCo steps each).
@@ -35,8 +37,8 @@ vine:
   rollout_length: 100      # environment steps per branch (discounted return = Q estimate)
 
 # --- Returns and advantages ------------------------------------------------------------
-gamma: 0.99                # discount (paper: 0.99); also the vine branch discount
-gae_lambda: 0.95           # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
+gamma: 0.995               # discount (paper: 0.99; modular_rl: 0.995, measured more robust here); also the vine branch discount
+gae_lambda: 0.97           # GAE lambda for single-path advantages (1: Monte Carlo returns - V; modular_rl: 0.97)
 standardize_advantages: true  # advantages -> mean 0, std 1 before the step
 normalize_observations: true  # running mean/std normaliser, saved with the policy
 

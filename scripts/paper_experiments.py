@@ -84,24 +84,26 @@ EXPERIMENTS = {
     # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 15k steps per
     # single-path iteration and 40 iterations (paper 1M x 200); vine 4 x 1000 trunk steps
     # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes;
-    # natural gradient at steps 1/3 and 1 (hopper), 1 (walker): on the swimmer, step 1
-    # gives about TRPO's KL of 0.01 per iteration (the KL grows as the step squared).
+    # the natural gradient swept over steps 1/9 to 3 (on the swimmer, step 1 gives about
+    # TRPO's KL of 0.01 per iteration; the KL grows as the step squared).
     "hopper_paper": dict(
-        task="hopper_paper", config="hopper_paper.yaml", seeds=3, iterations=40,
+        task="hopper_paper", config="hopper_paper.yaml", seeds=5, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-1, 0))
+        + natural_gradient_sweep(steps_of_three(-2, 1))
         + [("cem", "cem", {"cem/population": 20})]),
     # d. Vine against single path on the standard hopper at equal simulator steps
-    # (1M, vine branches counted), config/hopper.yaml as is.
+    # (1M, vine branches counted), config/hopper.yaml with the discount and GAE lambda it
+    # had when these runs were made (session 2; the default is now 0.995 / 0.97).
     "hopper": dict(
-        task="hopper", config="hopper.yaml", seeds=3, steps=1e6, params={},
+        task="hopper", config="hopper.yaml", seeds=3, steps=1e6,
+        params={"gamma": 0.99, "gae_lambda": 0.95},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]),
     "walker2d_paper": dict(
-        task="walker2d_paper", config="walker2d_paper.yaml", seeds=3, iterations=40,
+        task="walker2d_paper", config="walker2d_paper.yaml", seeds=5, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep([1.0])
+        + natural_gradient_sweep(steps_of_three(-2, 1))
         + [("cem", "cem", {"cem/population": 20})]),
 }
 
