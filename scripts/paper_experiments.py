@@ -47,7 +47,7 @@ import rosrun  # noqa: E402  (read_csv)
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOCS_RUNS = ROOT / "docs" / "runs" / "paper"
 LOGS = ROOT / "runs" / "paper"
-FINAL_ITERATIONS = 5  # iterations averaged per seed for the final return
+FINAL_ITERATIONS = 5  # evaluations averaged per seed for the final return (default)
 
 # Natural-gradient fixed steps (1/lambda of eq. 17), factors of three.
 def steps_of_three(low, high):
@@ -105,6 +105,20 @@ EXPERIMENTS = {
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
         + natural_gradient_sweep(steps_of_three(-2, 1))
         + [("cem", "cem", {"cem/population": 20})]),
+    # e. Not in the paper: the discount and GAE lambda of config/hopper.yaml and
+    # config/walker2d.yaml, RL-Zoo's 0.99 / 0.95 against modular_rl's 0.995 / 0.97, 1M
+    # steps. Evaluated every 50 iterations and at the end over 5 episodes; the final
+    # return is the end's, the metric `./trpo train` reports.
+    "hopper_discount": dict(
+        task="hopper", config="hopper.yaml", seeds=12, steps=1e6, params={},
+        eval_every=50, eval_episodes=5, final_evaluations=1,
+        runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}, 6),
+              ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
+    "walker2d_discount": dict(
+        task="walker2d", config="walker2d.yaml", seeds=3, steps=1e6, params={},
+        eval_every=50, eval_episodes=5, final_evaluations=1,
+        runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}),
+              ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
 }
 
 
@@ -150,6 +164,9 @@ def commands(name, spec, binary):
                 cmd += ["--iterations", str(spec["iterations"])]
             else:
                 cmd += ["--steps", str(int(spec["steps"]))]
+            for option in ("eval_every", "eval_episodes"):
+                if option in spec:
+                    cmd += ["--" + option.replace("_", "-"), str(spec[option])]
             for key, value in sorted(run_params.items()):
                 cmd += ["--param", f"{key}={text(value)}"]
             out.append((folder, cmd))
@@ -198,8 +215,14 @@ def load(folder):
              float(r["mean_return"])) for r in rows]
 
 
-def final(values):
-    return statistics.fmean(values[-FINAL_ITERATIONS:])
+def evaluated(values):
+    """The values of the iterations that evaluated (the others are NaN, see --eval-every)."""
+    return [v for v in values if not math.isnan(v)]
+
+
+def final(values, count=FINAL_ITERATIONS):
+    values = evaluated(values)
+    return statistics.fmean(values[-count:]) if values else math.nan
 
 
 def summarize(name, spec):
@@ -223,7 +246,7 @@ def best_natural_gradient(curves):
     def score(label):
         runs = sweep[label]
         return (round(statistics.fmean(final([p[2] for p in r]) for r in runs), 1),
-                statistics.fmean(p[2] for r in runs for p in r))
+                statistics.fmean(evaluated([p[2] for r in runs for p in r])))
     return max(sweep, key=score)
 
 
@@ -233,8 +256,9 @@ def table(name, spec, curves, best):
           "final training return |")
     print("|---|---|---|---|---|---|")
     for label, runs in curves.items():
-        evals = [final([p[2] for p in r]) for r in runs]
-        trains = [final([p[3] for p in r if not math.isnan(p[3])] or [math.nan]) for r in runs]
+        evals = [final([p[2] for p in r], spec.get("final_evaluations", FINAL_ITERATIONS))
+                 for r in runs]
+        trains = [final([p[3] for p in r]) for r in runs]
         em, es = plot_runs.mean_std(evals)
         tm, ts = plot_runs.mean_std(trains)
         steps = statistics.fmean(r[-1][1] for r in runs)
@@ -252,10 +276,11 @@ def plot(name, spec, curves, best):
         if label.startswith("natural_gradient-") and label != best:
             continue
         shown = label.replace("natural_gradient-", "natural gradient, step ").replace("_", " ")
-        # Against iterations: every seed has the same iterations.
+        # Against iterations: every seed has the same iterations and evaluation schedule.
         n = min(len(r) for r in runs)
-        its = list(range(1, n + 1))
-        cols = [[r[i][2] for r in runs] for i in range(n)]
+        rows = [i for i in range(n) if not any(math.isnan(r[i][2]) for r in runs)]
+        its = [i + 1 for i in rows]
+        cols = [[r[i][2] for r in runs] for i in rows]
         mean = [plot_runs.mean_std(c)[0] for c in cols]
         std = [plot_runs.mean_std(c)[1] for c in cols]
         line, = by_iteration.plot(its, mean, label=f"{shown} ({len(runs)})")
@@ -265,7 +290,8 @@ def plot(name, spec, curves, best):
         # Against env steps: a common grid up to the shortest run.
         end = min(r[-1][1] for r in runs)
         grid = [end * i / 100 for i in range(101)]
-        per_seed = [plot_runs.interpolate([(p[1], p[2]) for p in r], grid) for r in runs]
+        per_seed = [plot_runs.interpolate([(p[1], p[2]) for p in r if not math.isnan(p[2])], grid)
+                    for r in runs]
         xs, ms, lo, hi = [], [], [], []
         for x, col in zip(grid, zip(*per_seed)):
             if all(v is not None for v in col):
