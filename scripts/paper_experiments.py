@@ -71,16 +71,15 @@ EXPERIMENTS = {
            ("cem", "cem", {}), ("cma_es", "cma_es", {})]),
     # b. Swimmer (paper variant, 30 hidden units). Reduced: 10k steps per single-path
     # iteration (paper 50k); vine 8 x 1000 trunk steps and 250 Q-values of 50 steps
-    # (paper 16 x 1000, 500); CEM / CMA-ES populations of 20 episodes (20k steps); the
-    # natural-gradient sweep and the empirical FIM on 3 seeds.
+    # (paper 16 x 1000, 500); CEM / CMA-ES populations of 20 episodes (20k steps).
     "swimmer_paper": dict(
         task="swimmer_paper", config="swimmer_paper.yaml", seeds=5, iterations=50,
         params={"batch_steps": 10000, "vine/trunks": 8, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {}),
               ("cem", "cem", {"cem/population": 20}),
               ("cma_es", "cma_es", {"cma_es/population": 20})]
-        + natural_gradient_sweep(steps_of_three(-3, 1), seeds=3)
-        + [("empirical_fisher", "empirical_fisher", {}, 3)]),
+        + natural_gradient_sweep(steps_of_three(-3, 1))
+        + [("empirical_fisher", "empirical_fisher", {})]),
     # c. Hopper and walker (paper variants, 50 hidden units). Reduced: 15k steps per
     # single-path iteration and 40 iterations (paper 1M x 200); vine 4 x 1000 trunk steps
     # and 250 Q-values of 100 steps (paper 16 x 1000, 2500); CEM population 20 episodes;
