@@ -26,6 +26,11 @@ ObservationNormalizer::ObservationNormalizer(int size, double clip) : clip_(clip
   refreshScale();
 }
 
+void ObservationNormalizer::refreshStd() {
+  std_ = (m2_ / count_).cwiseSqrt();
+  refreshScale();
+}
+
 void ObservationNormalizer::refreshScale() {
   inv_scale_ = (std_.array() + kStdEpsilon).inverse().matrix();
 }
@@ -48,8 +53,7 @@ void ObservationNormalizer::update(const Eigen::Ref<const Eigen::MatrixXd>& batc
   mean_ += delta * (n_b / n);
   m2_ += m2_b + delta.cwiseAbs2() * (count_ * n_b / n);
   count_ = n;
-  std_ = (m2_ / count_).cwiseSqrt();
-  refreshScale();
+  refreshStd();
 }
 
 void ObservationNormalizer::normalize(const Eigen::Ref<const Eigen::VectorXd>& raw,
@@ -105,6 +109,38 @@ void ObservationNormalizer::setState(const NormalizerState& state) {
   clip_ = state.clip;
   m2_ = std_.cwiseAbs2() * count_;
   refreshScale();
+}
+
+void ObservationNormalizer::setMoments(double count, const Eigen::Ref<const Eigen::VectorXd>& mean,
+                                       const Eigen::Ref<const Eigen::VectorXd>& m2) {
+  if (mean.size() != size() || m2.size() != size()) {
+    throw std::invalid_argument("ObservationNormalizer::setMoments: mean and m2 need " +
+                                std::to_string(size()) + " entries, got " +
+                                std::to_string(mean.size()) + " and " +
+                                std::to_string(m2.size()));
+  }
+  if (!std::isfinite(count) || count < 0.0) {
+    throw std::invalid_argument(
+        "ObservationNormalizer::setMoments: count must be finite and >= 0, got " +
+        std::to_string(count));
+  }
+  if (!mean.allFinite() || !m2.allFinite() || (m2.array() < 0.0).any()) {
+    throw std::invalid_argument(
+        "ObservationNormalizer::setMoments: mean and m2 must be finite, m2 non-negative");
+  }
+  if (count == 0.0 && ((mean.array() != 0.0).any() || (m2.array() != 0.0).any())) {
+    throw std::invalid_argument(
+        "ObservationNormalizer::setMoments: count 0 (no data) needs zero mean and m2");
+  }
+  mean_ = mean;
+  m2_ = m2;
+  count_ = count;
+  if (count_ == 0.0) {
+    std_.setOnes();
+    refreshScale();
+  } else {
+    refreshStd();
+  }
 }
 
 }  // namespace trpo_ros

@@ -55,21 +55,6 @@ void checkShape(std::size_t index, const char* what, const Eigen::MatrixXd& m, E
   if (!m.allFinite()) batchError(index, std::string(what) + " has a non-finite entry");
 }
 
-/// Chan et al.'s parallel merge of a batch (rows x N) into running moments; the
-/// formula ObservationNormalizer::update uses, kept here with the exact m2.
-void mergeMoments(const Eigen::Ref<const Eigen::MatrixXd>& batch, double* count,
-                  Eigen::VectorXd* mean, Eigen::VectorXd* m2) {
-  if (batch.cols() == 0) return;
-  const double n_b = static_cast<double>(batch.cols());
-  const Eigen::VectorXd mean_b = batch.rowwise().mean();
-  const Eigen::VectorXd m2_b = (batch.colwise() - mean_b).rowwise().squaredNorm();
-  const double n = *count + n_b;
-  const Eigen::VectorXd delta = mean_b - *mean;
-  *mean += delta * (n_b / n);
-  *m2 += m2_b + delta.cwiseAbs2() * (*count * n_b / n);
-  *count = n;
-}
-
 void writeArchitecture(const PolicyArchitecture& a, BinaryWriter* w) {
   w->string(a.distribution);
   w->u32(static_cast<std::uint32_t>(a.observation_size));
@@ -112,15 +97,6 @@ bool sameArchitecture(const PolicyArchitecture& a, const PolicyArchitecture& b) 
          a.observation_clip == b.observation_clip;
 }
 
-/// What a fresh ObservationNormalizer holds: the identity, clipped.
-NormalizerState initialNormalizerState(const PolicyArchitecture& a) {
-  NormalizerState state;
-  state.mean.setZero(a.observation_size);
-  state.std.setOnes(a.observation_size);
-  state.clip = a.observation_clip;
-  return state;
-}
-
 /// True when every state's K branch actions are the K actions 0..K-1 of a categorical
 /// policy, each once: the case of the paper's eq. 15.
 bool enumeratesAllActions(const Eigen::MatrixXd& actions, int k) {
@@ -151,8 +127,6 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
       !(settings.gae_lambda >= 0.0 && settings.gae_lambda <= 1.0)) {
     throw std::invalid_argument("TrainerSettings: gamma and gae_lambda must be in [0, 1]");
   }
-  observation_mean_.setZero(architecture.observation_size);
-  observation_m2_.setZero(architecture.observation_size);
 }
 
 void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const {
@@ -210,20 +184,11 @@ void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vi
 }
 
 void Trainer::mergeObservationStatistics(const std::vector<ExperienceBatch>& batches) {
-  // Trunk paths only: vine states are drawn from them and would count twice.
+  // Trunk paths only: vine states are drawn from them and would count twice. An empty
+  // batch may have any number of rows (checkBatches), so it is skipped, not merged.
   for (const ExperienceBatch& b : batches) {
-    mergeMoments(b.paths.observations, &observation_count_, &observation_mean_, &observation_m2_);
+    if (b.paths.numSteps() > 0) policy_.normalizer().update(b.paths.observations);
   }
-}
-
-void Trainer::applyObservationStatistics() {
-  if (observation_count_ == 0.0) return;  // no data yet: keep the initial identity
-  NormalizerState state;
-  state.mean = observation_mean_;
-  state.std = (observation_m2_ / observation_count_).cwiseSqrt();
-  state.count = observation_count_;
-  state.clip = architecture_.observation_clip;
-  policy_.normalizer().setState(state);
 }
 
 IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
@@ -232,18 +197,13 @@ IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
   checkBatches(batches, &vine);
   // The checks above catch bad data; should anything later still throw (say, settings
   // trpoUpdate rejects), the trainer is put back as it was.
-  const double count = observation_count_;
-  const Eigen::VectorXd mean = observation_mean_, m2 = observation_m2_;
-  const NormalizerState normalizer = policy_.normalizer().state();
+  const ObservationNormalizer normalizer = policy_.normalizer();
   const Eigen::VectorXd theta = policy_.theta();
   const ValueFunctionState value_function = value_function_.state();
   try {
     return step(batches, vine, start);
   } catch (...) {
-    observation_count_ = count;
-    observation_mean_ = mean;
-    observation_m2_ = m2;
-    policy_.normalizer().setState(normalizer);
+    policy_.normalizer() = normalizer;
     policy_.setTheta(theta);
     value_function_.setState(value_function);
     throw;
@@ -261,10 +221,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   result.mean_return = result.episodes > 0 ? result.mean_return / result.episodes
                                            : std::numeric_limits<double>::quiet_NaN();
 
-  if (settings_.normalize_observations) {
-    mergeObservationStatistics(batches);
-    applyObservationStatistics();
-  }
+  if (settings_.normalize_observations) mergeObservationStatistics(batches);
   const ObservationNormalizer& normalizer = policy_.normalizer();
 
   // The surrogate batch: every batch's states, normalised, in batch order.
@@ -372,9 +329,12 @@ void Trainer::saveCheckpoint(const std::string& path) const {
   w.u64(iteration_);
   w.u64(env_steps_);
   w.f64Array(policy_.theta());
-  w.f64(observation_count_);
-  w.f64Array(observation_mean_);
-  w.f64Array(observation_m2_);
+  // The normaliser's exact moments, not its NormalizerState: resuming continues the
+  // running statistics bit for bit.
+  const ObservationNormalizer& normalizer = policy_.normalizer();
+  w.f64(normalizer.count());
+  w.f64Array(normalizer.mean());
+  w.f64Array(normalizer.m2());
   const ValueFunctionState& v = value_function_.state();
   w.u32(static_cast<std::uint32_t>(settings_.value_function.hidden_sizes.size()));
   for (int h : settings_.value_function.hidden_sizes) w.u32(static_cast<std::uint32_t>(h));
@@ -436,20 +396,12 @@ void Trainer::loadCheckpoint(const std::string& path) {
   r.checkCrc();
   r.expectEnd();
 
-  const Eigen::Index o = architecture_.observation_size;
-  if (mean.size() != o || m2.size() != o) {
-    r.fail("observation moments have " + std::to_string(mean.size()) + " and " +
-           std::to_string(m2.size()) + " entries, expected " + std::to_string(o));
-  }
-  if (!std::isfinite(count) || count < 0.0 || !mean.allFinite() || !m2.allFinite() ||
-      (m2.array() < 0.0).any()) {
-    r.fail("observation moments must be finite, count and m2 non-negative");
-  }
   // Build the new state aside, so that any rejection leaves *this unchanged.
   StochasticPolicy policy = policy_;
   ValueFunction value_function = value_function_;
   try {
     policy.setTheta(theta);
+    policy.normalizer().setMoments(count, mean, m2);
     value_function.setState(v);
   } catch (const std::invalid_argument& e) {
     r.fail(e.what());
@@ -460,14 +412,6 @@ void Trainer::loadCheckpoint(const std::string& path) {
   policy_version_ = policy_version;
   iteration_ = iteration;
   env_steps_ = env_steps;
-  observation_count_ = count;
-  observation_mean_ = mean;
-  observation_m2_ = m2;
-  if (observation_count_ == 0.0) {
-    policy_.normalizer().setState(initialNormalizerState(architecture_));
-  } else {
-    applyObservationStatistics();
-  }
 }
 
 }  // namespace trpo_ros

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -79,6 +80,76 @@ TEST(ObservationNormalizer, StateRoundTripsAndContinuesTheRunningStatistics) {
   b.update(data.rightCols(200));
   EXPECT_LT((a.mean() - b.mean()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((a.stddev() - b.stddev()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(ObservationNormalizer, SetMomentsContinuesTheRunningStatisticsBitForBit) {
+  const Eigen::MatrixXd data = randomMatrix(4, 300, 3, 3.0);
+  ObservationNormalizer a(4, 2.5);
+  a.update(data.leftCols(120));
+  ObservationNormalizer b(4, 2.5);
+  b.setMoments(a.count(), a.mean(), a.m2());
+  // operator== on doubles: exact equality, no tolerance.
+  EXPECT_EQ(b.count(), a.count());
+  EXPECT_EQ(b.mean(), a.mean());
+  EXPECT_EQ(b.m2(), a.m2());
+  EXPECT_EQ(b.stddev(), a.stddev());
+  ObservationNormalizer via_state(4, 2.5);  // the policy-file route: M2 rounded through std
+  via_state.setState(a.state());
+
+  a.update(data.rightCols(180));
+  b.update(data.rightCols(180));
+  via_state.update(data.rightCols(180));
+  EXPECT_EQ(b.count(), a.count());
+  EXPECT_EQ(b.mean(), a.mean());
+  EXPECT_EQ(b.m2(), a.m2());
+  EXPECT_EQ(b.stddev(), a.stddev());
+  Eigen::MatrixXd out_a, out_b;
+  a.normalizeBatch(data, &out_a);
+  b.normalizeBatch(data, &out_b);
+  EXPECT_EQ(out_b, out_a);
+  // What setMoments is for: after setState the same update differs in the last bits.
+  EXPECT_NE(via_state.m2(), a.m2());
+
+  // Count 0 is a normaliser without data: the clipped identity again.
+  b.setMoments(0.0, Eigen::VectorXd::Zero(4), Eigen::VectorXd::Zero(4));
+  EXPECT_EQ(b.count(), 0.0);
+  EXPECT_EQ(b.stddev(), Eigen::VectorXd::Ones(4));
+  EXPECT_EQ(b.clip(), 2.5);
+  Eigen::VectorXd raw(4), out;
+  raw << 0.5, -1.0, 2.0, 9.0;
+  b.normalize(raw, &out);
+  EXPECT_NEAR(out(1), -1.0, 1e-7);
+  EXPECT_EQ(out(3), 2.5);
+}
+
+void expectSetMomentsThrows(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2,
+                            const std::string& fragment) {
+  ObservationNormalizer normalizer(2);
+  normalizer.update(randomMatrix(2, 10, 4));
+  const ObservationNormalizer before = normalizer;
+  try {
+    normalizer.setMoments(count, mean, m2);
+    ADD_FAILURE() << "accepted moments that should fail with '" << fragment << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(normalizer.count(), before.count());
+  EXPECT_EQ(normalizer.mean(), before.mean());
+  EXPECT_EQ(normalizer.m2(), before.m2());
+  EXPECT_EQ(normalizer.stddev(), before.stddev());
+}
+
+TEST(ObservationNormalizer, SetMomentsRejectsBadMomentsAndStaysUnchanged) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(2), zeros = Eigen::VectorXd::Zero(2);
+  expectSetMomentsThrows(5.0, Eigen::VectorXd::Ones(3), ones, "need 2 entries, got 3 and 2");
+  expectSetMomentsThrows(5.0, ones, Eigen::VectorXd::Ones(1), "need 2 entries, got 2 and 1");
+  expectSetMomentsThrows(-1.0, ones, ones, "count must be finite and >= 0");
+  expectSetMomentsThrows(nan, ones, ones, "count must be finite and >= 0");
+  expectSetMomentsThrows(5.0, Eigen::Vector2d(0.0, nan), ones, "must be finite");
+  expectSetMomentsThrows(5.0, ones, Eigen::Vector2d(1.0, -0.5), "m2 non-negative");
+  expectSetMomentsThrows(0.0, ones, zeros, "count 0 (no data) needs zero mean and m2");
+  expectSetMomentsThrows(0.0, zeros, ones, "count 0 (no data) needs zero mean and m2");
 }
 
 TEST(ObservationNormalizer, RejectsBadInput) {

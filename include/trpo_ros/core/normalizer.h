@@ -7,7 +7,9 @@
 
 namespace trpo_ros {
 
-/// Everything a policy file needs to restore a normaliser exactly.
+/// What a policy file stores of a normaliser: enough to normalise exactly as it did.
+/// Continuing its running statistics bit for bit needs the moments instead (m2(),
+/// setMoments()), as trainer checkpoints do.
 struct NormalizerState {
   Eigen::VectorXd mean;  ///< per observation dimension
   Eigen::VectorXd std;   ///< population standard deviation per dimension (>= 0)
@@ -27,6 +29,9 @@ class ObservationNormalizer {
   const Eigen::VectorXd& mean() const { return mean_; }
   /// Population standard deviation; ones before any data (unless set by setState).
   const Eigen::VectorXd& stddev() const { return std_; }
+  /// Sum of squared deviations from the mean per dimension (M2 = count stddev^2); exact
+  /// after update() and setMoments(), rounded from std after setState().
+  const Eigen::VectorXd& m2() const { return m2_; }
 
   /// Merges a batch (size() x N) into the running statistics with the parallel
   /// Welford update (Chan et al.): with delta = mean_b - mean_a, n = n_a + n_b,
@@ -41,10 +46,21 @@ class ObservationNormalizer {
   void normalizeBatch(const Eigen::Ref<const Eigen::MatrixXd>& raw, Eigen::MatrixXd* out) const;
 
   NormalizerState state() const;
+  /// Sets mean, std, count and clip; M2 becomes count std^2 (rounded, see setMoments).
   /// @throws std::invalid_argument on a size mismatch, negative std or count, clip <= 0.
   void setState(const NormalizerState& state);
 
+  /// Restores the running moments exactly, as read from count(), mean() and m2(): later
+  /// update() calls give the same bits as on the normaliser they were read from. std
+  /// becomes sqrt(m2 / count); count 0 (no data) needs zero mean and m2 and gives the
+  /// initial identity. clip() is kept.
+  /// @throws std::invalid_argument on a size mismatch, a non-finite entry, a negative
+  ///         count or m2 entry, or count 0 with a nonzero mean or m2.
+  void setMoments(double count, const Eigen::Ref<const Eigen::VectorXd>& mean,
+                  const Eigen::Ref<const Eigen::VectorXd>& m2);
+
  private:
+  void refreshStd();    ///< std_ = sqrt(m2_ / count_), then refreshScale()
   void refreshScale();  ///< inv_scale_ from std_
 
   Eigen::VectorXd mean_;

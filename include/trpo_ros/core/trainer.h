@@ -5,9 +5,9 @@
 ///
 /// One update(batches), all batches sampled by the current policy version:
 ///  1. Observation statistics: the batches' raw path observations are merged into the
-///     running mean and std (parallel Welford), and the policy's normaliser is set to
-///     them. This happens BEFORE the step, so the step is taken on observations
-///     normalised exactly as the new policy will normalise them when it samples: the
+///     policy's normaliser (ObservationNormalizer::update, parallel Welford). This
+///     happens BEFORE the step, so the step is taken on observations normalised
+///     exactly as the new policy will normalise them when it samples: the
 ///     policy published after update() is (theta_new, normaliser_new), and the KL bound
 ///     holds between it and (theta_old, normaliser_new). The behaviour policy was
 ///     (theta_old, normaliser_old); IterationResult::behaviour_kl reports how far the
@@ -111,7 +111,6 @@ class Trainer {
   IterationResult step(const std::vector<ExperienceBatch>& batches, bool vine,
                        std::chrono::steady_clock::time_point start);
   void mergeObservationStatistics(const std::vector<ExperienceBatch>& batches);
-  void applyObservationStatistics();
 
   PolicyArchitecture architecture_;
   TrainerSettings settings_;
@@ -124,12 +123,6 @@ class Trainer {
   // Buffers of trpoUpdate, reused: batches have the same size every iteration. A cache
   // only, not part of a checkpoint.
   TrpoWorkspace trpo_workspace_;
-  // Exact running moments of the raw observations. NormalizerState carries std, not
-  // the sum of squared deviations, so the normaliser cannot be restored bit-exactly
-  // from it; the trainer keeps the moments and sets the normaliser from them.
-  double observation_count_ = 0.0;
-  Eigen::VectorXd observation_mean_;
-  Eigen::VectorXd observation_m2_;
 };
 
 }  // namespace trpo_ros
