@@ -110,12 +110,12 @@ EXPERIMENTS = {
     # return is the end's, the metric `./trpo train` reports.
     "hopper_discount": dict(
         task="hopper", config="hopper.yaml", seeds=12, steps=1e6, params={},
-        eval_every=50, eval_episodes=5, final_evaluations=1,
+        title="discount and GAE lambda", eval_every=50, eval_episodes=5, final_evaluations=1,
         runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}, 6),
               ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
     "walker2d_discount": dict(
         task="walker2d", config="walker2d.yaml", seeds=3, steps=1e6, params={},
-        eval_every=50, eval_episodes=5, final_evaluations=1,
+        title="discount and GAE lambda", eval_every=50, eval_episodes=5, final_evaluations=1,
         runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}),
               ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
 }
@@ -304,7 +304,8 @@ def plot(name, spec, curves, best):
         ax.grid(alpha=0.3)
     by_steps.set_xscale("log")
     by_iteration.legend(fontsize=8)
-    fig.suptitle(f"{spec['task']}: mean over seeds, band one std (cf. the paper's Figure 4)")
+    about = spec.get("title", "cf. the paper's Figure 4")
+    fig.suptitle(f"{spec['task']}: {about}, mean over seeds, band one std")
     fig.tight_layout()
     out = ROOT / "docs" / f"paper_{name}.png"
     fig.savefig(out)
