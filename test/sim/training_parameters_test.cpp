@@ -150,7 +150,8 @@ TEST(TrainingParameters, ExperimentAcceptsEveryConfigValue) {
   EXPECT_EQ(hopper.batch_steps, 2048);
   EXPECT_EQ(hopper.vine.num_trunks, 16);
   EXPECT_EQ(hopper.vine.q_values_per_batch, 2500);
-  EXPECT_EQ(hopper.trainer.gae_lambda, 0.95);
+  EXPECT_EQ(hopper.trainer.gamma, 0.995);
+  EXPECT_EQ(hopper.trainer.gae_lambda, 0.97);
   EXPECT_TRUE(hopper.trainer.standardize_advantages);
   EXPECT_EQ(hopper.trainer.trpo.cg_iterations, 15);
   EXPECT_EQ(hopper.trainer.trpo.fvp_subsample, 1.0);
