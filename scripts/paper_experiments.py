@@ -98,12 +98,15 @@ EXPERIMENTS = {
         task="hopper", config="hopper.yaml", seeds=3, steps=1e6,
         params={"gamma": 0.99, "gae_lambda": 0.95},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]),
+    # Not in the paper: single path with a KL bound of 0.1, about the KL per iteration of
+    # the natural gradient's step 3 there (median 0.085), for a comparison at equal speed.
     "walker2d_paper": dict(
         task="walker2d_paper", config="walker2d_paper.yaml", seeds=5, iterations=40,
         params={"batch_steps": 15000, "vine/trunks": 4, "vine/q_values": 250},
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
         + natural_gradient_sweep(steps_of_three(-2, 1))
-        + [("cem", "cem", {"cem/population": 20})]),
+        + [("cem", "cem", {"cem/population": 20}),
+           ("single_path-max_kl0.1", "single_path", {"trpo/max_kl": 0.1})]),
     # e. Not in the paper: the discount and GAE lambda of config/hopper.yaml and
     # config/walker2d.yaml, RL-Zoo's 0.99 / 0.95 against modular_rl's 0.995 / 0.97, 1M
     # steps. Evaluated every 50 iterations and at the end over 5 episodes; the final
