@@ -27,7 +27,11 @@ ObservationNormalizer::ObservationNormalizer(int size, double clip) : clip_(clip
 }
 
 void ObservationNormalizer::refreshStd() {
-  std_ = (m2_ / count_).cwiseSqrt();
+  if (count_ == 0.0) {
+    std_.setOnes();  // no data: the identity
+  } else {
+    std_ = (m2_ / count_).cwiseSqrt();
+  }
   refreshScale();
 }
 
@@ -135,12 +139,7 @@ void ObservationNormalizer::setMoments(double count, const Eigen::Ref<const Eige
   mean_ = mean;
   m2_ = m2;
   count_ = count;
-  if (count_ == 0.0) {
-    std_.setOnes();
-    refreshScale();
-  } else {
-    refreshStd();
-  }
+  refreshStd();
 }
 
 }  // namespace trpo_ros

@@ -25,6 +25,7 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +66,15 @@ double parseNumber(const std::string& option, const std::string& text) {
   return value;
 }
 
+/// An option's value that must be a whole number >= 1 (a count).
+int parseCount(const std::string& option, const std::string& text) {
+  const double value = parseNumber(option, text);
+  if (value < 1 || value != std::floor(value) || value > std::numeric_limits<int>::max()) {
+    throw BadArguments(option + " must be an integer >= 1");
+  }
+  return static_cast<int>(value);
+}
+
 struct Options {
   ExperimentSettings settings;
   std::string out;
@@ -74,7 +84,8 @@ Options parse(int argc, char** argv) {
   Options o;
   o.settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   std::vector<std::pair<std::string, std::string>> params;
-  double iterations = -1.0, steps = -1.0, natural_step = -1.0, eval_episodes = -1.0, eval_every = -1.0;
+  int iterations = 0;
+  double steps = -1.0, natural_step = -1.0;
   bool have_task = false, have_algorithm = false;
   for (int i = 1; i < argc; ++i) {
     const std::string option = argv[i];
@@ -97,10 +108,7 @@ Options parse(int argc, char** argv) {
     } else if (option == "--out") {
       o.out = value;
     } else if (option == "--iterations") {
-      iterations = parseNumber(option, value);
-      if (iterations < 1 || iterations != std::floor(iterations)) {
-        throw BadArguments("--iterations must be an integer >= 1");
-      }
+      iterations = parseCount(option, value);
     } else if (option == "--steps") {
       steps = parseNumber(option, value);
       if (steps <= 0) throw BadArguments("--steps must be > 0");
@@ -108,15 +116,9 @@ Options parse(int argc, char** argv) {
       natural_step = parseNumber(option, value);
       if (natural_step <= 0) throw BadArguments("--natural-step must be > 0");
     } else if (option == "--eval-episodes") {
-      eval_episodes = parseNumber(option, value);
-      if (eval_episodes < 1 || eval_episodes != std::floor(eval_episodes)) {
-        throw BadArguments("--eval-episodes must be an integer >= 1");
-      }
+      o.settings.eval_episodes = parseCount(option, value);
     } else if (option == "--eval-every") {
-      eval_every = parseNumber(option, value);
-      if (eval_every < 1 || eval_every != std::floor(eval_every)) {
-        throw BadArguments("--eval-every must be an integer >= 1");
-      }
+      o.settings.eval_every = parseCount(option, value);
     } else if (option == "--param") {
       const auto equals = value.find('=');
       if (equals == std::string::npos || equals == 0) {
@@ -150,14 +152,12 @@ Options parse(int argc, char** argv) {
   } catch (const std::invalid_argument& error) {
     throw BadArguments(error.what());
   }
-  if (iterations > 0) o.settings.iterations = static_cast<int>(iterations);
+  if (iterations > 0) o.settings.iterations = iterations;
   if (steps > 0) {
     o.settings.total_steps = steps;
     o.settings.iterations = 0;
   }
   if (natural_step > 0) o.settings.trainer.trpo.natural_step_size = natural_step;
-  if (eval_episodes > 0) o.settings.eval_episodes = static_cast<int>(eval_episodes);
-  if (eval_every > 0) o.settings.eval_every = static_cast<int>(eval_every);
   return o;
 }
 

@@ -60,7 +60,7 @@ class ObservationNormalizer {
                   const Eigen::Ref<const Eigen::VectorXd>& m2);
 
  private:
-  void refreshStd();    ///< std_ = sqrt(m2_ / count_), then refreshScale()
+  void refreshStd();    ///< std_ = sqrt(m2_ / count_) (ones for count 0), then refreshScale()
   void refreshScale();  ///< inv_scale_ from std_
 
   Eigen::VectorXd mean_;
