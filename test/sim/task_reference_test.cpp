@@ -37,7 +37,6 @@ const char* const kBuiltInTasks[] = {"cartpole",      "cartpole_discrete", "swim
 EnvironmentSettings settingsFor(const std::string& task) {
   EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   settings.seed = kSeed;
   settings.stream = kStream;
   return settings;
@@ -142,10 +141,17 @@ TEST_P(TaskReference, TrajectoryEqualsTheRecordedOneBitForBit) {
   }
   // The sequence exercises both episode ends (the swimmer never terminates).
   EXPECT_EQ(truncations, 1) << task;
-  if (task.rfind("swimmer", 0) != 0) EXPECT_GT(terminations, 0) << task;
+  if (task.rfind("swimmer", 0) != 0) {
+    EXPECT_GT(terminations, 0) << task;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltInTasks, TaskReference, ::testing::ValuesIn(kBuiltInTasks));
 
 }  // namespace
 }  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
