@@ -16,6 +16,8 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
+# Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev.
+find_package(yaml-cpp REQUIRED)
 
 # Messages and services: every file in msg/ and srv/.
 add_message_files(DIRECTORY msg)
@@ -52,7 +54,9 @@ add_dependencies(trpo_core check_core_includes)
 if(SIM_SOURCES)
   add_library(trpo_sim ${SIM_SOURCES})
   target_include_directories(trpo_sim PUBLIC include)
-  target_link_libraries(trpo_sim PUBLIC trpo_core mujoco::mujoco)
+  target_link_libraries(trpo_sim PUBLIC trpo_core mujoco::mujoco PRIVATE yaml-cpp)
+  # Task names resolve to the built-in task files of this source tree by default.
+  target_compile_definitions(trpo_sim PRIVATE TRPO_TASK_DIRECTORY="${PROJECT_SOURCE_DIR}/config/tasks")
 endif()
 
 # Layer 3: one class per node.

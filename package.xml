@@ -22,6 +22,8 @@
   <depend>eigen</depend>
   <!-- Debian's libmujoco-dev 2.2.2; no rosdep key exists for it. -->
   <depend>mujoco</depend>
+  <!-- Task files: Debian's libyaml-cpp-dev. -->
+  <depend>yaml-cpp</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

@@ -239,7 +239,7 @@ int run(int argc, char** argv) {
     Child controller(
         "policy_node",
         {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
-         "_model_directory:=" TRPO_SOURCE_DIR "/urdf", "_watchdog_timeout:=1000.0",
+         "_task_directory:=" TRPO_SOURCE_DIR "/config/tasks", "_watchdog_timeout:=1000.0",
          "_realtime_priority:=" + std::to_string(realtime_priority),
          "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
          "policy:=" + ns + "/policy"});

@@ -87,7 +87,6 @@ int main(int argc, char** argv) {
 
   trpo_ros::EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   trpo_ros::Environment env(settings);
   trpo_ros::PolicyArchitecture architecture;
   architecture.distribution = env.isDiscrete() ? "categorical" : "gaussian";
@@ -115,16 +114,17 @@ int main(int argc, char** argv) {
   // Start states: every observation entry is an unclipped joint position or velocity at
   // a reset (reset velocities are far below the clip), the rest is qpos0 and zero.
   const trpo_ros::Task& task_definition = env.task();
-  const trpo_ros::JointBinding binding = task_definition.bind(env.jointNames());
   Eigen::MatrixXd start_qpos(env.model()->nq, steps), start_qvel(env.model()->nv, steps);
   for (int t = 0; t < steps; ++t) {
     if (!reset_before[static_cast<std::size_t>(t)]) continue;
     start_qpos.col(t) = Eigen::Map<const Eigen::VectorXd>(env.model()->qpos0, env.model()->nq);
     start_qvel.col(t).setZero();
     for (std::size_t i = 0; i < task_definition.observation.size(); ++i) {
-      const bool position = task_definition.observation[i].quantity == trpo_ros::JointQuantity::kPosition;
-      (position ? start_qpos : start_qvel)(binding.observation[i], t) =
-          batch.observations(static_cast<Eigen::Index>(i), t);
+      const trpo_ros::ObservationEntry& entry = task_definition.observation[i];
+      const bool position = entry.quantity == trpo_ros::Quantity::kJointPosition;
+      const int joint = mj_name2id(env.model(), mjOBJ_JOINT, entry.name.c_str());
+      const int index = position ? env.model()->jnt_qposadr[joint] : env.model()->jnt_dofadr[joint];
+      (position ? start_qpos : start_qvel)(index, t) = batch.observations(static_cast<Eigen::Index>(i), t);
     }
   }
 

@@ -251,7 +251,6 @@ Rate inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& ta
   for (int w = 0; w < kWorkers; ++w) {
     trpo_ros::EnvironmentSettings environment;
     environment.task = task;
-    environment.model_directory = TRPO_SOURCE_DIR "/urdf";
     environment.stream = static_cast<std::uint64_t>(w);
     environments.push_back(std::make_unique<trpo_ros::Environment>(environment));
     policies.push_back(std::make_unique<trpo_ros::StochasticPolicy>(trpo_ros::makePolicy(policy)));
@@ -310,7 +309,6 @@ int main(int argc, char** argv) {
   // A 64-64 tanh Gaussian policy (categorical for a discrete task) for the task.
   trpo_ros::EnvironmentSettings environment_settings;
   environment_settings.task = task;
-  environment_settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   trpo_ros::PolicyFileContents policy;
   try {
     const trpo_ros::Environment environment(environment_settings);
@@ -344,7 +342,7 @@ int main(int argc, char** argv) {
   }
   for (int w = 0; w < kWorkers; ++w) {
     children.start({besideMe("rollout_node"), "__name:=rollout_" + std::to_string(w),
-                    "_task:=" + task, std::string("_model_directory:=") + TRPO_SOURCE_DIR "/urdf",
+                    "_task:=" + task, std::string("_task_directory:=") + TRPO_SOURCE_DIR "/config/tasks",
                     "_worker_id:=" + std::to_string(w), "_seed:=1"});
   }
   const std::vector<pid_t> workers(children.pids().begin() + 1, children.pids().end());

@@ -5,6 +5,7 @@
      contract of ros_control's JointGroupEffortController; remap both to drive a robot. -->
 <launch>
   <arg name="task" default="hopper" doc="task the simulator runs"/>
+  <arg name="task_file" default="" doc="task file (YAML, absolute path) instead of task: the simulator's and the policy's"/>
   <arg name="policy" doc="policy file to deploy (required)"/>
   <arg name="rviz" default="false" doc="start rviz with the robot model and TF"/>
   <arg name="realtime_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
@@ -12,6 +13,7 @@
 
   <include file="$(find trpo_ros)/launch/sim.launch">
     <arg name="task" value="$(arg task)"/>
+    <arg name="task_file" value="$(arg task_file)"/>
     <arg name="realtime_factor" value="$(arg realtime_factor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
@@ -22,6 +24,6 @@
 
   <node pkg="trpo_ros" type="policy_node" name="controller" output="screen" required="true">
     <param name="policy" value="$(arg policy)"/>
-    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+    <param name="task_file" value="$(arg task_file)"/>
   </node>
 </launch>

@@ -17,6 +17,8 @@
   <arg name="count"/>
   <arg name="index" default="0"/>
   <arg name="task" default="hopper"/>
+  <!-- A task file (YAML) instead of the built-in task; absolute path. -->
+  <arg name="task_file" default=""/>
   <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml"/>
   <arg name="seed" default="1"/>
   <!-- A <machine> declared by the including file, to run the workers on another host. -->
@@ -29,7 +31,7 @@
            the sampling recipe comes with each request of the learner. -->
       <rosparam command="load" file="$(arg config)"/>
       <param name="task" value="$(arg task)"/>
-      <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+      <param name="task_file" value="$(arg task_file)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="worker_id" value="$(arg index)"/>
     </node>
@@ -38,6 +40,7 @@
       <arg name="index" value="$(eval int(arg('index')) + 1)"/>
       <arg name="config" value="$(arg config)"/>
       <arg name="task" value="$(arg task)"/>
+      <arg name="task_file" value="$(arg task_file)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="machine" value="$(arg machine)"/>
     </include>

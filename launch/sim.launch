@@ -3,7 +3,8 @@
      robot_state_publisher turning its /joint_states into TF from the robot's URDF, and
      optionally rviz. Included by deploy.launch and by train.launch (rviz:=true). -->
 <launch>
-  <arg name="task" default="hopper" doc="task name (cartpole, cartpole_discrete, swimmer, hopper, walker2d, *_paper)"/>
+  <arg name="task" default="hopper" doc="task name (config/tasks/TASK.yaml: cartpole, cartpole_discrete, swimmer, hopper, walker2d, *_paper)"/>
+  <arg name="task_file" default="" doc="task file (YAML, absolute path) to simulate instead of task"/>
   <!-- The robot is the task name up to its first underscore (hopper_paper -> hopper). -->
   <arg name="robot" default="$(eval task.split('_')[0])" doc="robot whose urdf/ROBOT.urdf is shown"/>
   <arg name="realtime_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
@@ -19,7 +20,7 @@
 
   <node pkg="trpo_ros" type="simulator_node" name="simulator" output="screen" required="true">
     <param name="task" value="$(arg task)"/>
-    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+    <param name="task_file" value="$(arg task_file)"/>
     <param name="realtime_factor" value="$(arg realtime_factor)"/>
     <param name="auto_reset" value="$(arg auto_reset)"/>
     <param name="seed" value="$(arg seed)"/>

@@ -7,6 +7,9 @@
        Paper settings (Table 2): task:=hopper_paper mode:=vine
          config:=$(rospack find trpo_ros)/config/paper_hopper_vine.yaml -->
   <arg name="task" default="hopper"/>
+  <!-- A task file (YAML, config/tasks.md) to train instead of a built-in task; its
+       default output folder is still named after task. Absolute path. -->
+  <arg name="task_file" default=""/>
   <!-- single_path or vine (paper section 5) -->
   <arg name="mode" default="single_path"/>
   <arg name="workers" default="2"/>
@@ -29,7 +32,7 @@
   <node pkg="trpo_ros" type="learner_node" name="learner" required="true" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <param name="task" value="$(arg task)"/>
-    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+    <param name="task_file" value="$(arg task_file)"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="auto" value="$(arg auto)"/>
     <param if="$(eval int(arg('iterations')) > 0)" name="iterations" value="$(arg iterations)"/>
@@ -42,17 +45,19 @@
     <arg name="count" value="$(arg workers)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="task" value="$(arg task)"/>
+    <arg name="task_file" value="$(arg task_file)"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
 
   <group if="$(arg rviz)">
     <include file="$(dirname)/sim.launch">
       <arg name="task" value="$(arg task)"/>
+      <arg name="task_file" value="$(arg task_file)"/>
       <arg name="rviz" value="true"/>
     </include>
     <!-- No ~policy file: the controller runs each policy the learner publishes. -->
     <node pkg="trpo_ros" type="policy_node" name="controller" output="screen">
-      <param name="model_directory" value="$(find trpo_ros)/urdf"/>
+      <param name="task_file" value="$(arg task_file)"/>
     </node>
   </group>
 </launch>

@@ -14,6 +14,8 @@ def main(argv):
     p = argparse.ArgumentParser(prog="./trpo deploy", description=__doc__)
     p.add_argument("--policy", required=True, help="policy file written by training")
     p.add_argument("--task", help="task (default: the one recorded in the policy file)")
+    p.add_argument("--task-file", default="", help="the policy's task file, for a task that is "
+                   "not built in")
     p.add_argument("--rviz", action="store_true", help="show the robot in rviz")
     p.add_argument("--realtime-factor", type=float, default=1.0,
                    help="simulated seconds per wall second (default 1)")
@@ -25,8 +27,12 @@ def main(argv):
         rosrun.fail(f"policy file not found: {policy}")
     recorded = rosrun.policy_task(policy)
     task = args.task or recorded
-    if task not in rosrun.known_tasks():
-        rosrun.fail(f"unknown task '{task}'; known tasks: {', '.join(rosrun.known_tasks())}")
+    if args.task_file:
+        args.task_file = str(pathlib.Path(args.task_file).resolve())
+        task = args.task or rosrun.task_file_name(args.task_file)
+    elif task not in rosrun.known_tasks():
+        rosrun.fail(f"unknown task '{task}'; known tasks: {', '.join(rosrun.known_tasks())} "
+                    "(or give --task-file)")
     if task != recorded:
         rosrun.fail(f"{policy.name} is a policy for task '{recorded}', not '{task}'")
     if args.realtime_factor < 0:
@@ -37,7 +43,7 @@ def main(argv):
     print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
     try:
         rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
-                      realtime_factor=args.realtime_factor,
+                      realtime_factor=args.realtime_factor, task_file=args.task_file,
                       on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
     except KeyboardInterrupt:
         pass

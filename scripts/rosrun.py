@@ -19,12 +19,31 @@ def fail(message):
 
 
 def known_tasks():
-    """Tasks with a default config, config/<task>.yaml (paper_*.yaml are variants)."""
-    return sorted(p.stem for p in CONFIG.glob("*.yaml") if not p.stem.startswith("paper_"))
+    """The built-in tasks: one task file each, config/tasks/<task>.yaml."""
+    return sorted(p.stem for p in (CONFIG / "tasks").glob("*.yaml"))
+
+
+def task_file_name(path):
+    """The task name a task file declares (its `name:`, else the file's stem); fails with
+    a clear message when the file cannot be read. The nodes check the rest."""
+    import yaml
+    path = pathlib.Path(path)
+    if not path.is_file():
+        fail(f"task file not found: {path}")
+    try:
+        content = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        fail(f"task file {path} is not valid YAML: {err}")
+    if not isinstance(content, dict):
+        fail(f"task file {path} must hold a mapping of keys (config/tasks.md)")
+    return str(content.get("name", path.stem))
 
 
 def default_config(task):
-    return CONFIG / f"{task}.yaml"
+    """Training parameters of a task: config/<task>.yaml, else the default command's
+    config/hopper.yaml (a user's task file has no config of its own until they write one)."""
+    own = CONFIG / f"{task}.yaml"
+    return own if own.is_file() else CONFIG / "hopper.yaml"
 
 
 def check_writable(folder):
@@ -124,7 +143,7 @@ def policy_task(path):
 
 
 def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
-           on_return=None):
+           on_return=None, task_file=""):
     """Runs deploy.launch (simulator + policy node as its controller) and collects the
     episode returns the simulator publishes on /simulator/episode_return, until
     `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list."""
@@ -140,7 +159,8 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
             on_return(len(returns), msg.data)
 
     launch = subprocess.Popen(
-        ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"policy:={policy}",
+        ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"task_file:={task_file}",
+         f"policy:={policy}",
          f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}"],
         env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
@@ -164,11 +184,11 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
     return returns[:episodes] if episodes else returns
 
 
-def evaluate(task, policy, episodes, log_path):
+def evaluate(task, policy, episodes, log_path, task_file=""):
     """Mean-action episodes of a trained policy, run through the simulator node. As fast
     as possible: deploy.launch runs in lockstep, so the returns do not depend on speed."""
     print(f"evaluating {pathlib.Path(policy).name} for {episodes} episodes in the simulator node ...",
           flush=True)
     with open(log_path, "w") as log:
         return deploy(task, policy, private_master_env(), log, episodes=episodes,
-                      realtime_factor=0.0)
+                      realtime_factor=0.0, task_file=task_file)

@@ -26,13 +26,16 @@ def parse_args(argv):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="hopper", help="task name (default hopper); one of: "
                    + ", ".join(rosrun.known_tasks()))
+    p.add_argument("--task-file", help="a task file (YAML, config/tasks.md) to train instead of "
+                   "--task; the task is the name it declares")
     p.add_argument("--mode", default="single_path", choices=["single_path", "vine"])
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--steps", type=float, help="environment steps (default: the config's)")
     budget.add_argument("--iterations", type=int, help="TRPO iterations")
     p.add_argument("--workers", type=int, default=2, help="rollout nodes (default 2)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--config", help="YAML parameter file (default config/<task>.yaml)")
+    p.add_argument("--config", help="YAML parameter file (default config/<task>.yaml, "
+                   "else config/hopper.yaml)")
     p.add_argument("--out", help="output folder (default runs/<date>-<task>-<mode>-s<seed>)")
     p.add_argument("--rviz", action="store_true", help="watch the latest policy in rviz")
     p.add_argument("--eval-episodes", type=int, default=5,
@@ -42,9 +45,15 @@ def parse_args(argv):
 
 def check_args(args):
     """Stops with a clear message before anything starts."""
-    tasks = rosrun.known_tasks()
-    if args.task not in tasks:
-        rosrun.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)}")
+    if args.task_file:
+        args.task_file = str(pathlib.Path(args.task_file).resolve())
+        args.task = rosrun.task_file_name(args.task_file)
+    else:
+        args.task_file = ""
+        tasks = rosrun.known_tasks()
+        if args.task not in tasks:
+            rosrun.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)} "
+                        "(or give --task-file)")
     config = pathlib.Path(args.config) if args.config else rosrun.default_config(args.task)
     if not config.is_file():
         rosrun.fail(f"config file not found: {config}")
@@ -103,10 +112,12 @@ def main(argv):
     config, params, out = check_args(args)
     iterations = iterations_for(args, params)
     out.mkdir(parents=True, exist_ok=True)
-    print(f"trpo train: task {args.task}, mode {args.mode}, {iterations} iterations, "
+    source = f" (task file {args.task_file})" if args.task_file else ""
+    print(f"trpo train: task {args.task}{source}, mode {args.mode}, {iterations} iterations, "
           f"{args.workers} workers, seed {args.seed}, config {config}\n  output {out}", flush=True)
     env = rosrun.private_master_env()
-    launch_args = [f"task:={args.task}", f"mode:={args.mode}", f"workers:={args.workers}",
+    launch_args = [f"task:={args.task}", f"task_file:={args.task_file}", f"mode:={args.mode}",
+                   f"workers:={args.workers}",
                    f"iterations:={iterations}", f"output:={out}", f"seed:={args.seed}",
                    f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true"]
     start = time.time()
@@ -131,7 +142,8 @@ def main(argv):
     policy = rosrun.policy_file(out)
     print(f"wrote {out / 'progress.csv'}, {policy}, {out / 'learning_curve.png'}")
     if args.eval_episodes > 0:
-        returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log")
+        returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log",
+                                  task_file=args.task_file)
         mean = sum(returns) / len(returns)
         print(f"evaluation episodes: {', '.join(f'{r:.1f}' for r in returns)}")
         (out / "evaluation.txt").write_text(

@@ -136,7 +136,8 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   LearnerSettings s;
   ParameterReader p(private_node);
   p.read("task", &s.task);
-  p.read("model_directory", &s.model_directory);
+  p.read("task_file", &s.task_file);
+  p.read("task_directory", &s.task_directory);
   p.read("mode", &s.mode);
   p.read("seed", &s.seed);
   p.read("auto", &s.auto_train);
@@ -146,9 +147,6 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   p.read("max_request_steps", &s.max_request_steps);
   forEachTrainingParameter(&s, [&p](const char* name, auto* field) { readKnob(&p, name, field); });
 
-  require(!s.model_directory.empty(),
-          "~model_directory is not set: give the folder of the MuJoCo models (the launch files "
-          "set it to $(find trpo_ros)/urdf)");
   require(s.mode == "single_path" || s.mode == "vine",
           "~mode must be single_path or vine, got '" + s.mode + "'");
   require(s.seed >= 0, "~seed must be >= 0");
@@ -176,9 +174,11 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
     : settings_(readSettings(private_node)), start_time_(ros::WallTime::now()) {
   EnvironmentSettings environment_settings;
   environment_settings.task = settings_.task;
-  environment_settings.model_directory = settings_.model_directory;
+  environment_settings.task_file = settings_.task_file;
+  environment_settings.task_directory = settings_.task_directory;
   const Environment environment(environment_settings);
   const Task& task = environment.task();
+  settings_.task = task.name;  // a task file names its own task
   joint_names_ = task.observationJoints();
   action_low_ = environment.controlLow();
   action_high_ = environment.controlHigh();

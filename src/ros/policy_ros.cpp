@@ -47,7 +47,8 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
   PolicyNodeSettings s;
   ParameterReader p(private_node);
   p.read("policy", &s.policy);
-  p.read("model_directory", &s.model_directory);
+  p.read("task_file", &s.task_file);
+  p.read("task_directory", &s.task_directory);
   p.read("control_rate", &s.control_rate);
   p.read("watchdog_timeout", &s.watchdog_timeout);
   p.read("ignore_extra_joints", &s.ignore_extra_joints);
@@ -71,8 +72,8 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
 PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
     : settings_(readSettings(private_node)), node_(node) {
   ROS_INFO_STREAM_NAMED("controller",
-                        "controller: policy file '" << settings_.policy << "', model_directory '"
-                            << settings_.model_directory << "', control_rate "
+                        "controller: policy file '" << settings_.policy << "', task_file '"
+                            << settings_.task_file << "', control_rate "
                             << settings_.control_rate << " Hz (0: the task's), watchdog_timeout "
                             << settings_.watchdog_timeout << " s, ignore_extra_joints "
                             << settings_.ignore_extra_joints << ", realtime_priority "
@@ -104,8 +105,16 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
 void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   auto controller = std::make_unique<Controller>();
   controller->contents = contents;
-  controller->task = makeTask(contents.task);
+  controller->task = resolveTask(contents.task, settings_.task_file, settings_.task_directory);
   const Task& task = controller->task;
+  if (task.name != contents.task) {
+    throw std::invalid_argument("policy is for task '" + contents.task + "', ~task_file '" +
+                                settings_.task_file + "' defines task '" + task.name + "'");
+  }
+  if (!task.readsOnlyJoints()) {
+    throw std::invalid_argument("task '" + task.name + "' observes base or contact quantities; "
+                                "this controller reads only sensor_msgs/JointState");
+  }
   const PolicyArchitecture& a = contents.architecture;
   const int actions = task.isDiscrete() ? task.numActions() : task.controlSize();
   const std::string expected_distribution = task.isDiscrete() ? "categorical" : "gaussian";
@@ -136,14 +145,10 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   if (settings_.control_rate > 0.0) {
     controller->period = 1.0 / settings_.control_rate;
   } else {
-    if (settings_.model_directory.empty()) {
-      throw std::invalid_argument(
-          "the control rate needs the task's model: set ~model_directory (the launch files "
-          "set $(find trpo_ros)/urdf) or ~control_rate");
-    }
     EnvironmentSettings environment;
     environment.task = task.name;
-    environment.model_directory = settings_.model_directory;
+    environment.task_file = settings_.task_file;
+    environment.task_directory = settings_.task_directory;
     try {
       controller->period = Environment(environment).dt();
     } catch (const ModelError& error) {
@@ -211,8 +216,8 @@ void PolicyRos::observe(const sensor_msgs::JointState& msg) {
     if (!std::isfinite(c.observation(i))) {
       const ObservationEntry& entry = c.task.observation[static_cast<std::size_t>(i)];
       throw std::invalid_argument(
-          std::string(entry.quantity == JointQuantity::kPosition ? "position" : "velocity") +
-          " of joint '" + entry.joint + "' is not finite");
+          std::string(entry.quantity == Quantity::kJointPosition ? "position" : "velocity") +
+          " of joint '" + entry.name + "' is not finite");
     }
   }
 }

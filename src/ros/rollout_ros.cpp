@@ -18,7 +18,8 @@ constexpr char kLog[] = "rollout";
 std::unique_ptr<Environment> makeEnvironment(const RolloutSettings& s, std::uint64_t stream) {
   EnvironmentSettings environment;
   environment.task = s.task;
-  environment.model_directory = s.model_directory;
+  environment.task_file = s.task_file;
+  environment.task_directory = s.task_directory;
   environment.seed = static_cast<std::uint64_t>(s.seed);
   environment.stream = stream;
   return std::make_unique<Environment>(environment);
@@ -30,16 +31,12 @@ RolloutSettings RolloutRos::readSettings(const ros::NodeHandle& private_node) {
   RolloutSettings s;
   ParameterReader p(private_node);
   p.read("task", &s.task);
-  p.read("model_directory", &s.model_directory);
+  p.read("task_file", &s.task_file);
+  p.read("task_directory", &s.task_directory);
   p.read("seed", &s.seed);
   p.read("worker_id", &s.worker_id);
   p.read("gamma", &s.gamma);
   p.read("max_rollout_steps", &s.max_rollout_steps);
-  if (s.model_directory.empty()) {
-    throw std::invalid_argument(
-        "~model_directory is not set: give the folder of the MuJoCo models (the launch "
-        "files set it to $(find trpo_ros)/urdf)");
-  }
   if (s.seed < 0) throw std::invalid_argument("~seed must be >= 0");
   if (s.worker_id < 0) throw std::invalid_argument("~worker_id must be >= 0");
   if (!(s.gamma >= 0.0 && s.gamma <= 1.0)) throw std::invalid_argument("~gamma must be in [0, 1]");
@@ -59,6 +56,7 @@ RolloutRos::RolloutRos(ros::NodeHandle node, ros::NodeHandle private_node)
     : settings_(readSettings(private_node)), worker_name_(ros::this_node::getName()) {
   const auto worker = static_cast<std::uint64_t>(settings_.worker_id);
   environment_ = makeEnvironment(settings_, worker);
+  settings_.task = environment_->task().name;  // a task file names its own task
   // The service's model: its own reset-noise stream (it restores states, never resets).
   service_environment_ = makeEnvironment(settings_, worker + (1ULL << 32));
   VineSettings service;  // only rolloutFromState is used: the batch sizes do not matter

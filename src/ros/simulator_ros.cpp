@@ -16,7 +16,8 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   SimulatorSettings s;
   ParameterReader p(private_node);
   p.read("task", &s.task);
-  p.read("model_directory", &s.model_directory);
+  p.read("task_file", &s.task_file);
+  p.read("task_directory", &s.task_directory);
   p.read("realtime_factor", &s.realtime_factor);
   p.read("auto_reset", &s.auto_reset);
   p.read("seed", &s.seed);
@@ -24,11 +25,6 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("wait_for_command", &s.wait_for_command);
   p.read("command_timeout", &s.command_timeout);
   p.read("/use_sim_time", &s.publish_clock);
-  if (s.model_directory.empty()) {
-    throw std::invalid_argument(
-        "~model_directory is not set: give the folder of the MuJoCo models (the launch "
-        "files set it to $(find trpo_ros)/urdf)");
-  }
   if (!std::isfinite(s.realtime_factor) || s.realtime_factor < 0.0) {
     throw std::invalid_argument("~realtime_factor must be >= 0 (0: as fast as possible), got " +
                                 std::to_string(s.realtime_factor));
@@ -46,9 +42,11 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
     : settings_(readSettings(private_node)) {
   EnvironmentSettings environment;
   environment.task = settings_.task;
-  environment.model_directory = settings_.model_directory;
+  environment.task_file = settings_.task_file;
+  environment.task_directory = settings_.task_directory;
   environment.seed = static_cast<std::uint64_t>(settings_.seed);
   environment_ = std::make_unique<Environment>(environment);
+  settings_.task = environment_->task().name;  // a task file names its own task
   environment_->reset();
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
   paused_ = settings_.start_paused;
@@ -195,7 +193,7 @@ void SimulatorRos::publishJointStates() {
   for (std::size_t i = 0; i < joint_state_.name.size(); ++i) {
     joint_state_.position[i] = positions(static_cast<Eigen::Index>(i));
     joint_state_.velocity[i] = velocities(static_cast<Eigen::Index>(i));
-    joint_state_.effort[i] = data->qfrc_actuator[model->jnt_dofadr[i]];
+    joint_state_.effort[i] = data->qfrc_actuator[environment_->jointDofs()[i]];
   }
   joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
   ++joint_state_.header.seq;

@@ -1,10 +1,12 @@
 #include "trpo_ros/sim/environment.h"
 
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -12,16 +14,6 @@
 namespace trpo_ros {
 
 namespace {
-
-std::string modelPath(const EnvironmentSettings& settings, const Task& task) {
-  if (!settings.model_file.empty()) return settings.model_file;
-  if (settings.model_directory.empty()) {
-    throw std::invalid_argument(
-        "EnvironmentSettings: neither model_file nor model_directory is set (task '" +
-        settings.task + "' needs " + task.robot + ".xml)");
-  }
-  return settings.model_directory + "/" + task.robot + ".xml";
-}
 
 const char* jointTypeName(int type) {
   switch (type) {
@@ -54,15 +46,66 @@ void copyOut(const mjtNum* source, int count, std::vector<double>* target) {
   target->assign(source, source + count);
 }
 
+std::string join(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text.empty() ? "(none)" : text;
+}
+
+// Names of every model object of one type, for messages.
+std::vector<std::string> namesOf(const mjModel* model, int type, int count) {
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) {
+    const char* name = mj_id2name(model, type, i);
+    if (name != nullptr && name[0] != '\0') names.emplace_back(name);
+  }
+  return names;
+}
+
+bool endsWith(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A private temporary file name (removed by the caller).
+std::string temporaryPath(const std::string& suffix) {
+  char pattern[] = "/tmp/trpo_task_model_XXXXXX";
+  const int fd = mkstemp(pattern);
+  if (fd < 0) throw ModelError(std::string("cannot create a temporary file: ") + std::strerror(errno));
+  close(fd);
+  std::remove(pattern);
+  return std::string(pattern) + suffix;
+}
+
+// MJCF <motor> elements for the task's declared actuators, in action order.
+std::string actuatorXml(const Task& task) {
+  std::ostringstream xml;
+  xml.precision(17);
+  xml << "<actuator>\n";
+  for (const ActuatorDeclaration& a : task.declared_actuators) {
+    xml << "  <motor name=\"" << a.name << "\" joint=\"" << a.joint << "\" gear=\"" << a.gear
+        << "\" ctrllimited=\"true\" ctrlrange=\"" << a.control_low << " " << a.control_high
+        << "\"/>\n";
+  }
+  xml << "</actuator>\n";
+  return xml.str();
+}
+
 }  // namespace
 
 Environment::Environment(const EnvironmentSettings& settings)
-    : task_(makeTask(settings.task)),
-      model_file_(modelPath(settings, task_)),
+    : task_(resolveTask(settings.task, settings.task_file, settings.task_directory)),
       rng_(settings.seed, settings.stream) {
   load();
   try {
-    checkModelFitsTask();
+    bindModel();
   } catch (...) {
     mj_deleteData(data_);
     mj_deleteModel(model_);
@@ -70,6 +113,7 @@ Environment::Environment(const EnvironmentSettings& settings)
   }
   observation_.resize(task_.observationSize());
   action_control_.resize(task_.controlSize());
+  noise_.resize(std::max(model_->nq, model_->nv));
   dt_ = task_.frame_skip * model_->opt.timestep;
   reset();
 }
@@ -80,78 +124,205 @@ Environment::~Environment() {
 }
 
 void Environment::load() {
+  const std::string& file = task_.model_file;
+  const std::string where = "model file '" + file + "' (task file '" + task_.source_file + "')";
   {
-    std::ifstream probe(model_file_);
-    if (!probe) {
-      throw ModelError("model file '" + model_file_ + "' (task '" + task_.name +
-                       "'): cannot be read: " + std::strerror(errno));
-    }
+    std::ifstream probe(file);
+    if (!probe) throw ModelError(where + ": cannot be read: " + std::strerror(errno));
   }
   char error[1024] = "";
-  model_ = mj_loadXML(model_file_.c_str(), nullptr, error, sizeof(error));
-  if (model_ == nullptr) {
-    throw ModelError("model file '" + model_file_ + "' (task '" + task_.name +
-                     "'): MuJoCo cannot load it: " + error);
+  model_ = mj_loadXML(file.c_str(), nullptr, error, sizeof(error));
+  if (model_ == nullptr) throw ModelError(where + ": MuJoCo cannot load it: " + error);
+  if (!task_.declared_actuators.empty()) {
+    // MuJoCo loads URDF itself but a URDF has no actuators: save the loaded model as MJCF
+    // (mj_saveLastXML), add the declared <motor>s, and load that.
+    if (model_->nu != 0) {
+      const std::string names = join(namesOf(model_, mjOBJ_ACTUATOR, model_->nu));
+      mj_deleteModel(model_);
+      model_ = nullptr;
+      throw TaskFileError("task file '" + task_.source_file + "': action.actuators: they declare "
+                          "joints, but model '" + file + "' has actuators of its own (" + names +
+                          "); list those by name instead");
+    }
+    for (const ActuatorDeclaration& a : task_.declared_actuators) {
+      const int joint = mj_name2id(model_, mjOBJ_JOINT, a.joint.c_str());
+      if (joint < 0 || (model_->jnt_type[joint] != mjJNT_HINGE && model_->jnt_type[joint] != mjJNT_SLIDE)) {
+        std::vector<std::string> joints;
+        for (int j = 0; j < model_->njnt; ++j) {
+          const char* name = mj_id2name(model_, mjOBJ_JOINT, j);
+          const int type = model_->jnt_type[j];
+          if (name != nullptr && (type == mjJNT_HINGE || type == mjJNT_SLIDE)) joints.emplace_back(name);
+        }
+        mj_deleteModel(model_);
+        model_ = nullptr;
+        throw TaskFileError("task file '" + task_.source_file + "': " + a.key + ".joint: '" +
+                            a.joint + "' is not a hinge or slide joint of model '" + file +
+                            "'; its hinge and slide joints: " + join(joints));
+      }
+    }
+    const std::string saved = temporaryPath(".xml");
+    const int ok = mj_saveLastXML(saved.c_str(), model_, error, sizeof(error));
+    mj_deleteModel(model_);
+    model_ = nullptr;
+    if (!ok) {
+      std::remove(saved.c_str());
+      throw ModelError(where + ": MuJoCo cannot save it as MJCF: " + error);
+    }
+    std::string xml = readText(saved);
+    std::remove(saved.c_str());
+    const std::size_t end = xml.rfind("</mujoco>");
+    if (end == std::string::npos) throw ModelError(where + ": MuJoCo's saved MJCF has no </mujoco>");
+    xml.insert(end, actuatorXml(task_));
+    // Mesh and texture paths stay relative to the original file's folder.
+    const std::size_t slash = file.rfind('/');
+    const std::string folder = slash == std::string::npos ? "." : file.substr(0, slash);
+    const std::string combined = folder + "/.trpo_" + std::to_string(getpid()) + "_" +
+                                 std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".xml";
+    const std::string target = std::ofstream(combined) ? combined : temporaryPath(".xml");
+    std::ofstream(target) << xml;
+    model_ = mj_loadXML(target.c_str(), nullptr, error, sizeof(error));
+    std::remove(target.c_str());
+    if (model_ == nullptr) {
+      // A declared joint the model lacks is the usual cause: name the valid ones.
+      throw TaskFileError("task file '" + task_.source_file + "': action.actuators: MuJoCo "
+                          "cannot add them to model '" + file + "': " + error);
+    }
   }
   data_ = mj_makeData(model_);
 }
 
-void Environment::checkModelFitsTask() {
-  const std::string where = "model file '" + model_file_ + "' does not fit task '" + task_.name + "': ";
+void Environment::bindModel() {
+  const std::string file = "task file '" + task_.source_file + "': ";
+  const auto fail = [&](const std::string& key, const std::string& problem) {
+    throw TaskFileError(file + key + ": " + problem);
+  };
+  std::vector<std::string> free_joints;
   for (int j = 0; j < model_->njnt; ++j) {
     const char* name = mj_id2name(model_, mjOBJ_JOINT, j);
     const int type = model_->jnt_type[j];
-    if (name == nullptr) {
-      throw ModelError(where + "joint " + std::to_string(j) + " has no name");
+    if (type == mjJNT_HINGE || type == mjJNT_SLIDE) {
+      if (name == nullptr || name[0] == '\0') {
+        throw ModelError("model file '" + task_.model_file + "': " + jointTypeName(type) + " joint " +
+                         std::to_string(j) + " has no name (joint states name every joint)");
+      }
+      joint_names_.emplace_back(name);
+      joint_qpos_.push_back(model_->jnt_qposadr[j]);
+      joint_dofs_.push_back(model_->jnt_dofadr[j]);
+    } else {
+      quaternion_qpos_.push_back(model_->jnt_qposadr[j] + (type == mjJNT_FREE ? 3 : 0));
+      if (type == mjJNT_FREE) free_joints.emplace_back(name ? name : "");
     }
-    if (type != mjJNT_HINGE && type != mjJNT_SLIDE) {
-      throw ModelError(where + "joint '" + name + "' is a " + jointTypeName(type) +
-                       " joint; tasks need 1-DOF hinge or slide joints");
-    }
-    // 1-DOF joints in tree order: joint j owns qpos[j] and qvel[j].
-    if (model_->jnt_qposadr[j] != j || model_->jnt_dofadr[j] != j) {
-      throw ModelError(where + "joint '" + name + "' does not own qpos[" + std::to_string(j) + "]");
-    }
-    joint_names_.emplace_back(name);
   }
-  try {
-    binding_ = task_.bind(joint_names_);
-  } catch (const std::invalid_argument& e) {
-    throw ModelError(where + e.what());
+  joint_positions_.resize(static_cast<Eigen::Index>(joint_names_.size()));
+  joint_velocities_.resize(static_cast<Eigen::Index>(joint_names_.size()));
+  const auto joint1 = [&](const std::string& name, const std::string& key) {
+    const auto it = std::find(joint_names_.begin(), joint_names_.end(), name);
+    if (it != joint_names_.end()) return static_cast<int>(it - joint_names_.begin());
+    const int id = mj_name2id(model_, mjOBJ_JOINT, name.c_str());
+    fail(key, "'" + name + "' is " +
+                  (id >= 0 ? std::string("a ") + jointTypeName(model_->jnt_type[id]) +
+                                 " joint, not a hinge or slide (use the base_* quantities for a free joint)"
+                           : "not a joint of model '" + task_.model_file + "'") +
+                  "; its hinge and slide joints: " + join(joint_names_));
+    return -1;
+  };
+  const auto body = [&](const std::string& name, const std::string& key) {
+    const int id = mj_name2id(model_, mjOBJ_BODY, name.c_str());
+    if (id <= 0) {
+      std::vector<std::string> bodies = namesOf(model_, mjOBJ_BODY, model_->nbody);
+      bodies.erase(std::remove(bodies.begin(), bodies.end(), "world"), bodies.end());
+      fail(key, "'" + name + "' is not a body of model '" + task_.model_file + "'; its bodies: " + join(bodies));
+    }
+    return id;
+  };
+
+  // Joint references and units.
+  for (const ObservationEntry& entry : task_.observation) {
+    if (entry.quantity == Quantity::kJointPosition || entry.quantity == Quantity::kJointVelocity) {
+      joint1(entry.name, entry.key);
+    }
+  }
+  for (const HealthyBound& bound : task_.healthy) {
+    if (bound.quantity != Quantity::kJointPosition && bound.quantity != Quantity::kJointVelocity) continue;
+    const int index = joint1(bound.name, bound.key);
+    if (bound.unit.empty()) continue;
+    const bool slide = model_->jnt_type[mj_name2id(model_, mjOBJ_JOINT, bound.name.c_str())] == mjJNT_SLIDE;
+    const bool length = bound.unit == "m" || bound.unit == "m/s";
+    if (slide != length) {
+      fail(bound.key, "unit '" + bound.unit + "' does not fit " + (slide ? "slide" : "hinge") +
+                          " joint '" + joint_names_[static_cast<std::size_t>(index)] + "' (" +
+                          (slide ? "m or m/s" : "rad, deg, rad/s or deg/s") + ")");
+    }
+  }
+  binding_ = task_.bind(joint_names_);
+
+  // The floating base.
+  bool needs_base = !task_.base_joint.empty();
+  for (const ObservationEntry& entry : task_.observation) needs_base |= isBaseQuantity(entry.quantity);
+  for (const HealthyBound& bound : task_.healthy) needs_base |= isBaseQuantity(bound.quantity);
+  if (needs_base) {
+    std::string base = task_.base_joint;
+    if (base.empty()) {
+      if (free_joints.size() != 1) {
+        fail("base_joint", "base quantities need the free joint of the base; model '" +
+                               task_.model_file + "' has " + std::to_string(free_joints.size()) +
+                               " free joints (" + join(free_joints) + ")" +
+                               (free_joints.empty() ? "" : ": name one as base_joint"));
+      }
+      base = free_joints.front();
+    }
+    const int id = mj_name2id(model_, mjOBJ_JOINT, base.c_str());
+    if (id < 0 || model_->jnt_type[id] != mjJNT_FREE) {
+      fail("base_joint", "'" + base + "' is not a free joint of model '" + task_.model_file +
+                             "'; its free joints: " + join(free_joints));
+    }
+    base_qpos_ = model_->jnt_qposadr[id];
+    base_dof_ = model_->jnt_dofadr[id];
   }
 
-  const int nu = model_->nu;
-  if (nu != task_.controlSize()) {
-    std::ostringstream message;
-    message << where << "the model has " << nu << " actuators, the task needs "
-            << task_.controlSize() << " (";
-    for (std::size_t i = 0; i < task_.actuators.size(); ++i) {
-      message << (i ? ", " : "") << task_.actuators[i];
+  // Contact forces the observation reads.
+  for (const std::string& name : task_.contact_bodies) {
+    std::string key = "observation";
+    for (const ObservationEntry& entry : task_.observation) {
+      if (entry.quantity == Quantity::kContactForce && entry.name == name) {
+        key = entry.key;
+        break;
+      }
     }
-    message << ")";
-    throw ModelError(message.str());
+    contact_body_ids_.push_back(body(name, key));
   }
-  control_low_.resize(nu);
-  control_high_.resize(nu);
-  for (int a = 0; a < nu; ++a) {
-    const char* name = mj_id2name(model_, mjOBJ_ACTUATOR, a);
-    const std::string& expected = task_.actuators[static_cast<std::size_t>(a)];
-    if (name == nullptr || expected != name) {
-      throw ModelError(where + "actuator " + std::to_string(a) + " is '" +
-                       (name ? name : "(unnamed)") + "', the task needs '" + expected + "' there");
-    }
-    if (model_->actuator_trntype[a] != mjTRN_JOINT) {
-      throw ModelError(where + "actuator '" + expected + "' does not drive a joint");
-    }
-    const bool limited = model_->actuator_ctrllimited[a];
-    control_low_[a] = limited ? model_->actuator_ctrlrange[2 * a] : -INFINITY;
-    control_high_[a] = limited ? model_->actuator_ctrlrange[2 * a + 1] : INFINITY;
-  }
+  contact_forces_.assign(3 * contact_body_ids_.size(), 0.0);
 
-  for (const std::string& geom : task_.impact_geoms) {
-    const int id = mj_name2id(model_, mjOBJ_GEOM, geom.c_str());
-    if (id < 0) throw ModelError(where + "impact geom '" + geom + "' is not in the model");
-    impact_geom_ids_.push_back(id);
+  // Reward terms.
+  const std::size_t terms = task_.reward_terms.size();
+  term_source_.assign(terms, -1);
+  term_ids_.assign(terms, {});
+  term_values_.assign(terms, 0.0);
+  term_before_.assign(terms, 0.0);
+  for (std::size_t t = 0; t < terms; ++t) {
+    const RewardTerm& term = task_.reward_terms[t];
+    if (term.kind == RewardKind::kForwardVelocity) {
+      if (!term.joint.empty()) {
+        term_source_[t] = joint_qpos_[static_cast<std::size_t>(joint1(term.joint, term.key + ".joint"))];
+      } else {
+        term_source_[t] = body(term.body, term.key + ".body");
+      }
+    } else if (term.kind == RewardKind::kContactCost) {
+      for (std::size_t i = 0; i < term.names.size(); ++i) {
+        term_ids_[t].push_back(body(term.names[i], term.key + ".bodies[" + std::to_string(i) + "]"));
+      }
+    } else if (term.kind == RewardKind::kFootImpact) {
+      watches_impacts_ = true;
+      for (std::size_t i = 0; i < term.names.size(); ++i) {
+        const int id = mj_name2id(model_, mjOBJ_GEOM, term.names[i].c_str());
+        if (id < 0) {
+          fail(term.key + ".geoms[" + std::to_string(i) + "]",
+               "'" + term.names[i] + "' is not a geom of model '" + task_.model_file +
+                   "'; its named geoms: " + join(namesOf(model_, mjOBJ_GEOM, model_->ngeom)));
+        }
+        term_ids_[t].push_back(id);
+      }
+    }
   }
   double mass = 0.0;
   for (int b = 1; b < model_->nbody; ++b) mass += model_->body_mass[b];
@@ -159,24 +330,101 @@ void Environment::checkModelFitsTask() {
                                    model_->opt.gravity[1] * model_->opt.gravity[1] +
                                    model_->opt.gravity[2] * model_->opt.gravity[2]);
   weight_ = mass * gravity;
-  if (!impact_geom_ids_.empty() && !(weight_ > 0.0)) {
-    throw ModelError(where + "the impact penalty needs a robot with weight (mass and gravity)");
+  if (watches_impacts_ && !(weight_ > 0.0)) {
+    fail("reward", "foot_impact needs a robot with weight (mass and gravity)");
+  }
+
+  // Actuators: the task's, in the model's order.
+  const std::vector<std::string> model_actuators = namesOf(model_, mjOBJ_ACTUATOR, model_->nu);
+  if (model_actuators != task_.actuators || model_->nu != task_.controlSize()) {
+    for (std::size_t a = 0; a < task_.actuators.size(); ++a) {
+      if (std::find(model_actuators.begin(), model_actuators.end(), task_.actuators[a]) ==
+          model_actuators.end()) {
+        fail("action.actuators[" + std::to_string(a) + "]",
+             "'" + task_.actuators[a] + "' is not an actuator of model '" + task_.model_file +
+                 "'; its actuators: " + join(model_actuators));
+      }
+    }
+    fail("action.actuators", "must list every actuator of model '" + task_.model_file +
+                                 "' once, in the model's order: " + join(model_actuators));
+  }
+  const int nu = model_->nu;
+  actuator_low_.resize(nu);
+  actuator_high_.resize(nu);
+  for (int a = 0; a < nu; ++a) {
+    if (model_->actuator_trntype[a] != mjTRN_JOINT) {
+      fail("action.actuators[" + std::to_string(a) + "]",
+           "actuator '" + task_.actuators[static_cast<std::size_t>(a)] + "' does not drive a joint");
+    }
+    const bool limited = model_->actuator_ctrllimited[a];
+    actuator_low_[a] = limited ? model_->actuator_ctrlrange[2 * a] : -INFINITY;
+    actuator_high_[a] = limited ? model_->actuator_ctrlrange[2 * a + 1] : INFINITY;
+  }
+  if (task_.action_mode == ActionMode::kPosition) {
+    for (int a = 0; a < nu; ++a) {
+      const int joint = model_->actuator_trnid[2 * a];
+      const int type = model_->jnt_type[joint];
+      if (type != mjJNT_HINGE && type != mjJNT_SLIDE) {
+        fail("action.actuators[" + std::to_string(a) + "]",
+             "position mode needs actuators on hinge or slide joints; '" +
+                 task_.actuators[static_cast<std::size_t>(a)] + "' drives a " + jointTypeName(type) + " joint");
+      }
+      pd_qpos_.push_back(model_->jnt_qposadr[joint]);
+      pd_dof_.push_back(model_->jnt_dofadr[joint]);
+      pd_gear_.push_back(model_->actuator_gear[6 * a]);
+    }
+    targets_.resize(nu);
+    for (int a = 0; a < nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
+    control_low_ = Eigen::VectorXd::Constant(nu, -1.0);
+    control_high_ = Eigen::VectorXd::Constant(nu, 1.0);
+  } else {
+    control_low_ = actuator_low_;
+    control_high_ = actuator_high_;
   }
 }
 
 void Environment::reset() {
   mj_resetData(model_, data_);
-  const double s = task_.reset_noise;
-  for (int i = 0; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i] + rng_.uniform(-s, s);
-  for (int i = 0; i < model_->nv; ++i) data_->qvel[i] = rng_.uniform(-s, s);
+  const ResetNoise& p = task_.position_noise;
+  const ResetNoise& v = task_.velocity_noise;
+  if (p.distribution == NoiseDistribution::kUniform) {
+    const double s = p.scale;
+    for (int i = 0; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i] + rng_.uniform(-s, s);
+  } else {
+    auto noise = noise_.head(model_->nq);
+    rng_.fillNormal(noise);
+    for (int i = 0; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i] + p.scale * noise[i];
+  }
+  if (v.distribution == NoiseDistribution::kUniform) {
+    const double s = v.scale;
+    for (int i = 0; i < model_->nv; ++i) data_->qvel[i] = rng_.uniform(-s, s);
+  } else {
+    auto noise = noise_.head(model_->nv);
+    rng_.fillNormal(noise);
+    for (int i = 0; i < model_->nv; ++i) data_->qvel[i] = v.scale * noise[i];
+  }
+  for (const int adr : quaternion_qpos_) mju_normalize4(data_->qpos + adr);
   mj_forward(model_, data_);
   episode_step_ = 0;
+  if (task_.action_mode == ActionMode::kPosition) {
+    for (int a = 0; a < model_->nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
+  }
   updateObservation();
 }
 
 StepResult Environment::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
   task_.controlFromAction(action, action_control_);
   return stepControl(action_control_);
+}
+
+void Environment::applyPd() {
+  for (int a = 0; a < model_->nu; ++a) {
+    const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
+    const double q = data_->qpos[pd_qpos_[static_cast<std::size_t>(a)]];
+    const double qd = data_->qvel[pd_dof_[static_cast<std::size_t>(a)]];
+    const double tau = gains.stiffness * (targets_[a] - q) - gains.damping * qd;
+    data_->ctrl[a] = std::clamp(tau / pd_gear_[static_cast<std::size_t>(a)], actuator_low_[a], actuator_high_[a]);
+  }
 }
 
 StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& control) {
@@ -188,62 +436,162 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   if (!control.allFinite()) {
     throw std::invalid_argument("Environment::stepControl: non-finite control");
   }
-  for (int a = 0; a < model_->nu; ++a) {
-    data_->ctrl[a] = std::clamp(control[a], control_low_[a], control_high_[a]);
+  const bool position = task_.action_mode == ActionMode::kPosition;
+  if (position) {
+    for (int a = 0; a < model_->nu; ++a) {
+      const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
+      targets_[a] = gains.default_position + gains.scale * std::clamp(control[a], -1.0, 1.0);
+    }
+  } else {
+    for (int a = 0; a < model_->nu; ++a) {
+      data_->ctrl[a] = std::clamp(control[a], control_low_[a], control_high_[a]);
+    }
   }
-  const double x_before = binding_.forward >= 0 ? data_->qpos[binding_.forward] : 0.0;
+  const std::size_t terms = task_.reward_terms.size();
+  for (std::size_t t = 0; t < terms; ++t) {
+    const RewardTerm& term = task_.reward_terms[t];
+    if (term.kind != RewardKind::kForwardVelocity) continue;
+    term_before_[t] = term.joint.empty() ? data_->xpos[3 * term_source_[t] + term.axis]
+                                         : data_->qpos[term_source_[t]];
+  }
   double impact = 0.0;
+  double control_cost = 0.0;
   for (int k = 0; k < task_.frame_skip; ++k) {
+    if (position) {
+      applyPd();
+      control_cost += this->control().squaredNorm();
+    }
     mj_step(model_, data_);
-    if (!impact_geom_ids_.empty()) impact += impactNow();
+    if (watches_impacts_) impact += impactNow();
   }
   impact /= task_.frame_skip;
+  // Effort mode applies one control for the whole step; position mode averages |u|^2.
+  control_cost = position ? control_cost / task_.frame_skip : this->control().squaredNorm();
   ++episode_step_;
   updateObservation();
 
   StepResult result;
-  result.terminated = isTerminal();
+  const bool unhealthy = task_.unhealthy(binding_, inputs_);
+  result.terminated = unhealthy && task_.terminate_when_unhealthy;
   result.truncated = !result.terminated && episode_step_ >= task_.episode_limit;
-  const double x_after = binding_.forward >= 0 ? data_->qpos[binding_.forward] : 0.0;
-  result.reward =
-      task_.reward((x_after - x_before) / dt_, this->control(), result.terminated, impact);
+  for (std::size_t t = 0; t < terms; ++t) {
+    const RewardTerm& term = task_.reward_terms[t];
+    switch (term.kind) {
+      case RewardKind::kForwardVelocity: {
+        const double after = term.joint.empty() ? data_->xpos[3 * term_source_[t] + term.axis]
+                                                : data_->qpos[term_source_[t]];
+        term_values_[t] = (after - term_before_[t]) / dt_;
+        break;
+      }
+      case RewardKind::kControlCost:
+        term_values_[t] = control_cost;
+        break;
+      case RewardKind::kAliveBonus:
+        term_values_[t] = 1.0;
+        break;
+      case RewardKind::kContactCost: {
+        double cost = 0.0;
+        double force[3];
+        for (const int b : term_ids_[t]) {
+          contactForces(&b, 1, force);
+          for (const double f : force) {
+            const double clipped = std::clamp(f, -term.clip, term.clip);
+            cost += clipped * clipped;
+          }
+        }
+        term_values_[t] = cost;
+        break;
+      }
+      case RewardKind::kFootImpact:
+        term_values_[t] = impact;
+        break;
+    }
+  }
+  result.reward = task_.reward(term_values_.data(), unhealthy);
   return result;
 }
 
 double Environment::impactNow() const {
   mjtNum force[6];
   double penalty = 0.0;
-  for (const int geom : impact_geom_ids_) {
-    double normal = 0.0;
-    for (int c = 0; c < data_->ncon; ++c) {
-      const mjContact& contact = data_->contact[c];
-      if (contact.geom1 != geom && contact.geom2 != geom) continue;
-      mj_contactForce(model_, data_, c, force);
-      normal += force[0];
+  for (std::size_t t = 0; t < task_.reward_terms.size(); ++t) {
+    if (task_.reward_terms[t].kind != RewardKind::kFootImpact) continue;
+    for (const int geom : term_ids_[t]) {
+      double normal = 0.0;
+      for (int c = 0; c < data_->ncon; ++c) {
+        const mjContact& contact = data_->contact[c];
+        if (contact.geom1 != geom && contact.geom2 != geom) continue;
+        mj_contactForce(model_, data_, c, force);
+        normal += force[0];
+      }
+      const double excess = std::max(0.0, normal / weight_ - 1.0);
+      penalty += excess * excess;
     }
-    const double excess = std::max(0.0, normal / weight_ - 1.0);
-    penalty += excess * excess;
   }
   return penalty;
 }
 
-void Environment::updateObservation() {
-  task_.observe(binding_, jointPositions(), jointVelocities(), observation_);
+void Environment::contactForces(const int* bodies, std::size_t count, double* out) const {
+  std::fill(out, out + 3 * count, 0.0);
+  mjtNum local[6];
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& contact = data_->contact[c];
+    const int body1 = model_->geom_bodyid[contact.geom1];
+    const int body2 = model_->geom_bodyid[contact.geom2];
+    for (std::size_t i = 0; i < count; ++i) {
+      if (bodies[i] != body1 && bodies[i] != body2) continue;
+      mj_contactForce(model_, data_, c, local);
+      // The contact frame's rows are its axes in world coordinates, the first the normal
+      // from geom1 to geom2; the force acts on geom2 along it and on geom1 against it.
+      const double sign = bodies[i] == body2 ? 1.0 : -1.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        double world = 0.0;
+        for (int row = 0; row < 3; ++row) world += local[row] * contact.frame[3 * row + axis];
+        out[3 * i + static_cast<std::size_t>(axis)] += sign * world;
+      }
+    }
+  }
 }
 
-bool Environment::isTerminal() const {
-  return task_.terminated(binding_, jointPositions(), jointVelocities());
+void Environment::updateInputs() {
+  for (std::size_t j = 0; j < joint_qpos_.size(); ++j) {
+    joint_positions_[static_cast<Eigen::Index>(j)] = data_->qpos[joint_qpos_[j]];
+    joint_velocities_[static_cast<Eigen::Index>(j)] = data_->qvel[joint_dofs_[j]];
+  }
+  inputs_.joint_positions = joint_positions_.data();
+  inputs_.joint_velocities = joint_velocities_.data();
+  if (base_qpos_ >= 0) {
+    const mjtNum* position = data_->qpos + base_qpos_;
+    const mjtNum* quaternion = position + 3;
+    const mjtNum* velocity = data_->qvel + base_dof_;
+    mjtNum rotation[9];  // base to world, row-major
+    mju_quat2Mat(rotation, quaternion);
+    inputs_.base_height = position[2];
+    for (int i = 0; i < 4; ++i) inputs_.base_quaternion[i] = quaternion[i];
+    // Free joint velocities: linear in the world frame, angular in the body frame.
+    for (int i = 0; i < 3; ++i) {
+      inputs_.base_linear_velocity[i] = rotation[i] * velocity[0] + rotation[3 + i] * velocity[1] +
+                                        rotation[6 + i] * velocity[2];
+      inputs_.base_angular_velocity[i] = velocity[3 + i];
+      inputs_.base_gravity[i] = -rotation[6 + i];
+    }
+    inputs_.base_tilt = std::acos(std::clamp(rotation[8], -1.0, 1.0));
+  }
+  if (!contact_body_ids_.empty()) {
+    contactForces(contact_body_ids_.data(), contact_body_ids_.size(), contact_forces_.data());
+    inputs_.contact_forces = contact_forces_.data();
+  }
 }
+
+void Environment::updateObservation() {
+  updateInputs();
+  task_.observe(binding_, inputs_, observation_);
+  inputs_.observation = observation_.data();
+}
+
+bool Environment::isTerminal() const { return task_.terminated(binding_, inputs_); }
 
 double Environment::time() const { return data_->time; }
-
-Eigen::Map<const Eigen::VectorXd> Environment::jointPositions() const {
-  return Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq);
-}
-
-Eigen::Map<const Eigen::VectorXd> Environment::jointVelocities() const {
-  return Eigen::Map<const Eigen::VectorXd>(data_->qvel, model_->nv);
-}
 
 Eigen::Map<const Eigen::VectorXd> Environment::control() const {
   return Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu);

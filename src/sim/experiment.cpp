@@ -181,7 +181,8 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
 
   EnvironmentSettings environment;
   environment.task = settings_.task;
-  environment.model_directory = settings_.model_directory;
+  environment.task_file = settings_.task_file;
+  environment.task_directory = settings_.task_directory;
   environment.seed = settings_.seed;
   environment_ = std::make_unique<Environment>(environment);
   environment.stream = kEvalStream;

@@ -5,7 +5,8 @@ namespace trpo_ros {
 const std::vector<std::string>& transportParameterNames() {
   static const std::vector<std::string> names = {
       "timeout", "max_request_steps", "workers", "output", "auto",
-      "mode",    "task",              "seed",    "model_directory"};
+      "mode",    "task",              "seed",    "task_file",
+      "task_directory"};
   return names;
 }
 

@@ -8,7 +8,7 @@
 ///
 ///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR
 ///       [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]
-///       [--eval-every N] [--param KEY=VALUE ...] [--model-directory DIR]
+///       [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]
 ///
 /// Writes DIR/progress.csv (the learner's columns plus eval_return), one row per
 /// iteration; while running the file is DIR/progress.csv.partial, renamed when the budget
@@ -42,7 +42,7 @@ using trpo_ros::ExperimentSettings;
 constexpr char kUsage[] =
     "usage: trpo_experiment --task TASK --algorithm ALGORITHM --out DIR [--seed N]\n"
     "         [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]\n"
-    "         [--eval-every N] [--param KEY=VALUE ...] [--model-directory DIR]\n"
+    "         [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
     "       batch_steps, trpo/max_kl, vine/trunks) or cem/..., cma_es/... (sim/experiment.h)\n";
@@ -82,7 +82,6 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   Options o;
-  o.settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   std::vector<std::pair<std::string, std::string>> params;
   int iterations = 0;
   double steps = -1.0, natural_step = -1.0;
@@ -125,15 +124,17 @@ Options parse(int argc, char** argv) {
         throw BadArguments("--param needs KEY=VALUE, got '" + value + "'");
       }
       params.emplace_back(value.substr(0, equals), value.substr(equals + 1));
-    } else if (option == "--model-directory") {
-      o.settings.model_directory = value;
+    } else if (option == "--task-file") {
+      o.settings.task_file = value;
+      have_task = true;
     } else {
       throw BadArguments("unknown option '" + option + "'");
     }
   }
   if (!have_task) throw BadArguments("--task is required; one of: " + join(trpo_ros::taskNames()));
   const std::vector<std::string> tasks = trpo_ros::taskNames();
-  if (std::find(tasks.begin(), tasks.end(), o.settings.task) == tasks.end()) {
+  if (o.settings.task_file.empty() &&
+      std::find(tasks.begin(), tasks.end(), o.settings.task) == tasks.end()) {
     throw BadArguments("unknown task '" + o.settings.task + "'; known: " + join(tasks));
   }
   const std::vector<std::string>& algorithms = trpo_ros::experimentAlgorithms();

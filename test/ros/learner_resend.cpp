@@ -52,7 +52,6 @@ class ForgetfulWorker {
   static Environment makeEnvironment() {
     EnvironmentSettings settings;
     settings.task = "cartpole";
-    settings.model_directory = TRPO_SOURCE_DIR "/urdf";
     return Environment(settings);
   }
 

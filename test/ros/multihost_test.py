@@ -124,15 +124,15 @@ class MultiHost(unittest.TestCase):
             time.sleep(0.3)
 
         config = str(PACKAGE / "config" / "cartpole.yaml")
-        models = str(PACKAGE / "urdf")
+        tasks = str(PACKAGE / "config" / "tasks")
         self.assertEqual(self.on(NS_A, ADDR_A, "rosparam", "load", config, "/learner").returncode, 0)
         self.start(NS_A, ADDR_A, executable("learner_node"), "__name:=learner",
-                   "_task:=cartpole", f"_model_directory:={models}", "_workers:=2",
+                   "_task:=cartpole", f"_task_directory:={tasks}", "_workers:=2",
                    "_timeout:=20.0", f"_output:={self.output}/run")
         for worker in (0, 1):
             self.start(NS_B, ADDR_B, executable("rollout_node"), f"__name:=rollout_{worker}",
                        "_task:=cartpole",
-                       f"_model_directory:={models}", f"_worker_id:={worker}", "_seed:=1")
+                       f"_task_directory:={tasks}", f"_worker_id:={worker}", "_seed:=1")
         # Both workers registered from host B.
         deadline = time.time() + 30
         while True:

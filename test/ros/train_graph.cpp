@@ -32,7 +32,7 @@ pid_t startRolloutNode(const std::string& name, int worker_id) {
   const std::string self(path, static_cast<std::size_t>(std::max<ssize_t>(n, 0)));
   const std::string executable = self.substr(0, self.rfind('/')) + "/rollout_node";
   const std::string args[] = {"__name:=" + name, "_task:=cartpole",
-                              std::string("_model_directory:=") + TRPO_SOURCE_DIR "/urdf",
+                              std::string("_task_directory:=") + TRPO_SOURCE_DIR "/config/tasks",
                               "_worker_id:=" + std::to_string(worker_id), "_seed:=3"};
   const pid_t pid = ::fork();
   if (pid == 0) {

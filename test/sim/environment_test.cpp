@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,7 +23,6 @@ const std::string kModelDir = TRPO_SOURCE_DIR "/urdf";
 EnvironmentSettings settingsFor(const std::string& task, std::uint64_t seed = 1) {
   EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = kModelDir;
   settings.seed = seed;
   return settings;
 }
@@ -109,9 +110,10 @@ TEST(Tasks, EveryTaskLoadsWithItsDocumentedLayout) {
       {"swimmer", 8, 2, 0.04, 1000},       {"hopper", 11, 3, 0.008, 1000},
       {"walker2d", 17, 6, 0.008, 1000},    {"swimmer_paper", 10, 2, 0.04, 1000},
       {"hopper_paper", 12, 3, 0.008, 1000}, {"walker2d_paper", 18, 6, 0.008, 1000}};
-  ASSERT_EQ(taskNames().size(), std::size(expected));
+  const std::vector<std::string> names = taskNames();
   for (const Expected& e : expected) {
     SCOPED_TRACE(e.task);
+    EXPECT_NE(std::find(names.begin(), names.end(), e.task), names.end());
     Environment env(settingsFor(e.task));
     EXPECT_EQ(env.observationSize(), e.observation_size);
     EXPECT_EQ(env.observation().size(), e.observation_size);
@@ -196,48 +198,66 @@ TEST(Environment, ObservationFromJointStateEqualsTheSimulators) {
   }
 }
 
-TEST(Environment, ModelErrorsNameTheFileAndTheProblem) {
-  // Missing file.
-  EnvironmentSettings settings = settingsFor("hopper");
-  settings.model_file = "/nonexistent/hopper.xml";
-  std::string message = messageOf<ModelError>([&] { Environment env(settings); });
-  EXPECT_NE(message.find("/nonexistent/hopper.xml"), std::string::npos) << message;
-  EXPECT_NE(message.find("cannot be read"), std::string::npos) << message;
+// The cart-pole task file with its model replaced, in a temporary folder.
+EnvironmentSettings cartpoleWithModel(const std::string& name, const std::string& model_xml) {
+  const std::string model = writeTemporary(name + ".xml", model_xml);
+  std::ifstream in(TRPO_SOURCE_DIR "/config/tasks/cartpole.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string task = text.str();
+  const std::string key = "model: ../../urdf/cartpole.xml";
+  task.replace(task.find(key), key.size(), "model: " + model);
+  EnvironmentSettings settings;
+  settings.task_file = writeTemporary(name + ".yaml", task);
+  return settings;
+}
 
+TEST(Environment, ModelErrorsNameTheFileAndTheProblem) {
   // Malformed XML: MuJoCo's message is passed on.
-  settings.model_file = writeTemporary("malformed.xml", "<mujoco><worldbody><body></mujoco>");
-  message = messageOf<ModelError>([&] { Environment env(settings); });
-  EXPECT_NE(message.find(settings.model_file), std::string::npos) << message;
+  EnvironmentSettings settings =
+      cartpoleWithModel("malformed", "<mujoco><worldbody><body></mujoco>");
+  std::string message = messageOf<ModelError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("malformed.xml"), std::string::npos) << message;
   EXPECT_NE(message.find("MuJoCo"), std::string::npos) << message;
   EXPECT_NE(message.find("XML"), std::string::npos) << message;
 
-  // A valid model without the task's joints.
-  settings.model_file = kModelDir + "/cartpole.xml";
-  message = messageOf<ModelError>([&] { Environment env(settings); });
-  EXPECT_NE(message.find("cartpole.xml"), std::string::npos) << message;
+  // A valid model without the task's joints: the key and the model's joints are named.
+  settings = cartpoleWithModel("hopper_model", [] {
+    std::ifstream in(kModelDir + "/hopper.xml");
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }());
+  message = messageOf<TaskFileError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find(settings.task_file), std::string::npos) << message;
+  EXPECT_NE(message.find("observation[0].joints[0]"), std::string::npos) << message;
+  EXPECT_NE(message.find("'cart_joint' is not a joint"), std::string::npos) << message;
   EXPECT_NE(message.find("rootz"), std::string::npos) << message;
 
-  // A ball joint.
-  settings.task = "cartpole";
-  settings.model_file = writeTemporary("ball.xml", R"(<mujoco><worldbody><body name="b">
-      <joint name="cart_joint" type="ball"/><geom size="0.1"/></body></worldbody></mujoco>)");
-  message = messageOf<ModelError>([&] { Environment env(settings); });
-  EXPECT_NE(message.find("ball"), std::string::npos) << message;
+  // A ball joint where the task needs a 1-DOF joint.
+  settings = cartpoleWithModel("ball", R"(<mujoco><worldbody><body name="b">
+      <joint name="cart_joint" type="ball"/><geom size="0.1"/>
+      <body name="p"><joint name="pole_joint" axis="0 1 0"/><geom size="0.1"/></body>
+      </body></worldbody></mujoco>)");
+  message = messageOf<TaskFileError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("'cart_joint' is a ball joint"), std::string::npos) << message;
 
-  // Right joints, wrong actuators.
-  settings.model_file = writeTemporary("no_motor.xml", R"(<mujoco><worldbody><body name="cart">
+  // Right joints, wrong actuators: the model's actuators are listed.
+  settings = cartpoleWithModel("no_motor", R"(<mujoco><worldbody><body name="cart">
       <joint name="cart_joint" type="slide" axis="1 0 0"/><geom size="0.1"/>
       <body name="pole"><joint name="pole_joint" axis="0 1 0"/><geom size="0.1"/></body>
-      </body></worldbody></mujoco>)");
-  message = messageOf<ModelError>([&] { Environment env(settings); });
-  EXPECT_NE(message.find("0 actuators"), std::string::npos) << message;
-  EXPECT_NE(message.find("cart_force"), std::string::npos) << message;
+      </body></worldbody><actuator><motor name="push" joint="cart_joint"/></actuator></mujoco>)");
+  message = messageOf<TaskFileError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("action.actuators[0]"), std::string::npos) << message;
+  EXPECT_NE(message.find("'cart_force' is not an actuator"), std::string::npos) << message;
+  EXPECT_NE(message.find("push"), std::string::npos) << message;
 
-  // No path at all.
-  EnvironmentSettings no_path;
-  no_path.task = "cartpole";
-  message = messageOf<std::invalid_argument>([&] { Environment env(no_path); });
-  EXPECT_NE(message.find("model_directory"), std::string::npos) << message;
+  // An unknown task name lists the task files.
+  EnvironmentSettings unknown;
+  unknown.task = "pendulum";
+  message = messageOf<std::invalid_argument>([&] { Environment env(unknown); });
+  EXPECT_NE(message.find("pendulum"), std::string::npos) << message;
+  EXPECT_NE(message.find("walker2d_paper"), std::string::npos) << message;
 }
 
 TEST(Environment, StepClampsControlsAndRejectsBadActions) {

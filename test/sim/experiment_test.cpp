@@ -17,7 +17,6 @@ ExperimentSettings cartpole(const std::string& algorithm, int iterations) {
   ExperimentSettings s;
   s.task = "cartpole";
   s.algorithm = algorithm;
-  s.model_directory = TRPO_SOURCE_DIR "/urdf";
   s.seed = 3;
   s.iterations = iterations;
   setExperimentParameter("policy/hidden_sizes", "[]", &s);

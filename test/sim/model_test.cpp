@@ -197,7 +197,6 @@ TEST_P(ReferenceModel, SameControlsGiveSameTrajectory) {
   }
   EnvironmentSettings settings;
   settings.task = robot;
-  settings.model_directory = kModelDir;
   settings.seed = 3;
   Environment env(settings);  // reset with noise: a generic start state
   const ModelPtr reference = load(kReferenceDir + "/" + robot + ".xml");

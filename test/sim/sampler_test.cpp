@@ -23,7 +23,6 @@ const std::string kModelDir = TRPO_SOURCE_DIR "/urdf";
 EnvironmentSettings settingsFor(const std::string& task) {
   EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = kModelDir;
   return settings;
 }
 

@@ -82,8 +82,9 @@ struct LearnerSettings : TrainingParameters {
   /// ~policy/hidden_sizes defaults to [64, 64] here (TrainingParameters': [], linear).
   LearnerSettings() { policy.hidden_sizes = {64, 64}; }
 
-  std::string task = "cartpole";     ///< ~task: one of taskNames()
-  std::string model_directory;       ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  std::string task = "cartpole";     ///< ~task: a task name (config/tasks/<task>.yaml); the file's name when ~task_file is set
+  std::string task_file;           ///< ~task_file: a task file (YAML); overrides ~task
+  std::string task_directory;      ///< ~task_directory: folder of <task>.yaml (default: the built-in tasks)
   std::string mode = "single_path";  ///< ~mode: "single_path" or "vine"
   int seed = 0;                      ///< ~seed: policy and value initialisation, FVP subsamples
   bool auto_train = false;           ///< ~auto: train ~iterations by itself, then shut down

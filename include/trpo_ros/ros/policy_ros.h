@@ -46,7 +46,8 @@ namespace trpo_ros {
 /// Parameters of the policy node, read once at start (private namespace).
 struct PolicyNodeSettings {
   std::string policy;              ///< ~policy: policy file to run; empty: wait for `policy`
-  std::string model_directory;     ///< ~model_directory: MuJoCo models, for the task's dt
+  std::string task_file;           ///< ~task_file: the policy's task file (else its task name resolves)
+  std::string task_directory;      ///< ~task_directory: folder of <task>.yaml (default: the built-in tasks)
   double control_rate = 0.0;       ///< ~control_rate (Hz): 0 = 1/dt of the policy's task
   double watchdog_timeout = 0.5;   ///< ~watchdog_timeout (s): joint states older: zero effort
   bool ignore_extra_joints = false;  ///< ~ignore_extra_joints: accept joints the policy ignores

@@ -47,8 +47,9 @@ namespace trpo_ros {
 
 /// Parameters of a rollout node, read once at start (private namespace).
 struct RolloutSettings {
-  std::string task = "cartpole";  ///< ~task: one of taskNames(); policies of another task are rejected
-  std::string model_directory;    ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  std::string task = "cartpole";  ///< ~task: a task name (the file's name when ~task_file is set); policies of another task are rejected
+  std::string task_file;           ///< ~task_file: a task file (YAML); overrides ~task
+  std::string task_directory;      ///< ~task_directory: folder of <task>.yaml (default: the built-in tasks)
   int seed = 0;                   ///< ~seed: base seed of every noise stream
   int worker_id = 0;              ///< ~worker_id: noise stream of this worker (>= 0, unique per worker)
   double gamma = 0.99;            ///< ~gamma: discount of ~rollout_from_state's branch returns

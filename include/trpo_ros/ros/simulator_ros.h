@@ -51,8 +51,9 @@ namespace trpo_ros {
 
 /// Parameters of the simulator node, read once at start (private namespace).
 struct SimulatorSettings {
-  std::string task = "cartpole";   ///< ~task: one of taskNames()
-  std::string model_directory;     ///< ~model_directory: folder of urdf/<robot>.xml (required)
+  std::string task = "cartpole";   ///< ~task: a task name (the file's name when ~task_file is set)
+  std::string task_file;           ///< ~task_file: a task file (YAML); overrides ~task
+  std::string task_directory;      ///< ~task_directory: folder of <task>.yaml (default: the built-in tasks)
   double realtime_factor = 1.0;    ///< ~realtime_factor: sim seconds per wall second; 0 = max
   bool auto_reset = true;          ///< ~auto_reset: reset when an episode ends (else hold)
   int seed = 0;                    ///< ~seed: reset-noise seed (the first episode included)

@@ -15,6 +15,7 @@
 #include "trpo_ros/sim/random.h"
 #include "trpo_ros/sim/sim_state.h"
 #include "trpo_ros/sim/task.h"
+#include "trpo_ros/sim/task_file.h"
 
 struct mjModel_;
 struct mjData_;
@@ -28,12 +29,11 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Which task to simulate and where its model is.
+/// Which task to simulate: a task file, or a task name resolved in a folder of them.
 struct EnvironmentSettings {
-  std::string task = "cartpole";  ///< one of taskNames()
-  /// Folder holding <robot>.xml (the package's urdf/ folder); used when model_file is empty.
-  std::string model_directory;
-  std::string model_file;         ///< explicit model path; overrides model_directory
+  std::string task = "cartpole";  ///< task name: <task_directory>/<task>.yaml
+  std::string task_file;          ///< explicit task file; overrides task and task_directory
+  std::string task_directory;     ///< folder of <name>.yaml; empty: defaultTaskDirectory()
   std::uint64_t seed = 0;         ///< reset-noise generator seed
   std::uint64_t stream = 0;       ///< reset-noise stream, e.g. the worker id
 };
@@ -46,44 +46,50 @@ struct StepResult {
   bool done() const { return terminated || truncated; }
 };
 
-/// One MuJoCo model + data running one task. Not thread-safe; one per thread. All
-/// model joints must be 1-DOF (hinge or slide), so joint i has position qpos[i] and
-/// velocity qvel[i]: exactly what a sensor_msgs/JointState carries.
+/// One MuJoCo model + data running one task. Not thread-safe; one per thread. Joints of
+/// any type: hinge and slide joints are the named 1-DOF joints a sensor_msgs/JointState
+/// carries (jointNames(), addressed through jnt_qposadr / jnt_dofadr); a free joint is the
+/// floating base whose height, orientation and velocities the task may read; ball joints
+/// are simulated (their quaternions renormalised on reset) but not observable by name.
 ///
 /// step() and reset() allocate nothing; snapshot() allocates nothing once the target's
 /// vectors have the right sizes.
 class Environment {
  public:
-  /// Loads the task's model. @throws std::invalid_argument for an unknown task or no
-  /// model path; ModelError for a missing or malformed file (with MuJoCo's message) or
-  /// a model whose joints or actuators do not fit the task.
+  /// Loads the task file and its model, adds the actuators the task declares, and binds
+  /// every name. @throws std::invalid_argument for an unknown task; TaskFileError for a bad
+  /// task file or a name the model lacks (the message names the file, the key and the
+  /// model's valid names); ModelError for a missing or malformed model (with MuJoCo's
+  /// message).
   explicit Environment(const EnvironmentSettings& settings);
   ~Environment();
   Environment(const Environment&) = delete;
   Environment& operator=(const Environment&) = delete;
 
   const Task& task() const { return task_; }
-  const std::string& modelFile() const { return model_file_; }
+  const std::string& modelFile() const { return task_.model_file; }
 
-  /// New episode: qpos = qpos0 + U(-s, s), qvel = U(-s, s) (s = task().reset_noise),
-  /// time 0, controls 0, episode step 0, drawn from the environment's generator.
+  /// New episode: qpos = qpos0 + noise, qvel = noise (task().position_noise and
+  /// velocity_noise, free and ball quaternions renormalised), time 0, controls 0, episode
+  /// step 0, drawn from the environment's generator.
   void reset();
   /// Re-seeds the reset-noise generator (the next reset() uses it).
   void seed(std::uint64_t seed, std::uint64_t stream = 0) { rng_.seed(seed, stream); }
 
   /// One environment step with a policy action (actionSize(): controls, or the index
-  /// of a discrete task): the control is clamped to the control range and applied for
-  /// frame_skip MuJoCo steps. @throws std::invalid_argument on a bad action.
+  /// of a discrete task), applied for frame_skip MuJoCo steps. @throws
+  /// std::invalid_argument on a bad action.
   StepResult step(const Eigen::Ref<const Eigen::VectorXd>& action);
-  /// Same with a control vector (controlSize(), e.g. a JointGroupEffortController
-  /// command), clamped to the control range. @throws std::invalid_argument on a wrong
-  /// size or a non-finite entry.
+  /// Same with a command vector (controlSize(), e.g. a JointGroupEffortController
+  /// command), clamped to [controlLow(), controlHigh()]: effort mode, actuator controls
+  /// (effort = gear x control); position mode, actions in [-1, 1] that set the PD targets
+  /// q* = default + scale x action. @throws std::invalid_argument on a wrong size or a
+  /// non-finite entry.
   StepResult stepControl(const Eigen::Ref<const Eigen::VectorXd>& control);
 
-  /// Observation of the current state (observationSize()), computed by
-  /// Task::observe from the joint positions and velocities.
+  /// Observation of the current state (observationSize()), computed by Task::observe.
   const Eigen::VectorXd& observation() const { return observation_; }
-  /// True when the current state violates a healthy bound.
+  /// True when the current state ends the episode (a violated bound that terminates).
   bool isTerminal() const;
 
   int observationSize() const { return task_.observationSize(); }
@@ -99,18 +105,25 @@ class Environment {
   /// Simulated seconds since the last reset.
   double time() const;
 
-  /// Model joints in qpos order (all 1-DOF).
+  /// The model's 1-DOF (hinge and slide) joints, in model order.
   const std::vector<std::string>& jointNames() const { return joint_names_; }
-  /// Current joint positions (m, rad) and velocities (m/s, rad/s), jointNames() order.
-  Eigen::Map<const Eigen::VectorXd> jointPositions() const;
-  Eigen::Map<const Eigen::VectorXd> jointVelocities() const;
+  /// Current positions (m, rad) and velocities (m/s, rad/s) of jointNames().
+  const Eigen::VectorXd& jointPositions() const { return joint_positions_; }
+  const Eigen::VectorXd& jointVelocities() const { return joint_velocities_; }
+  /// qvel / qfrc index (jnt_dofadr) of each of jointNames().
+  const std::vector<int>& jointDofs() const { return joint_dofs_; }
+  /// Everything the task reads of the current state (joints, base, contact forces).
+  const TaskInputs& inputs() const { return inputs_; }
   /// Actuators in control order (= task().actuators).
   const std::vector<std::string>& actuatorNames() const { return task_.actuators; }
-  /// Control range per actuator; +-infinity where the model sets no limit.
+  /// Bounds of the command vector: the control range per actuator (+-infinity where the
+  /// model sets no limit) in effort mode; [-1, 1] in position mode.
   const Eigen::VectorXd& controlLow() const { return control_low_; }
   const Eigen::VectorXd& controlHigh() const { return control_high_; }
-  /// The control last applied (clamped), controlSize().
+  /// The actuator controls last applied (clamped), controlSize().
   Eigen::Map<const Eigen::VectorXd> control() const;
+  /// Position mode: the PD targets of the last step (m or rad, actuator order).
+  const Eigen::VectorXd& positionTargets() const { return targets_; }
 
   /// Snapshot of everything that determines the future (sim_state.h).
   SimSnapshot snapshot() const;
@@ -130,23 +143,51 @@ class Environment {
 
  private:
   void load();
-  void checkModelFitsTask();
+  void bindModel();
+  void updateInputs();
   void updateObservation();
   /// Sum over impact geoms of max(0, F / (M g) - 1)^2 at the current contacts.
   double impactNow() const;
+  /// Contact forces (world frame, N) on each of `count` bodies into out (3 per body).
+  void contactForces(const int* bodies, std::size_t count, double* out) const;
+  /// Position mode: actuator controls of the PD law at the current state.
+  void applyPd();
 
   Task task_;
-  std::string model_file_;
   mjModel_* model_ = nullptr;
   mjData_* data_ = nullptr;
-  std::vector<std::string> joint_names_;
+  std::vector<std::string> joint_names_;  ///< 1-DOF joints
+  std::vector<int> joint_qpos_;           ///< their qpos addresses
+  std::vector<int> joint_dofs_;           ///< their dof addresses
+  std::vector<int> quaternion_qpos_;      ///< qpos address of each free or ball quaternion
+  int base_qpos_ = -1;                    ///< free joint of the base: qpos / dof address
+  int base_dof_ = -1;
+  Eigen::VectorXd joint_positions_;
+  Eigen::VectorXd joint_velocities_;
+  std::vector<int> contact_body_ids_;     ///< per task().contact_bodies
+  std::vector<double> contact_forces_;
+  TaskInputs inputs_;
   JointBinding binding_;
-  std::vector<int> impact_geom_ids_;
+  /// Per reward term: the joint qpos address or body id it reads, its body ids (contact
+  /// cost) or geom ids (foot impact), and scratch for its value.
+  std::vector<int> term_source_;
+  std::vector<std::vector<int>> term_ids_;
+  std::vector<double> term_values_;
+  std::vector<double> term_before_;
+  bool watches_impacts_ = false;
   double weight_ = 0.0;  ///< total robot mass times gravity (N)
-  Eigen::VectorXd control_low_;
+  /// Position mode: per actuator its joint's qpos and dof address, gear, and the targets.
+  std::vector<int> pd_qpos_;
+  std::vector<int> pd_dof_;
+  std::vector<double> pd_gear_;
+  Eigen::VectorXd targets_;
+  Eigen::VectorXd actuator_low_;   ///< actuator control range
+  Eigen::VectorXd actuator_high_;
+  Eigen::VectorXd control_low_;    ///< command bounds (see controlLow())
   Eigen::VectorXd control_high_;
-  Eigen::VectorXd action_control_;  ///< scratch: control of the action being stepped
+  Eigen::VectorXd action_control_;  ///< scratch: command of the action being stepped
   Eigen::VectorXd observation_;
+  Eigen::VectorXd noise_;           ///< scratch: normal reset noise, max(nq, nv)
   Rng rng_;
   int episode_step_ = 0;
   double dt_ = 0.0;

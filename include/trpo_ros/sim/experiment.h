@@ -48,10 +48,11 @@ namespace trpo_ros {
 /// trainer.trpo.step_rule is set from the algorithm, vine.gamma and vine.seed from
 /// trainer.gamma and seed, and policy's distribution and sizes from the task.
 struct ExperimentSettings : TrainingParameters {
-  std::string task = "cartpole";         ///< one of taskNames()
+  std::string task = "cartpole";         ///< task name (config/tasks/<task>.yaml)
+  std::string task_file;                 ///< a task file instead of the name
   std::string algorithm = "single_path"; ///< one of experimentAlgorithms()
   std::uint64_t seed = 0;                ///< policy initialisation, sampling, search
-  std::string model_directory;           ///< folder of the MuJoCo models (urdf/)
+  std::string task_directory;            ///< folder of <task>.yaml; empty: the built-in tasks
   int eval_episodes = 3;                 ///< mean-action evaluation episodes per evaluation
   int eval_every = 1;                    ///< evaluate every this many iterations and at the end
   CemSettings cem;                       ///< cem only

@@ -1,37 +1,25 @@
 #pragma once
 /// @file task.h
-/// Task definitions: observation, reward, termination, reset noise, frame skip and
-/// episode limit, all in terms of NAMED 1-DOF joints (hinge or slide), so the same code
-/// turns a simulator state or a sensor_msgs/JointState into the observation.
+/// A task as plain data: the model it runs, its actions, observation, reward, termination,
+/// reset noise, frame skip and episode limit, all by the model's joint, body, geom and
+/// actuator NAMES. Tasks are files (config/tasks/<name>.yaml, format in config/tasks.md),
+/// read by loadTaskFile (task_file.h); the Environment binds the names to its model.
 ///
-/// Tasks (config/tasks.md has the full tables):
-///   cartpole, cartpole_discrete   Barto, Sutton and Anderson (1983) balance task
-///   swimmer, hopper, walker2d     Gymnasium v4 definitions (Swimmer-v4, Hopper-v4,
-///                                 Walker2d-v4), to compare with published numbers
-///   swimmer_paper, hopper_paper,  TRPO paper, section 8.1: full state observations,
-///   walker2d_paper                v_x - 1e-5 |u|^2 (+1 per non-terminal step for the
-///                                 hopper and walker; walker: foot impact penalty)
+/// Observation: a list of scalar entries, each one quantity (joint position or velocity,
+/// base height, a component of the base orientation, gravity direction, linear or angular
+/// velocity, base tilt, or of a body's contact force), clipped to [-clip, clip].
 ///
-/// Observation layouts (joint positions p(.) in m or rad, velocities v(.) in m/s or
-/// rad/s; "clip" = clipped to [-10, 10]):
-///   cartpole(_discrete)  4: p(cart_joint) p(pole_joint) v(cart_joint) v(pole_joint)
-///   swimmer              8: p(free_body_rot motor1_rot motor2_rot),
-///                           v(slider1 slider2 free_body_rot motor1_rot motor2_rot)
-///   swimmer_paper       10: p and v of slider1 slider2 free_body_rot motor1_rot motor2_rot
-///   hopper              11: p(rootz rooty thigh_joint leg_joint foot_joint),
-///                           clip v(rootx rootz rooty thigh_joint leg_joint foot_joint)
-///   hopper_paper        12: p and v of rootx rootz rooty thigh_joint leg_joint foot_joint
-///   walker2d            17: p(rootz rooty thigh_joint leg_joint foot_joint thigh_left_joint
-///                           leg_left_joint foot_left_joint), clip v(rootx + those 8)
-///   walker2d_paper      18: p and v of rootx rootz rooty and the six leg joints
-///
-/// Reward of one environment step (dt = frame_skip * timestep seconds), u = the applied
-/// (clamped) control, x = position of the task's forward joint:
-///   r = forward_weight (x_after - x_before) / dt - control_cost_weight |u|^2
-///       + alive_bonus [only if the step does not terminate, when alive_bonus_nonterminal]
-///       - impact_weight sum_feet max(0, F_foot / (M g) - 1)^2
-/// where F_foot (N) is the normal contact force on a foot geom, averaged over the frame
-/// skip's MuJoCo steps, and M g the robot's weight (N).
+/// Reward of one environment step (dt = frame_skip * timestep seconds): the sum, in file
+/// order, of its terms, each weight x value for gains (forward_velocity, alive_bonus) and
+/// - weight x value for costs (control_cost, contact_cost, foot_impact):
+///   forward_velocity  (p_after - p_before) / dt of a joint's position or a body's
+///                     position along a world axis (m/s or rad/s)
+///   control_cost      |u|^2, u = the applied (clamped) control (control units)
+///   alive_bonus       1 per step, or only per non-terminal step (nonterminal: true)
+///   contact_cost      sum over named bodies of |clip(F_body)|^2 (N^2)
+///   foot_impact       sum over named geoms of max(0, F_n / (M g) - 1)^2, F_n the normal
+///                     contact force on the geom averaged over the frame skip's MuJoCo
+///                     steps, M g the robot's weight (N) (dimensionless)
 
 #include <limits>
 #include <string>
@@ -41,54 +29,142 @@
 
 namespace trpo_ros {
 
-/// Which joint quantity an observation entry or bound reads.
-enum class JointQuantity { kPosition, kVelocity };
-
-/// One observation entry: a joint's position (m or rad) or velocity (m/s or rad/s),
-/// clipped to [-clip, clip].
-struct ObservationEntry {
-  std::string joint;
-  JointQuantity quantity = JointQuantity::kPosition;
-  double clip = std::numeric_limits<double>::infinity();
+/// A scalar the task reads from the simulation (or, deployed, from sensors).
+enum class Quantity {
+  kJointPosition,         ///< named 1-DOF joint position (m or rad)
+  kJointVelocity,         ///< named 1-DOF joint velocity (m/s or rad/s)
+  kBaseHeight,            ///< world z of the free-joint base (m)
+  kBaseQuaternion,        ///< base orientation, component 0..3 = w, x, y, z (base to world)
+  kBaseGravity,           ///< unit gravity direction in the base frame, component 0..2
+  kBaseLinearVelocity,    ///< base linear velocity in the base frame, component 0..2 (m/s)
+  kBaseAngularVelocity,   ///< base angular velocity in the base frame, component 0..2 (rad/s)
+  kBaseTilt,              ///< angle between the base z axis and world z (rad, in [0, pi])
+  kContactForce,          ///< contact force on a named body, world frame, component 0..2 (N)
+  kObservation,           ///< healthy bounds only: observation entry `component`
 };
 
-/// The episode continues ("healthy") while low < value < high for every bound.
+/// True for the quantities that need a free-joint base.
+bool isBaseQuantity(Quantity quantity);
+
+/// One observation entry, clipped to [-clip, clip].
+struct ObservationEntry {
+  Quantity quantity = Quantity::kJointPosition;
+  std::string name;   ///< joint (joint quantities) or body (contact force); else empty
+  int component = 0;  ///< vector component (base and contact quantities)
+  double clip = std::numeric_limits<double>::infinity();
+  std::string key;    ///< where the task file declares it, e.g. "observation[1].joints[2]"
+};
+
+/// The episode stays healthy while low < value < high (NaN is unhealthy).
 struct HealthyBound {
-  std::string joint;
-  JointQuantity quantity = JointQuantity::kPosition;
+  Quantity quantity = Quantity::kJointPosition;
+  std::string name;
+  int component = 0;
   double low = -std::numeric_limits<double>::infinity();
   double high = std::numeric_limits<double>::infinity();
+  std::string key;
+  /// Unit the file gave the range in (empty: the quantity's own); joint ranges in deg or
+  /// rad need a hinge, in m a slide (checked when the model is bound).
+  std::string unit;
 };
 
-/// A task's joint references resolved against one list of joint names (a model's, or a
-/// JointState's): indices into that list. Made by Task::bind, used by the hot paths.
+enum class RewardKind { kForwardVelocity, kControlCost, kAliveBonus, kContactCost, kFootImpact };
+
+/// One reward term (file comment for the formulas).
+struct RewardTerm {
+  RewardKind kind = RewardKind::kAliveBonus;
+  double weight = 0.0;       ///< units in config/tasks.md (per m/s, per control^2, ...)
+  std::string joint;         ///< forward_velocity of a joint
+  std::string body;          ///< forward_velocity of a body (its frame origin)
+  int axis = 0;              ///< forward_velocity of a body: world axis 0, 1, 2 = x, y, z
+  std::vector<std::string> names;  ///< contact_cost: bodies; foot_impact: geoms
+  double clip = std::numeric_limits<double>::infinity();  ///< contact_cost: per component (N)
+  bool nonterminal = false;  ///< alive_bonus: only for steps that do not terminate
+  std::string key;
+};
+
+enum class ActionMode {
+  kEffort,    ///< action = actuator controls (efforts / gear), clamped to the control range
+  kPosition,  ///< action = joint-position targets around a default pose, PD at every MuJoCo step
+};
+
+/// An actuator the task file adds to the model (URDF models have none), in action order.
+struct ActuatorDeclaration {
+  std::string name;
+  std::string joint;
+  double gear = 1.0;          ///< effort (N or N m) per unit of control
+  double control_low = -1.0;  ///< control range
+  double control_high = 1.0;
+  std::string key;
+};
+
+/// PD gains of one actuator in position mode: target q* = default_position + scale x a (a
+/// the action, clamped to [-1, 1]); effort tau = stiffness (q* - q) - damping q', applied as
+/// control tau / gear (clamped to the control range) at every MuJoCo step.
+struct PdGains {
+  double default_position = 0.0;  ///< m or rad
+  double scale = 1.0;             ///< m or rad of target per action unit
+  double stiffness = 0.0;         ///< N/m or N m/rad
+  double damping = 0.0;           ///< N s/m or N m s/rad
+};
+
+enum class NoiseDistribution { kUniform, kNormal };
+
+/// Reset noise of one state vector: U(-scale, scale) or N(0, scale^2) per coordinate.
+struct ResetNoise {
+  NoiseDistribution distribution = NoiseDistribution::kUniform;
+  double scale = 0.0;
+};
+
+/// A task's references resolved against one list of joint names (a model's 1-DOF joints,
+/// or a JointState's): per observation entry and healthy bound, the index into the joint
+/// arrays (joint quantities), into TaskInputs::contact_forces (3 x body slot + component),
+/// or the component. Made by Task::bind, used by the hot paths.
 struct JointBinding {
-  std::vector<int> observation;  ///< per observation entry
-  std::vector<int> healthy;      ///< per healthy bound
-  int forward = -1;              ///< forward joint, -1 if the task has none
+  std::vector<int> observation;
+  std::vector<int> healthy;
 };
 
-/// Everything that defines a task. Plain data: see makeTask for the definitions.
+/// What a task reads, in physical units: joint positions and velocities indexed as the
+/// names given to Task::bind, the base state (free-joint tasks), contact forces (3 per
+/// Task::contact_bodies entry, world frame, N) and the observation (for bounds on it).
+struct TaskInputs {
+  const double* joint_positions = nullptr;
+  const double* joint_velocities = nullptr;
+  double base_height = 0.0;
+  Eigen::Vector4d base_quaternion = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
+  Eigen::Vector3d base_gravity = Eigen::Vector3d(0.0, 0.0, -1.0);
+  Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();
+  double base_tilt = 0.0;
+  const double* contact_forces = nullptr;
+  const double* observation = nullptr;
+};
+
+/// Everything that defines a task. Plain data: loadTaskFile (task_file.h) fills it.
 struct Task {
-  std::string name;   ///< e.g. "hopper_paper"
-  std::string robot;  ///< model file urdf/<robot>.xml and urdf/<robot>.urdf
-  /// Actuators in action order; the model must have exactly these, in this order.
+  std::string name;         ///< e.g. "hopper_paper"
+  std::string source_file;  ///< the task file it was read from
+  std::string model_file;   ///< MJCF or URDF, absolute or relative to the working folder
+  /// Actuators in action order: the model's (MJCF) or the declared ones (URDF) by name.
   std::vector<std::string> actuators;
+  /// Actuators the task file adds to the model (empty: the model has its own).
+  std::vector<ActuatorDeclaration> declared_actuators;
+  ActionMode action_mode = ActionMode::kEffort;
+  std::vector<PdGains> pd;  ///< position mode: per actuator
+  std::string base_joint;   ///< free joint of the base; empty: the model's only free joint
   std::vector<ObservationEntry> observation;
   std::vector<HealthyBound> healthy;  ///< empty: never terminates
-  std::string forward_joint;          ///< empty: no forward reward
-  double forward_weight = 0.0;        ///< per m/s of the forward joint
-  double control_cost_weight = 0.0;   ///< per |u|^2 (u in control units)
-  double alive_bonus = 0.0;           ///< per environment step
-  bool alive_bonus_nonterminal = false;  ///< paper: bonus only for non-terminal steps
-  double impact_weight = 0.0;            ///< walker2d_paper foot impact penalty weight
-  std::vector<std::string> impact_geoms;  ///< foot geoms the impact penalty watches
-  /// Reset: qpos = qpos0 + U(-s, s), qvel = U(-s, s) per coordinate, s = reset_noise.
-  double reset_noise = 0.0;
-  int frame_skip = 1;       ///< MuJoCo steps per environment step
-  int episode_limit = 1000; ///< environment steps; reaching it truncates (not terminal)
-  /// Discrete tasks: the control vector of each action index; empty: continuous, the
-  /// action is the control vector itself.
+  bool terminate_when_unhealthy = true;  ///< false: bounds only gate nonterminal alive bonuses
+  std::vector<RewardTerm> reward_terms;  ///< summed in this order
+  /// Bodies whose contact forces the observation reads, first-use order (TaskInputs slots).
+  std::vector<std::string> contact_bodies;
+  ResetNoise position_noise;  ///< added to the model's qpos0 (quaternions renormalised)
+  ResetNoise velocity_noise;  ///< qvel
+  int frame_skip = 1;         ///< MuJoCo steps per environment step
+  int episode_limit = 1000;   ///< environment steps; reaching it truncates (not terminal)
+  /// Discrete tasks: the action vector (controls, or position-mode actions) of each index;
+  /// empty: continuous, the action is that vector itself.
   std::vector<Eigen::VectorXd> discrete_controls;
 
   bool isDiscrete() const { return !discrete_controls.empty(); }
@@ -97,32 +173,44 @@ struct Task {
   int controlSize() const { return static_cast<int>(actuators.size()); }
   /// Floats per action: 1 (the index) for discrete tasks, else controlSize().
   int actionSize() const { return isDiscrete() ? 1 : controlSize(); }
+  /// True when the observation and bounds read only joint positions and velocities (a
+  /// sensor_msgs/JointState holds all the task needs).
+  bool readsOnlyJoints() const;
 
   /// Joints the observation reads, in first-use order (what PolicyParams.joint_names and
   /// a deployed controller's JointState must provide).
   std::vector<std::string> observationJoints() const;
-  /// Every joint the task reads (observation, bounds, forward joint), first-use order.
+  /// Every 1-DOF joint the task reads (observation, bounds, rewards), first-use order.
   std::vector<std::string> requiredJoints() const;
 
   /// Resolves the task's joints in `joint_names`.
   /// @throws std::invalid_argument naming the first required joint that is missing.
   JointBinding bind(const std::vector<std::string>& joint_names) const;
 
-  /// Observation (observationSize(), written in place) from joint positions and
-  /// velocities indexed like the names given to bind(). Allocates nothing.
+  /// Observation (observationSize(), written in place). Allocates nothing.
+  void observe(const JointBinding& binding, const TaskInputs& inputs,
+               Eigen::Ref<Eigen::VectorXd> observation) const;
+  /// Same from joint positions and velocities alone (readsOnlyJoints() tasks).
   void observe(const JointBinding& binding, const Eigen::Ref<const Eigen::VectorXd>& positions,
                const Eigen::Ref<const Eigen::VectorXd>& velocities,
                Eigen::Ref<Eigen::VectorXd> observation) const;
 
   /// bind + observe for one sensor_msgs/JointState-like sample: names, positions and
   /// velocities in any order, extra joints ignored. The simulator runs the same code.
-  /// @throws std::invalid_argument on a missing joint or a size mismatch.
+  /// @throws std::invalid_argument on a missing joint, a size mismatch, or a task that
+  /// reads more than joints.
   void observationFromJoints(const std::vector<std::string>& names,
                              const Eigen::Ref<const Eigen::VectorXd>& positions,
                              const Eigen::Ref<const Eigen::VectorXd>& velocities,
                              Eigen::VectorXd* observation) const;
 
-  /// True when a healthy bound is violated (episode over, terminal). Allocates nothing.
+  /// True when a healthy bound is violated. Allocates nothing.
+  bool unhealthy(const JointBinding& binding, const TaskInputs& inputs) const;
+  /// True when the step ends the episode: unhealthy and terminate_when_unhealthy.
+  bool terminated(const JointBinding& binding, const TaskInputs& inputs) const {
+    return terminate_when_unhealthy && unhealthy(binding, inputs);
+  }
+  /// Joint-only form (readsOnlyJoints() tasks, or bounds on joints only).
   bool terminated(const JointBinding& binding, const Eigen::Ref<const Eigen::VectorXd>& positions,
                   const Eigen::Ref<const Eigen::VectorXd>& velocities) const;
 
@@ -133,18 +221,26 @@ struct Task {
   void controlFromAction(const Eigen::Ref<const Eigen::VectorXd>& action,
                          Eigen::Ref<Eigen::VectorXd> control) const;
 
-  /// The reward formula of the file comment. forward_velocity in m/s, control the
-  /// applied control, terminal whether the step ended the episode, impact the sum over
-  /// feet of max(0, F_foot / (M g) - 1)^2 (0 for tasks without impact_geoms).
-  double reward(double forward_velocity, const Eigen::Ref<const Eigen::VectorXd>& control,
-                bool terminal, double impact) const;
+  /// The reward of the file comment from each term's value (reward_terms.size() entries, in
+  /// term order; alive_bonus entries are ignored) and whether the step is healthy-ended:
+  /// `ended` is true when the step's state violates a bound (nonterminal alive bonuses
+  /// are then not paid).
+  double reward(const double* term_values, bool ended) const;
 };
 
-/// Names of all tasks, in documentation order.
-std::vector<std::string> taskNames();
+/// Folder of the built-in task files (config/tasks of the source tree this was built from).
+std::string defaultTaskDirectory();
 
-/// The task of that name. @throws std::invalid_argument for an unknown name, listing
-/// the known ones.
-Task makeTask(const std::string& name);
+/// Names of the tasks in a folder (<name>.yaml files), sorted.
+std::vector<std::string> taskNames(const std::string& task_directory = defaultTaskDirectory());
+
+/// The task file path of a name: <task_directory>/<name>.yaml.
+/// @throws std::invalid_argument for a name with no such file, listing the known ones.
+std::string taskFileOf(const std::string& name,
+                       const std::string& task_directory = defaultTaskDirectory());
+
+/// The task of that name, read from its file (loadTaskFile).
+/// @throws std::invalid_argument for an unknown name or a bad file.
+Task makeTask(const std::string& name, const std::string& task_directory = defaultTaskDirectory());
 
 }  // namespace trpo_ros

@@ -89,7 +89,7 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
 
 /// The learner's parameters that are not training knobs but say how a run is carried
 /// out (timeout, max_request_steps, workers, output, auto, mode, task, seed,
-/// model_directory). The learner reads each itself; setExperimentParameter accepts and
+/// task_file, task_directory). The learner reads each itself; setExperimentParameter accepts and
 /// ignores them (an experiment sets its own).
 const std::vector<std::string>& transportParameterNames();
 
