@@ -12,7 +12,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs urdf message_generation)
+  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs urdf
+  message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
@@ -25,7 +26,8 @@ generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
-  CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs message_runtime
+  CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs
+                 message_runtime
 )
 
 # Sources are found by folder, one folder per layer (DESIGN.md): adding a file needs

@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- A task's simulation for people to watch or drive: simulator_node as /simulator,
      robot_state_publisher turning its /joint_states into TF from the robot's URDF, and
-     optionally rviz. Included by deploy.launch and by train.launch (rviz:=true). -->
+     optionally rviz. Included by deploy.launch and by train.launch (rviz:=true).
+     urdf:="" (a model without a URDF twin): no robot_state_publisher; rviz shows the
+     MuJoCo geoms the simulator publishes on /simulator/visual (config/mujoco.rviz). -->
 <launch>
   <arg name="task" default="hopper" doc="task name (cartpole, cartpole_discrete, swimmer, hopper, walker2d, *_paper)"/>
   <!-- The robot is the task name up to its first underscore (hopper_paper -> hopper). -->
@@ -12,10 +14,11 @@
   <arg name="use_sim_time" default="false" doc="publish /clock; every node of the graph then follows simulated time"/>
   <arg name="wait_for_command" default="false" doc="lockstep: each step waits for the controller's command"/>
   <arg name="rviz" default="false" doc="start rviz"/>
-  <arg name="rviz_config" default="$(find trpo_ros)/config/$(arg robot).rviz" doc="rviz configuration (RobotModel and TF, fixed frame world)"/>
+  <arg name="urdf" default="$(find trpo_ros)/urdf/$(arg robot).urdf" doc="URDF for robot_description and rviz's RobotModel; empty: none, rviz shows the MuJoCo model's geoms"/>
+  <arg name="rviz_config" default="$(eval find('trpo_ros') + ('/config/' + robot if urdf else '/config/mujoco') + '.rviz')" doc="rviz configuration (fixed frame world): config/ROBOT.rviz with a URDF, config/mujoco.rviz without"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
-  <param name="robot_description" textfile="$(find trpo_ros)/urdf/$(arg robot).urdf"/>
+  <param if="$(eval urdf != '')" name="robot_description" textfile="$(arg urdf)"/>
 
   <node pkg="trpo_ros" type="simulator_node" name="simulator" output="screen" required="true">
     <param name="task" value="$(arg task)"/>
@@ -26,7 +29,7 @@
     <param name="wait_for_command" value="$(arg wait_for_command)"/>
   </node>
 
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <node if="$(eval urdf != '')" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
 </launch>

@@ -8,6 +8,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Float64.h>
 
+#include "trpo_ros/ros/model_visualization.h"
 #include "trpo_ros/ros/parameters.h"
 
 namespace trpo_ros {
@@ -24,6 +25,8 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("wait_for_command", &s.wait_for_command);
   p.read("command_timeout", &s.command_timeout);
   p.read("/use_sim_time", &s.publish_clock);
+  p.read("visual_frame_prefix", &s.visual_frame_prefix);
+  p.read("body_tf_rate", &s.body_tf_rate);
   if (s.model_directory.empty()) {
     throw std::invalid_argument(
         "~model_directory is not set: give the folder of the MuJoCo models (the launch "
@@ -34,6 +37,10 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
                                 std::to_string(s.realtime_factor));
   }
   if (s.seed < 0) throw std::invalid_argument("~seed must be >= 0");
+  if (!std::isfinite(s.body_tf_rate) || s.body_tf_rate < 0.0) {
+    throw std::invalid_argument("~body_tf_rate must be >= 0 Hz (0: no body TF), got " +
+                                std::to_string(s.body_tf_rate));
+  }
   if (!std::isfinite(s.command_timeout) || s.command_timeout <= 0.0) {
     throw std::invalid_argument("~command_timeout must be > 0 s, got " +
                                 std::to_string(s.command_timeout));
@@ -69,7 +76,9 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
                             << settings_.seed << ", start_paused " << settings_.start_paused
                             << ", wait_for_command " << settings_.wait_for_command
                             << " (timeout " << settings_.command_timeout << " s)"
-                            << ", publish /clock " << settings_.publish_clock);
+                            << ", publish /clock " << settings_.publish_clock
+                            << ", body TF '" << settings_.visual_frame_prefix << "*' at "
+                            << settings_.body_tf_rate << " Hz");
 
   joint_state_publisher_ = node.advertise<sensor_msgs::JointState>("joint_states", 10);
   episode_return_publisher_ = private_node.advertise<std_msgs::Float64>("episode_return", 10);
@@ -83,6 +92,11 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   step_service_ = private_node.advertiseService("step", &SimulatorRos::onStep, this);
   get_state_service_ = private_node.advertiseService("get_state", &SimulatorRos::onGetState, this);
   set_state_service_ = private_node.advertiseService("set_state", &SimulatorRos::onSetState, this);
+  if (settings_.body_tf_rate > 0.0) {
+    tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+    visual_publisher_ = private_node.advertise<visualization_msgs::MarkerArray>("visual", 1, true);
+    visual_publisher_.publish(geomMarkers(environment_->model(), settings_.visual_frame_prefix));
+  }
   publishJointStates();
 }
 
@@ -200,11 +214,25 @@ void SimulatorRos::publishJointStates() {
   joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
   ++joint_state_.header.seq;
   joint_state_publisher_.publish(joint_state_);
+  publishBodyTransforms(joint_state_.header.stamp);
   // Lockstep: the next step waits for the command that answers this state, if anyone
   // listens and commands.
   awaiting_command_ = settings_.wait_for_command && joint_state_publisher_.getNumSubscribers() > 0 &&
                       command_subscriber_.getNumPublishers() > 0;
   published_at_ = ros::WallTime::now();
+}
+
+void SimulatorRos::publishBodyTransforms(const ros::Time& stamp) {
+  if (!tf_broadcaster_) return;
+  const ros::WallTime now = ros::WallTime::now();
+  if ((now - body_tf_sent_).toSec() < 1.0 / settings_.body_tf_rate) return;
+  body_tf_sent_ = now;
+  // After mj_step the body poses are those of the step's start: recompute them for the
+  // state just published. Only derived quantities change, so the future is unaffected.
+  mj_kinematics(environment_->model(), environment_->data());
+  bodyTransforms(environment_->model(), environment_->data(), settings_.visual_frame_prefix,
+                 stamp, &body_transforms_);
+  tf_broadcaster_->sendTransform(body_transforms_);
 }
 
 void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {

@@ -20,6 +20,11 @@
 /// Every URDF is rooted at `world` through the model's root joints (the planar slide x,
 /// slide z, hinge y of hopper, walker2d and swimmer; the cart's rail joint), so the
 /// joint states alone place the robot in the world frame.
+/// Without a URDF: the node itself publishes every MuJoCo body's pose on TF (frames
+/// `<~visual_frame_prefix><body>`, default prefix `mujoco/`, at most ~body_tf_rate times
+/// per wall second) and its geoms, latched, as visualization_msgs/MarkerArray on
+/// `~visual` (model_visualization.h), so rviz shows any model; config/mujoco.rviz
+/// displays them.
 ///
 /// Lockstep (`~wait_for_command`): each step waits for the command answering the last
 /// published state, so a controller drives every step even at realtime_factor 0.
@@ -33,8 +38,12 @@
 #include <memory>
 #include <string>
 
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/SetBool.h>
@@ -66,6 +75,11 @@ struct SimulatorSettings {
   bool wait_for_command = false;
   double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
+  /// ~visual_frame_prefix: prefix of the body frames on TF and of the markers' frames.
+  std::string visual_frame_prefix = "mujoco/";
+  /// ~body_tf_rate (wall Hz): body poses on TF at most this often; 0 = never (and no
+  /// markers). Limited because an as-fast-as-possible run steps thousands of times a second.
+  double body_tf_rate = 30.0;
 };
 
 /// The simulator node. Single-threaded: spin() serves callbacks between steps.
@@ -88,6 +102,8 @@ class SimulatorRos {
   void step();
   void resetEpisode();
   void publishJointStates();
+  /// Body poses on TF, unless one was sent less than 1 / body_tf_rate wall seconds ago.
+  void publishBodyTransforms(const ros::Time& stamp);
   /// Serves callbacks until a command arrives or command_timeout after the last publish.
   void waitForCommand(ros::CallbackQueue* queue);
   /// Serves callbacks, re-publishing the joint states, until a first command arrives.
@@ -113,6 +129,10 @@ class SimulatorRos {
   ros::WallTime published_at_;     ///< wall time of the last joint-state publish
 
   sensor_msgs::JointState joint_state_;  ///< reused message
+  std::vector<geometry_msgs::TransformStamped> body_transforms_;  ///< reused, one per body
+  ros::WallTime body_tf_sent_;           ///< wall time of the last body TF
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::Publisher visual_publisher_;
   ros::Publisher joint_state_publisher_;
   ros::Publisher episode_return_publisher_;
   ros::Publisher clock_publisher_;
