@@ -48,6 +48,8 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
   ParameterReader p(private_node);
   p.read("policy", &s.policy);
   p.read("model_directory", &s.model_directory);
+  p.read("command_units", &s.command_units);
+  parseCommandUnits(s.command_units);
   p.read("control_rate", &s.control_rate);
   p.read("watchdog_timeout", &s.watchdog_timeout);
   p.read("ignore_extra_joints", &s.ignore_extra_joints);
@@ -133,29 +135,35 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   }
   controller->policy = std::make_unique<StochasticPolicy>(makePolicy(contents));
 
-  if (settings_.control_rate > 0.0) {
-    controller->period = 1.0 / settings_.control_rate;
-  } else {
+  // The model gives the control period (unless ~control_rate is set) and the gears.
+  const CommandUnits units = parseCommandUnits(settings_.command_units);
+  controller->command_scale = Eigen::VectorXd::Ones(task.controlSize());
+  if (settings_.control_rate == 0.0 || units == CommandUnits::kEffort) {
     if (settings_.model_directory.empty()) {
       throw std::invalid_argument(
-          "the control rate needs the task's model: set ~model_directory (the launch files "
-          "set $(find trpo_ros)/urdf) or ~control_rate");
+          "the control period and the actuators' gears need the task's model: set "
+          "~model_directory (the launch files set $(find trpo_ros)/urdf), or ~control_rate "
+          "and ~command_units normalized");
     }
     EnvironmentSettings environment;
     environment.task = task.name;
     environment.model_directory = settings_.model_directory;
     try {
-      controller->period = Environment(environment).dt();
+      const Environment model(environment);
+      controller->period = model.dt();
+      controller->command_scale = commandScale(model.model(), units);
     } catch (const ModelError& error) {
       throw std::invalid_argument(error.what());
     }
   }
+  if (settings_.control_rate > 0.0) controller->period = 1.0 / settings_.control_rate;
   controller->observation.resize(task.observationSize());
   controller->action.resize(controller->policy->actionSize());
   controller->control.resize(task.controlSize());
 
   const bool new_period = !controller_ || controller_->period != controller->period;
   controller_ = std::move(controller);
+  command_.layout = commandLayout(task.actuators);
   next_command_ = 0.0;
   if (new_period) {
     watchdog_timer_ = node_.createTimer(ros::Duration(controller_->period), &PolicyRos::onWatchdog,
@@ -297,7 +305,10 @@ void PolicyRos::onWatchdog(const ros::TimerEvent&) {
 }
 
 void PolicyRos::publishControl(const Eigen::Ref<const Eigen::VectorXd>& control) {
-  command_.data.assign(control.data(), control.data() + control.size());
+  command_.data.resize(static_cast<std::size_t>(control.size()));
+  for (Eigen::Index a = 0; a < control.size(); ++a) {
+    command_.data[static_cast<std::size_t>(a)] = controller_->command_scale(a) * control(a);
+  }
   command_publisher_.publish(command_);
 }
 

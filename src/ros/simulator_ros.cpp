@@ -25,6 +25,8 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("wait_for_command", &s.wait_for_command);
   p.read("command_timeout", &s.command_timeout);
   p.read("/use_sim_time", &s.publish_clock);
+  p.read("command_units", &s.command_units);
+  parseCommandUnits(s.command_units);
   p.read("visual_frame_prefix", &s.visual_frame_prefix);
   p.read("body_tf_rate", &s.body_tf_rate);
   if (s.model_directory.empty()) {
@@ -58,6 +60,7 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   environment_ = std::make_unique<Environment>(environment);
   environment_->reset();
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
+  command_scale_ = commandScale(environment_->model(), parseCommandUnits(settings_.command_units));
   paused_ = settings_.start_paused;
 
   joint_state_.name = environment_->jointNames();
@@ -77,6 +80,7 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
                             << ", wait_for_command " << settings_.wait_for_command
                             << " (timeout " << settings_.command_timeout << " s)"
                             << ", publish /clock " << settings_.publish_clock
+                            << ", command_units " << settings_.command_units
                             << ", body TF '" << settings_.visual_frame_prefix << "*' at "
                             << settings_.body_tf_rate << " Hz");
 
@@ -253,7 +257,10 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
       return;
     }
   }
-  for (std::size_t i = 0; i < expected; ++i) command_(static_cast<Eigen::Index>(i)) = msg->data[i];
+  for (std::size_t i = 0; i < expected; ++i) {
+    const auto a = static_cast<Eigen::Index>(i);
+    command_(a) = msg->data[i] / command_scale_(a);
+  }
   ++commands_;
   awaiting_command_ = false;
 }

@@ -139,15 +139,16 @@ class BadInputTest : public testing::Test {
 
 TEST_F(BadInputTest, SimulatorRejectsWrongSizeAndNanCommands) {
   using Control = std::vector<double>;
-  EXPECT_EQ(appliedControl({0.5}, {0.5}), Control{0.5});
+  // Commands are efforts: the cart motor's gear is 10 (urdf/cartpole.xml), so 5 N is 0.5.
+  EXPECT_EQ(appliedControl({5.0}, {0.5}), Control{0.5});
   EXPECT_EQ(controlAfterRejected({0.1, 0.2}, {"command rejected", "2 efforts", "expected 1"}),
             Control{0.5})
       << "held the last good command";
   EXPECT_EQ(controlAfterRejected({kNaN}, {"command rejected", "cart_force", "not finite"}),
             Control{0.5})
       << "held the last good command";
-  EXPECT_EQ(appliedControl({-0.25}, {-0.25}), Control{-0.25}) << "still serving";
-  EXPECT_EQ(appliedControl({3.0}, {1.0}), Control{1.0}) << "clamped to the control range";
+  EXPECT_EQ(appliedControl({-2.5}, {-0.25}), Control{-0.25}) << "still serving";
+  EXPECT_EQ(appliedControl({30.0}, {1.0}), Control{1.0}) << "clamped to the control range";
 }
 
 TEST_F(BadInputTest, SimulatorRejectsBadSimStates) {

@@ -76,7 +76,7 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
   const std::size_t at_pause = got.commands.size();
   const auto applied = [&] {
     for (std::size_t i = at_pause >= 3 ? at_pause - 3 : 0; i < got.commands.size(); ++i) {
-      if (got.commands[i][0] == ctrl && ctrl != 0.0) return true;
+      if (got.commands[i][0] / test::kCartGear == ctrl && ctrl != 0.0) return true;
     }
     return false;
   };
@@ -92,7 +92,7 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
                                Eigen::Map<const Eigen::VectorXd>(s.velocity.data(), n),
                                &observation);
     policy.meanAction(observation, action);
-    expected.push_back({std::min(1.0, std::max(-1.0, action(0)))});
+    expected.push_back({test::kCartGear * std::min(1.0, std::max(-1.0, action(0)))});
   }
   // This test's subscriptions connect while the nodes already run: the first commands may
   // answer states it never saw, and the initial state re-offered before the controller

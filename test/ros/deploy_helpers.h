@@ -23,6 +23,9 @@
 namespace trpo_ros {
 namespace test {
 
+/// urdf/cartpole.xml: the cart motor's gear, N of effort on /command per unit of control.
+constexpr double kCartGear = 10.0;
+
 /// Cart-pole linear Gaussian policy (6 parameters: 4 weights, bias, log-std) whose mean
 /// u = 0.2 x + 3 theta + 0.3 xdot + 0.5 thetadot balances the pole through the 500-step
 /// limit from the task's reset distribution (checked by hand: zero force falls after

@@ -1,5 +1,6 @@
 // policy_node as a controller: a 200 Hz joint-state stream is decimated to the 50 Hz
-// control rate, commands are the policy's mean action with joints in any order, the
+// control rate, commands are the policy's mean action in newtons (gear x control, the
+// layout naming the actuator) with joints in any order, the
 // watchdog commands zero effort while joint states are stale, and a new policy on
 // /policy replaces the running one.
 #include <cstdio>
@@ -26,6 +27,7 @@ class PolicyNodeTest : public testing::Test {
     commands_ = node_.subscribe<std_msgs::Float64MultiArray>(
         "/command", 1000, [this](const std_msgs::Float64MultiArray::ConstPtr& m) {
           received_.push_back(m->data);
+          layout_ = m->layout;
           received_at_.push_back(ros::WallTime::now().toSec());
         });
     ASSERT_TRUE(test::spinUntil(
@@ -66,7 +68,7 @@ class PolicyNodeTest : public testing::Test {
                                Eigen::Map<const Eigen::VectorXd>(s.velocity.data(), 2),
                                &observation);
     policy.meanAction(observation, action);
-    return std::min(1.0, std::max(-1.0, action(0)));
+    return test::kCartGear * std::min(1.0, std::max(-1.0, action(0)));
   }
 
   /// Publishes `s` and waits for the answer, skipping the watchdog's zero efforts that
@@ -85,6 +87,7 @@ class PolicyNodeTest : public testing::Test {
   ros::Subscriber commands_;
   std::vector<std::vector<double>> received_;
   std::vector<double> received_at_;
+  std_msgs::MultiArrayLayout layout_;  ///< of the last command
 };
 
 TEST_F(PolicyNodeTest, CommandsAreTheMeanActionWithJointsInAnyOrder) {
@@ -95,6 +98,9 @@ TEST_F(PolicyNodeTest, CommandsAreTheMeanActionWithJointsInAnyOrder) {
     const sensor_msgs::JointState s = state(k, stamp, reversed);
     EXPECT_EQ(answer(s), expected(contents_, s)) << "state " << k;
   }
+  ASSERT_EQ(layout_.dim.size(), 1u);
+  EXPECT_EQ(layout_.dim[0].label, "cart_force");
+  EXPECT_EQ(layout_.dim[0].size, 1u);
 }
 
 TEST_F(PolicyNodeTest, FastJointStatesAreDecimatedToTheControlRate) {

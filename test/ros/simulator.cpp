@@ -18,6 +18,16 @@
 namespace trpo_ros {
 namespace {
 
+// urdf/hopper.xml: every motor has gear 200, so an effort of 200 N m is a control of 1.
+constexpr double kHopperGear = 200.0;
+
+/// The controls (MuJoCo ctrl) that commanded efforts (N m) become.
+std::vector<double> controlsOf(const std::vector<double>& efforts) {
+  std::vector<double> controls;
+  for (const double effort : efforts) controls.push_back(effort / kHopperGear);
+  return controls;
+}
+
 class SimulatorTest : public testing::Test {
  protected:
   void SetUp() override {
@@ -56,7 +66,7 @@ class SimulatorTest : public testing::Test {
     };
     const bool taken = test::spinUntil(
         [&] {
-          const bool used = stepOnce().ctrl == efforts;
+          const bool used = stepOnce().ctrl == controlsOf(efforts);
           return restore(fresh.response.state) && used;
         },
         20.0);
@@ -97,10 +107,10 @@ void expectIdentical(const SimState& a, const SimState& b, int step) {
 }
 
 TEST_F(SimulatorTest, FutureAfterSetStateEqualsRecorded) {
-  const std::vector<double> efforts = {0.4, -0.3, 0.8};
+  const std::vector<double> efforts = {80.0, -60.0, 160.0};  // N m
   ASSERT_TRUE(command(efforts));
   const SimState start = stepOnce();
-  ASSERT_EQ(start.ctrl, efforts);
+  ASSERT_EQ(start.ctrl, (std::vector<double>{0.4, -0.3, 0.8}));
   ASSERT_EQ(start.qpos.size(), 6u);
   // 120 steps: the hopper falls under constant torques and auto_reset starts a new
   // episode from the restored reset-noise generator.
@@ -109,7 +119,7 @@ TEST_F(SimulatorTest, FutureAfterSetStateEqualsRecorded) {
   EXPECT_LT(recorded.back().episode_step, 120u) << "expected a reset within the recording";
 
   // Elsewhere in between: other commands, a reset.
-  ASSERT_TRUE(command({-1.0, 1.0, -1.0}));
+  ASSERT_TRUE(command({-200.0, 200.0, -200.0}));
   for (int i = 0; i < 30; ++i) stepOnce();
   std_srvs::Trigger reset;
   ASSERT_TRUE(reset_.call(reset));
@@ -177,7 +187,7 @@ TEST_F(SimulatorTest, StepOnlyWhilePausedAndClockInSimulatedTime) {
 }
 
 TEST_F(SimulatorTest, ResetStartsANewEpisodeWithZeroCommand) {
-  ASSERT_TRUE(command({0.5, 0.5, 0.5}));
+  ASSERT_TRUE(command({100.0, 100.0, 100.0}));
   for (int i = 0; i < 3; ++i) stepOnce();
   std_srvs::Trigger reset;
   ASSERT_TRUE(reset_.call(reset));

@@ -4,8 +4,9 @@
 /// controller. It reads `joint_states` (sensor_msgs/JointState; joints matched by name,
 /// in any order) and publishes `command` (std_msgs/Float64MultiArray, one effort per
 /// actuator in the task's actuator order: the contract of ros_control's
-/// JointGroupEffortController) with the policy's mean action, clamped to the policy's
-/// control range.
+/// JointGroupEffortController) from the policy's mean action, clamped to the policy's
+/// control range: by default in N or N m (gear x control), or the control itself with
+/// ~command_units normalized; the layout names the actuators (command_units.h).
 ///
 /// Policy: the file `~policy` if given, and every valid trpo_ros/PolicyParams on the
 /// `policy` topic (the learner's latched /policy) replaces the running one. A malformed
@@ -39,6 +40,7 @@
 
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -46,7 +48,9 @@ namespace trpo_ros {
 /// Parameters of the policy node, read once at start (private namespace).
 struct PolicyNodeSettings {
   std::string policy;              ///< ~policy: policy file to run; empty: wait for `policy`
-  std::string model_directory;     ///< ~model_directory: MuJoCo models, for the task's dt
+  std::string model_directory;     ///< ~model_directory: MuJoCo models, for dt and gears
+  /// ~command_units: "effort" (N, N m: gear x control) or "normalized" (the control).
+  std::string command_units = "effort";
   double control_rate = 0.0;       ///< ~control_rate (Hz): 0 = 1/dt of the policy's task
   double watchdog_timeout = 0.5;   ///< ~watchdog_timeout (s): joint states older: zero effort
   bool ignore_extra_joints = false;  ///< ~ignore_extra_joints: accept joints the policy ignores
@@ -86,6 +90,7 @@ class PolicyRos {
     Eigen::VectorXd observation;
     Eigen::VectorXd action;
     Eigen::VectorXd control;   ///< controlSize()
+    Eigen::VectorXd command_scale;  ///< command units per control unit, controlSize()
     /// Joint names of the last joint-state layout and the task's binding to it.
     std::vector<std::string> bound_names;
     JointBinding binding;

@@ -8,9 +8,10 @@
 /// velocity, and the actuator force on it as effort), `~episode_return`
 /// (std_msgs/Float64, when an episode terminates or is truncated) and `/clock` when
 /// /use_sim_time is set; subscribes `command` (std_msgs/Float64MultiArray, one effort
-/// per actuator in actuator order). A command of the wrong size or with a non-finite
+/// per actuator in actuator order, in ~command_units: N or N m by default, so control =
+/// effort / gear; command_units.h). A command of the wrong size or with a non-finite
 /// entry is rejected with a throttled error and the last good one is held; it starts
-/// at zero and is clamped to the control range when applied.
+/// at zero and its control is clamped to the control range when applied.
 /// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
 /// (trpo_ros/Step, only while paused; the call fails while running; it steps with the
 /// held command, without lockstep), `~get_state` and `~set_state` (a rejected state
@@ -49,6 +50,7 @@
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 
+#include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/GetState.h>
 #include <trpo_ros/SetState.h>
@@ -75,6 +77,8 @@ struct SimulatorSettings {
   bool wait_for_command = false;
   double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
+  /// ~command_units: "effort" (N, N m: gear x control) or "normalized" (the control).
+  std::string command_units = "effort";
   /// ~visual_frame_prefix: prefix of the body frames on TF and of the markers' frames.
   std::string visual_frame_prefix = "mujoco/";
   /// ~body_tf_rate (wall Hz): body poses on TF at most this often; 0 = never (and no
@@ -118,7 +122,8 @@ class SimulatorRos {
 
   SimulatorSettings settings_;
   std::unique_ptr<Environment> environment_;
-  Eigen::VectorXd command_;  ///< held effort command, controlSize()
+  Eigen::VectorXd command_;  ///< held command as a control (ctrl units), controlSize()
+  Eigen::VectorXd command_scale_;  ///< command units per control unit (commandScale)
   bool paused_ = false;
   bool episode_over_ = false;  ///< ended without auto_reset: hold until ~reset or ~set_state
   double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)

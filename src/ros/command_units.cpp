@@ -1,0 +1,46 @@
+#include "trpo_ros/ros/command_units.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <mujoco/mujoco.h>
+
+namespace trpo_ros {
+
+CommandUnits parseCommandUnits(const std::string& units) {
+  if (units == "effort") return CommandUnits::kEffort;
+  if (units == "normalized") return CommandUnits::kNormalized;
+  throw std::invalid_argument("~command_units must be 'effort' (N or N m, gear x control) or "
+                              "'normalized' (the control itself), got '" + units + "'");
+}
+
+Eigen::VectorXd commandScale(const mjModel_* model, CommandUnits units) {
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(model->nu);
+  if (units == CommandUnits::kNormalized) return scale;
+  for (int a = 0; a < model->nu; ++a) {
+    // A joint actuator's force is gear[0] x ctrl; the other five entries serve other
+    // transmissions.
+    const double gear = model->actuator_gear[6 * a];
+    if (!std::isfinite(gear) || gear == 0.0) {
+      const char* name = mj_id2name(model, mjOBJ_ACTUATOR, a);
+      throw std::invalid_argument(std::string("actuator '") + (name ? name : "?") +
+                                  "' has gear " + std::to_string(gear) +
+                                  ": efforts cannot be converted; use ~command_units normalized");
+    }
+    scale[a] = gear;
+  }
+  return scale;
+}
+
+std_msgs::MultiArrayLayout commandLayout(const std::vector<std::string>& actuators) {
+  std_msgs::MultiArrayLayout layout;
+  layout.dim.resize(1);
+  for (std::size_t i = 0; i < actuators.size(); ++i) {
+    layout.dim[0].label += (i ? "," : "") + actuators[i];
+  }
+  layout.dim[0].size = static_cast<std::uint32_t>(actuators.size());
+  layout.dim[0].stride = static_cast<std::uint32_t>(actuators.size());
+  return layout;
+}
+
+}  // namespace trpo_ros
