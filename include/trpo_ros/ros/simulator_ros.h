@@ -8,9 +8,10 @@
 /// velocity, and the actuator force on it as effort), `~episode_return`
 /// (std_msgs/Float64, when an episode terminates or is truncated) and `/clock` when
 /// /use_sim_time is set; subscribes `command` (std_msgs/Float64MultiArray, one effort
-/// per actuator in actuator order). A command of the wrong size or with a non-finite
+/// per actuator in actuator order, in ~command_units: N or N m by default, so control =
+/// effort / gear; command_units.h). A command of the wrong size or with a non-finite
 /// entry is rejected with a throttled error and the last good one is held; it starts
-/// at zero and is clamped to the control range when applied.
+/// at zero and its control is clamped to the control range when applied.
 /// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
 /// (trpo_ros/Step, only while paused; the call fails while running; it steps with the
 /// held command, without lockstep), `~get_state` and `~set_state` (a rejected state
@@ -20,6 +21,11 @@
 /// Every URDF is rooted at `world` through the model's root joints (the planar slide x,
 /// slide z, hinge y of hopper, walker2d and swimmer; the cart's rail joint), so the
 /// joint states alone place the robot in the world frame.
+/// Without a URDF: the node itself publishes every MuJoCo body's pose on TF (frames
+/// `<~visual_frame_prefix><body>`, default prefix `mujoco/`, at most ~body_tf_rate times
+/// per wall second) and its geoms, latched, as visualization_msgs/MarkerArray on
+/// `~visual` (model_visualization.h), so rviz shows any model; config/mujoco.rviz
+/// displays them.
 ///
 /// Lockstep (`~wait_for_command`): each step waits for the command answering the last
 /// published state, so a controller drives every step even at realtime_factor 0.
@@ -33,13 +39,18 @@
 #include <memory>
 #include <string>
 
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 
+#include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/GetState.h>
 #include <trpo_ros/SetState.h>
@@ -67,6 +78,13 @@ struct SimulatorSettings {
   bool wait_for_command = false;
   double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
+  /// ~command_units: "effort" (N, N m: gear x control) or "normalized" (the control).
+  std::string command_units = "effort";
+  /// ~visual_frame_prefix: prefix of the body frames on TF and of the markers' frames.
+  std::string visual_frame_prefix = "mujoco/";
+  /// ~body_tf_rate (wall Hz): body poses on TF at most this often; 0 = never (and no
+  /// markers). Limited because an as-fast-as-possible run steps thousands of times a second.
+  double body_tf_rate = 30.0;
 };
 
 /// The simulator node. Single-threaded: spin() serves callbacks between steps.
@@ -89,6 +107,8 @@ class SimulatorRos {
   void step();
   void resetEpisode();
   void publishJointStates();
+  /// Body poses on TF, unless one was sent less than 1 / body_tf_rate wall seconds ago.
+  void publishBodyTransforms(const ros::Time& stamp);
   /// Serves callbacks until a command arrives or command_timeout after the last publish.
   void waitForCommand(ros::CallbackQueue* queue);
   /// Serves callbacks, re-publishing the joint states, until a first command arrives.
@@ -103,7 +123,8 @@ class SimulatorRos {
 
   SimulatorSettings settings_;
   std::unique_ptr<Environment> environment_;
-  Eigen::VectorXd command_;  ///< held effort command, controlSize()
+  Eigen::VectorXd command_;  ///< held command as a control (ctrl units), controlSize()
+  Eigen::VectorXd command_scale_;  ///< command units per control unit (commandScale)
   bool paused_ = false;
   bool episode_over_ = false;  ///< ended without auto_reset: hold until ~reset or ~set_state
   double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)
@@ -114,6 +135,10 @@ class SimulatorRos {
   ros::WallTime published_at_;     ///< wall time of the last joint-state publish
 
   sensor_msgs::JointState joint_state_;  ///< reused message
+  std::vector<geometry_msgs::TransformStamped> body_transforms_;  ///< reused, one per body
+  ros::WallTime body_tf_sent_;           ///< wall time of the last body TF
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::Publisher visual_publisher_;
   ros::Publisher joint_state_publisher_;
   ros::Publisher episode_return_publisher_;
   ros::Publisher clock_publisher_;
