@@ -12,20 +12,22 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs urdf message_generation)
+  roscpp sensor_msgs std_msgs std_srvs rosgraph_msgs message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
-find_package(urdfdom REQUIRED)
 
 # Messages and services: every file in msg/ and srv/.
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 
+# trpo_core's public headers include Eigen (EIGEN3_INCLUDE_DIRS); MuJoCo stays inside
+# trpo_sim's sources, so users of the headers need no MuJoCo include path.
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
-  CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs message_runtime
+  CATKIN_DEPENDS roscpp sensor_msgs std_msgs std_srvs rosgraph_msgs message_runtime
+  DEPENDS EIGEN3
 )
 
 # Sources are found by folder, one folder per layer (DESIGN.md): adding a file needs
@@ -89,13 +91,32 @@ foreach(src ${TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} trpo_sim)
-  target_compile_definitions(${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Installed, a tool finds the models in the install space's share folder (relative to
+  # its executable); in the devel space, in this source tree.
+  target_compile_definitions(${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TRPO_SHARE_FROM_BIN="../../${CATKIN_PACKAGE_SHARE_DESTINATION}")
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
+# Install space: the libraries the nodes link, headers, the ./trpo train and deploy
+# scripts (with their helper module), launch files, configs and models.
+foreach(lib trpo_core trpo_sim trpo_ros_nodes)
+  if(TARGET ${lib})
+    install(TARGETS ${lib}
+      ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+      LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+      RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  endif()
+endforeach()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/train.py scripts/deploy.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/rosrun.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  # urdfdom: test/sim/urdf_test reads the URDFs to compare them with the MuJoCo models.
+  find_package(urdfdom REQUIRED)
   # test/core/*_test.cpp and test/sim/*_test.cpp: one gtest binary per file.
   file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*_test.cpp)
   file(GLOB SIM_TESTS CONFIGURE_DEPENDS test/sim/*_test.cpp)

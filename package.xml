@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<package format="2">
+<package format="3">
   <name>trpo_ros</name>
   <version>0.1.0</version>
   <description>
@@ -9,25 +9,57 @@
   <maintainer email="trpo-ros@example.org">trpo_ros developers</maintainer>
   <license>MIT</license>
 
+  <!-- Keys: ROS packages by name, system libraries and tools by their rosdep keys
+       (rosdep/base.yaml and python.yaml of ros/rosdistro, each with a Debian entry).
+       On Debian 12 the ROS packages are Debian's own (ros-*, lib*-dev, python3-*;
+       ./trpo setup installs them): rosdep's noetic index maps ROS package keys to
+       ros-noetic-* packages, which Debian 12 does not have.
+       MuJoCo 2.2 (Debian's libmujoco-dev) has no rosdep key, so it is not listed;
+       ./trpo setup installs it, with libqhull-dev and the OpenGL headers that its CMake
+       configuration asks for. -->
   <buildtool_depend>catkin</buildtool_depend>
 
   <depend>roscpp</depend>
-  <depend>tf2_ros</depend>
-  <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>sensor_msgs</depend>
   <depend>std_srvs</depend>
-  <depend>geometry_msgs</depend>
-  <depend>urdf</depend>
-  <depend>urdfdom</depend>
-  <depend>eigen</depend>
-  <!-- Debian's libmujoco-dev 2.2.2; no rosdep key exists for it. -->
-  <depend>mujoco</depend>
+  <depend>rosgraph_msgs</depend>
+  <!-- trpo_core's public headers include Eigen. -->
+  <build_depend>eigen</build_depend>
+  <build_export_depend>eigen</build_export_depend>
+  <!-- Asked for by MuJoCo's CMake configuration. -->
+  <build_depend>libqhull</build_depend>
+  <build_depend>opengl</build_depend>
 
   <build_depend>message_generation</build_depend>
+  <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
+
+  <!-- Launch files and ./trpo train / deploy (scripts/). -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- The shell tools on every topic and service (README "Node API"): rostopic echo/hz/pub,
+       rosservice call, rosmsg show, rosbag record/play, with the Python message
+       packages they decode /tf (tf2_msgs, geometry_msgs) and /clock with. -->
+  <exec_depend>rostopic</exec_depend>
+  <exec_depend>rosservice</exec_depend>
+  <exec_depend>rosmsg</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <!-- test/sim/urdf_test: URDF and MuJoCo twin agree. -->
+  <test_depend>liburdfdom-dev</test_depend>
+  <!-- test/ros/rviz.test: rviz under Xvfb, screenshot with import. -->
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
+  <!-- test/ros/multihost.test: network namespaces. -->
+  <test_depend>iproute2</test_depend>
 </package>
