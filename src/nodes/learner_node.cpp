@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "learner");
+  // The node handles outlive the try block: destroying the last one shuts roscpp
+  // down, and rosconsole with it, which would swallow the fatal message below.
+  ros::NodeHandle node, private_node("~");
   try {
-    trpo_ros::LearnerRos learner(ros::NodeHandle(), ros::NodeHandle("~"));
+    trpo_ros::LearnerRos learner(node, private_node);
     // Two threads: ~save_policy is served while an ~update call runs.
     ros::MultiThreadedSpinner spinner(2);
     spinner.spin();

@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "rollout_0");
+  // The node handles outlive the try block: destroying the last one shuts roscpp
+  // down, and rosconsole with it, which would swallow the fatal message below.
+  ros::NodeHandle node, private_node("~");
   try {
-    trpo_ros::RolloutRos worker(ros::NodeHandle(), ros::NodeHandle("~"));
+    trpo_ros::RolloutRos worker(node, private_node);
     ros::spin();
   } catch (const std::exception& error) {
     ROS_FATAL_STREAM_NAMED("rollout", ros::this_node::getName() << ": " << error.what());

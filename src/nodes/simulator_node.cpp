@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "simulator");
+  // The node handles outlive the try block: destroying the last one shuts roscpp
+  // down, and rosconsole with it, which would swallow the fatal message below.
+  ros::NodeHandle node, private_node("~");
   try {
-    trpo_ros::SimulatorRos simulator(ros::NodeHandle(), ros::NodeHandle("~"));
+    trpo_ros::SimulatorRos simulator(node, private_node);
     simulator.spin();
   } catch (const std::exception& error) {
     ROS_FATAL_STREAM_NAMED("simulator", "simulator: " << error.what());

@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -60,6 +62,68 @@ void readKnob(ParameterReader* p, const char* name, StepRule* rule) {
 
 void require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument(message);
+}
+
+// One setting of the run as text; a double in the fewest digits that read back exactly.
+std::string settingText(double v) {
+  char text[32];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof(text), "%.*g", digits, v);
+    if (std::strtod(text, nullptr) == v) break;
+  }
+  return text;
+}
+std::string settingText(int v) { return std::to_string(v); }
+std::string settingText(bool v) { return v ? "true" : "false"; }
+std::string settingText(const std::string& v) { return v; }
+std::string settingText(const std::vector<int>& v) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + std::to_string(v[i]);
+  return text + "]";
+}
+std::string settingText(StepRule rule) {
+  switch (rule) {
+    case StepRule::kTrpo: return "trpo";
+    case StepRule::kNaturalGradientFixedStep: return "natural_gradient";
+    case StepRule::kEmpiricalFisher: return "empirical_fisher";
+    case StepRule::kMaxKl: return "max_kl";
+  }
+  return "unknown";
+}
+
+// What a checkpoint must have been trained with to be resumed without ~resume: the task,
+// the mode, the seed and every training parameter of the config but the budget
+// (total_steps, iterations: resuming to train longer is what a resume is for).
+std::vector<std::pair<std::string, std::string>> runSettings(LearnerSettings s) {
+  std::vector<std::pair<std::string, std::string>> run = {
+      {"task", s.task}, {"mode", s.mode}, {"seed", std::to_string(s.seed)}};
+  forEachTrainingParameter(&s, [&run](const char* name, auto* field) {
+    const std::string key = name;
+    if (key != "total_steps" && key != "iterations") run.emplace_back(key, settingText(*field));
+  });
+  return run;
+}
+
+// settings.yaml: one "key: value" line per run setting.
+std::map<std::string, std::string> readRunSettings(const std::string& path) {
+  std::map<std::string, std::string> run;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t colon = line.find(": ");
+    if (line.empty() || line[0] == '#' || colon == std::string::npos) continue;
+    run[line.substr(0, colon)] = line.substr(colon + 2);
+  }
+  return run;
+}
+
+void writeRunSettings(const std::string& path,
+                      const std::vector<std::pair<std::string, std::string>>& run) {
+  std::string text =
+      "# Settings of the run that wrote checkpoint.bin (learner_node); a resume with other\n"
+      "# settings is refused unless ~resume is true (./trpo train --resume, resume:=true).\n";
+  for (const auto& [key, value] : run) text += key + ": " + value + "\n";
+  writeFileAtomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
 std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
@@ -144,6 +208,7 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   p.read("timeout", &s.timeout);
   p.read("workers", &s.workers);
   p.read("max_request_steps", &s.max_request_steps);
+  p.read("resume", &s.resume);
   forEachTrainingParameter(&s, [&p](const char* name, auto* field) { readKnob(&p, name, field); });
 
   require(!s.model_directory.empty(),
@@ -291,16 +356,44 @@ void LearnerRos::resumeOrStart() {
   progress_path_ = (folder / "progress.csv").string();
   checkpoint_path_ = (folder / "checkpoint.bin").string();
   policy_path_ = (folder / "policy.trpo").string();
+  const std::string settings_path = (folder / "settings.yaml").string();
   // A write killed half-way leaves its temporary file (writeFileAtomically writes
   // NAME.tmp.XXXXXX, then renames it); the file it was to replace is intact.
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     const std::string name = entry.path().filename().string();
-    for (const char* file : {"progress.csv", "checkpoint.bin", "policy.trpo"}) {
+    for (const char* file : {"progress.csv", "checkpoint.bin", "policy.trpo", "settings.yaml"}) {
       if (name.rfind(std::string(file) + ".tmp.", 0) == 0) std::filesystem::remove(entry.path());
     }
   }
 
+  const auto run = runSettings(settings_);
   if (std::filesystem::exists(checkpoint_path_)) {
+    if (!std::filesystem::exists(settings_path)) {
+      ROS_WARN_STREAM_NAMED(kLog, "learner: " << settings_path << " is missing: cannot check "
+                                              "that " << checkpoint_path_
+                                              << " was made with these settings");
+    } else {
+      const std::map<std::string, std::string> recorded = readRunSettings(settings_path);
+      std::string differences;
+      for (const auto& [key, value] : run) {
+        const auto it = recorded.find(key);
+        const std::string before = it == recorded.end() ? "(not recorded)" : it->second;
+        if (before != value) {
+          differences += (differences.empty() ? "" : ", ") + key + " " + before + " (now " +
+                         value + ")";
+        }
+      }
+      if (!differences.empty() && !settings_.resume) {
+        throw std::invalid_argument(
+            checkpoint_path_ + " was made with other settings: " + differences +
+            "; refusing to resume it. Set ~resume true (./trpo train --resume, resume:=true) "
+            "to continue it with these settings, or choose another ~output");
+      }
+      if (!differences.empty()) {
+        ROS_WARN_STREAM_NAMED(kLog, "learner: ~resume is true: continuing " << checkpoint_path_
+                                        << " with other settings: " << differences);
+      }
+    }
     trainer_->loadCheckpoint(checkpoint_path_);
     ROS_INFO_STREAM_NAMED(kLog, "learner: resumed from " << checkpoint_path_ << " at iteration "
                                                          << trainer_->iteration()
@@ -344,6 +437,7 @@ void LearnerRos::resumeOrStart() {
     }
   }
   if (trainer_->iteration() > 0) savePolicyFile(policy_path_, currentPolicy());
+  writeRunSettings(settings_path, run);
 }
 
 PolicyFileContents LearnerRos::currentPolicy() const {

@@ -43,6 +43,10 @@
 /// back to the checkpoint's iteration, temporary files of writes a crash cut short are
 /// removed, and training continues from there (with ~auto, up to the ~iterations of
 /// this start: a larger number extends the training; one already reached exits at once).
+/// `<output>/settings.yaml` records what the run trains with (task, mode, seed and every
+/// config parameter but total_steps and iterations, one "key: value" line each); a
+/// checkpoint whose recorded settings differ from this start's is refused, with an
+/// error naming each difference, unless ~resume is true.
 ///
 /// Threads: services and the auto-training thread never block the trajectory
 /// subscriber, which has its own callback queue and spinner.
@@ -92,6 +96,7 @@ struct LearnerSettings : TrainingParameters {
   /// ~workers: rollout workers expected (train.launch sets it), over which the first
   /// request is split; 0: the workers registered on the topic.
   int workers = 0;
+  bool resume = false;               ///< ~resume: resume a checkpoint made with other settings
   int max_request_steps = 50000;     ///< ~max_request_steps: most steps asked of one worker at once
 };
 
