@@ -14,13 +14,12 @@
            <arg name="count" value="6"/> <arg name="machine" value="box2"/>
          </include>
        (ROS_IP of every host must be an address the others reach.) -->
-  <arg name="count"/>
-  <arg name="index" default="0"/>
-  <arg name="task" default="hopper"/>
-  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml"/>
-  <arg name="seed" default="1"/>
-  <!-- A <machine> declared by the including file, to run the workers on another host. -->
-  <arg name="machine" default=""/>
+  <arg name="count" doc="one past the last worker index: workers index ... count-1 start here (required)"/>
+  <arg name="index" default="0" doc="worker index of the first node here: /rollout_INDEX, its noise stream"/>
+  <arg name="task" default="hopper" doc="task name (as the learner's)"/>
+  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml" doc="task and algorithm parameters (YAML); gamma discounts ~rollout_from_state's branch returns"/>
+  <arg name="seed" default="0" doc="base seed of every worker's noise stream"/>
+  <arg name="machine" default="" doc="a &lt;machine&gt; declared by the including file, to run the workers on another host"/>
 
   <group if="$(eval int(arg('index')) &lt; int(arg('count')))">
     <node pkg="trpo_ros" type="rollout_node" name="rollout_$(arg index)" machine="$(arg machine)"

@@ -6,24 +6,16 @@
        rosservice call /learner/update "iterations: 1"     (with auto:=false)
        Paper settings (Table 2): task:=hopper_paper mode:=vine
          config:=$(rospack find trpo_ros)/config/paper_hopper_vine.yaml -->
-  <arg name="task" default="hopper"/>
-  <!-- single_path or vine (paper section 5) -->
-  <arg name="mode" default="single_path"/>
-  <arg name="workers" default="2"/>
-  <!-- true: the learner trains `iterations` iterations by itself, then the launch ends;
-       false: it waits for /learner/update calls. -->
-  <arg name="auto" default="true"/>
-  <!-- 0: the config's iterations -->
-  <arg name="iterations" default="0"/>
-  <!-- progress.csv, policy.trpo and checkpoint.trpo go here; an existing checkpoint
-       in it is resumed. -->
-  <arg name="output" default="$(optenv HOME /tmp)/trpo_ros/$(arg task)_$(arg mode)"/>
-  <arg name="seed" default="1"/>
-  <!-- Task and algorithm parameters, documented knob by knob. -->
-  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml"/>
-  <!-- true: also a simulator, a controller following /policy, robot_state_publisher
-       and rviz, to watch the latest policy while it trains. -->
-  <arg name="rviz" default="false"/>
+  <arg name="task" default="hopper" doc="task name (cartpole, cartpole_discrete, swimmer, hopper, walker2d, *_paper)"/>
+  <arg name="mode" default="single_path" doc="single_path or vine (paper section 5)"/>
+  <arg name="workers" default="2" doc="rollout nodes /rollout_0 ... /rollout_N-1"/>
+  <arg name="auto" default="true" doc="true: the learner trains `iterations` iterations by itself, then the launch ends; false: it waits for /learner/update calls"/>
+  <arg name="iterations" default="0" doc="TRPO iterations; 0: the config's total_steps / steps per iteration"/>
+  <arg name="seed" default="0" doc="seed of the policy and value initialisation and of the workers' noise streams"/>
+  <arg name="output" default="$(optenv HOME /tmp)/trpo_ros/$(arg task)_$(arg mode)_s$(arg seed)" doc="folder of progress.csv, policy.trpo, checkpoint.bin and settings.yaml; a checkpoint in it made with the same settings is resumed"/>
+  <arg name="resume" default="false" doc="true: also resume a checkpoint made with other settings (seed, task, mode, config)"/>
+  <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml" doc="task and algorithm parameters (YAML), documented knob by knob"/>
+  <arg name="rviz" default="false" doc="true: also a simulator, a controller following /policy, robot_state_publisher and rviz, to watch the latest policy while it trains"/>
 
   <!-- The learner ends the launch when auto training is done (or fails to start). -->
   <node pkg="trpo_ros" type="learner_node" name="learner" required="true" output="screen">
@@ -35,6 +27,7 @@
     <param if="$(eval int(arg('iterations')) > 0)" name="iterations" value="$(arg iterations)"/>
     <param name="output" value="$(arg output)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="resume" value="$(arg resume)"/>
     <param name="workers" value="$(arg workers)"/>
   </node>
 

@@ -18,6 +18,8 @@ def main(argv):
     p.add_argument("--realtime-factor", type=float, default=1.0,
                    help="simulated seconds per wall second (default 1)")
     p.add_argument("--episodes", type=int, default=0, help="stop after N episodes (0: never)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the simulator's reset noise (default 0)")
     args = p.parse_args(argv)
 
     policy = pathlib.Path(args.policy).resolve()
@@ -31,13 +33,15 @@ def main(argv):
         rosrun.fail(f"{policy.name} is a policy for task '{recorded}', not '{task}'")
     if args.realtime_factor < 0:
         rosrun.fail("--realtime-factor must be >= 0")
+    if args.episodes < 0 or args.seed < 0:
+        rosrun.fail("--episodes and --seed must be >= 0")
 
     # A user's own master (ROS_MASTER_URI) is used, so rviz or a robot can join.
     env = dict(os.environ)
     print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
     try:
         rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
-                      realtime_factor=args.realtime_factor,
+                      realtime_factor=args.realtime_factor, seed=args.seed,
                       on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
     except KeyboardInterrupt:
         pass

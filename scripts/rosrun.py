@@ -10,7 +10,21 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-CONFIG = ROOT / "config"
+
+
+def package_folder():
+    """The package's files: this source tree, or (installed, the scripts in
+    lib/trpo_ros) the install space's share/trpo_ros."""
+    if (ROOT / "package.xml").is_file():
+        return ROOT
+    import rospkg
+    return pathlib.Path(rospkg.RosPack().get_path("trpo_ros"))
+
+
+CONFIG = package_folder() / "config"
+# Default parent of the output folders: runs/ of the clone, or of the current folder
+# when the scripts run from an install space.
+RUNS = ROOT / "runs" if (ROOT / "package.xml").is_file() else pathlib.Path.cwd() / "runs"
 
 
 def fail(message):
@@ -79,6 +93,15 @@ def read_csv(path):
     return list(csv.DictReader(lines))
 
 
+def errors(log):
+    """The error lines of a roslaunch log (the reason a node stopped), at most 10."""
+    try:
+        lines = pathlib.Path(log).read_text(errors="replace").splitlines()
+    except OSError:
+        return []
+    return [l for l in lines if "[ERROR]" in l or "[FATAL]" in l][-10:]
+
+
 def clock(seconds):
     seconds = int(seconds)
     return f"{seconds // 60:d}:{seconds % 60:02d}"
@@ -123,7 +146,7 @@ def policy_task(path):
     return head[20:20 + length].decode("utf-8", "replace")
 
 
-def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
+def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, seed=0,
            on_return=None):
     """Runs deploy.launch (simulator + policy node as its controller) and collects the
     episode returns the simulator publishes on /simulator/episode_return, until
@@ -141,7 +164,8 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
 
     launch = subprocess.Popen(
         ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"policy:={policy}",
-         f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}"],
+         f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}",
+         f"seed:={seed}"],
         env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]

@@ -31,9 +31,15 @@ def parse_args(argv):
     budget.add_argument("--steps", type=float, help="environment steps (default: the config's)")
     budget.add_argument("--iterations", type=int, help="TRPO iterations")
     p.add_argument("--workers", type=int, default=2, help="rollout nodes (default 2)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the policy, the value function and the workers' noise (default 0)")
     p.add_argument("--config", help="YAML parameter file (default config/<task>.yaml)")
-    p.add_argument("--out", help="output folder (default runs/<date>-<task>-<mode>-s<seed>)")
+    p.add_argument("--output", "--out", dest="output",
+                   help="output folder (default runs/<date>-<task>-<mode>-s<seed>); a checkpoint "
+                        "in it is resumed if it was made with the same settings")
+    p.add_argument("--resume", action="store_true",
+                   help="resume the output folder's checkpoint even if it was made with other "
+                        "settings (seed, task, mode, config)")
     p.add_argument("--rviz", action="store_true", help="watch the latest policy in rviz")
     p.add_argument("--eval-episodes", type=int, default=5,
                    help="evaluation episodes after training (default 5; 0 skips)")
@@ -58,7 +64,7 @@ def check_args(args):
         rosrun.fail("--workers must be at least 1")
     if args.steps is not None and args.steps <= 0 or args.iterations is not None and args.iterations <= 0:
         rosrun.fail("--steps and --iterations must be positive")
-    out = pathlib.Path(args.out) if args.out else ROOT / "runs" / (
+    out = pathlib.Path(args.output) if args.output else rosrun.RUNS / (
         f"{datetime.datetime.now():%Y%m%d-%H%M%S}-{args.task}-{args.mode}-s{args.seed}")
     rosrun.check_writable(out)
     return config.resolve(), params, out.resolve()
@@ -108,7 +114,8 @@ def main(argv):
     env = rosrun.private_master_env()
     launch_args = [f"task:={args.task}", f"mode:={args.mode}", f"workers:={args.workers}",
                    f"iterations:={iterations}", f"output:={out}", f"seed:={args.seed}",
-                   f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true"]
+                   f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true",
+                   f"resume:={'true' if args.resume else 'false'}"]
     start = time.time()
     with open(out / "train.log", "w") as log:
         # roslaunch starts its own master on the private port of ROS_MASTER_URI.
@@ -122,6 +129,8 @@ def main(argv):
             rosrun.stop(launch)
             return 130
     if launch.returncode != 0 or done < iterations:
+        for line in rosrun.errors(out / "train.log"):
+            print(line, file=sys.stderr)
         print(f"training stopped after {done} of {iterations} iterations "
               f"(roslaunch exit {launch.returncode}); see {out / 'train.log'}", file=sys.stderr)
         return 1

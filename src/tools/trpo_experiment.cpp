@@ -6,7 +6,7 @@
 /// given as --param KEY=VALUE; scripts/paper_experiments.py passes a config file's).
 /// See sim/experiment.h for what each algorithm does and what is counted.
 ///
-///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR
+///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR (or --output)
 ///       [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]
 ///       [--eval-every N] [--param KEY=VALUE ...] [--model-directory DIR]
 ///
@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -80,9 +81,22 @@ struct Options {
   std::string out;
 };
 
+/// The models' folder when --model-directory is not given: the install space's
+/// share/trpo_ros/urdf beside this executable (lib/trpo_ros/trpo_experiment) when it is
+/// there, else this source tree's urdf/ (a devel-space build).
+std::string defaultModelDirectory() {
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed = exe.parent_path() / TRPO_SHARE_FROM_BIN / "urdf";
+    if (std::filesystem::is_directory(installed, error)) return installed.lexically_normal().string();
+  }
+  return TRPO_SOURCE_DIR "/urdf";
+}
+
 Options parse(int argc, char** argv) {
   Options o;
-  o.settings.model_directory = TRPO_SOURCE_DIR "/urdf";
+  o.settings.model_directory = defaultModelDirectory();
   std::vector<std::pair<std::string, std::string>> params;
   int iterations = 0;
   double steps = -1.0, natural_step = -1.0;
@@ -105,7 +119,7 @@ Options parse(int argc, char** argv) {
       const double seed = parseNumber(option, value);
       if (seed < 0 || seed != std::floor(seed)) throw BadArguments("--seed must be an integer >= 0");
       o.settings.seed = static_cast<std::uint64_t>(seed);
-    } else if (option == "--out") {
+    } else if (option == "--out" || option == "--output") {
       o.out = value;
     } else if (option == "--iterations") {
       iterations = parseCount(option, value);

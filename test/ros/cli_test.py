@@ -1,0 +1,108 @@
+#!/usr/bin/python3
+"""One command line, documented: ./trpo and the launch files agree with each other.
+
+- `./trpo CMD --help` prints help for every subcommand without setting anything up: run
+  with TRPO_WS naming a folder that does not exist, that folder must stay absent.
+- Every <arg> a launch file declares has doc=; every seed defaults to 0; the default
+  output folder of train.launch names the seed (roslaunch's own loader resolves it).
+- Resuming a checkpoint made with other settings is refused, naming each difference,
+  unless --resume: three cart-pole runs of scripts/train.py in one output folder.
+"""
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+import roslaunch.config
+import roslaunch.xmlloader
+import rostest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+LAUNCH = ROOT / "launch"
+
+
+def train(out, *args, timeout=300):
+    command = [sys.executable, str(ROOT / "scripts" / "train.py"), "--task", "cartpole",
+               "--workers", "1", "--eval-episodes", "0", "--output", str(out), *args]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    return done.returncode, done.stdout + done.stderr
+
+
+class CommandLine(unittest.TestCase):
+    def test_help_without_setup(self):
+        workspace = pathlib.Path(tempfile.mkdtemp()) / "never_built"
+        env = dict(os.environ, TRPO_WS=str(workspace))
+        for command in (["setup"], ["test"], ["env"], ["bench"], ["bench", "sampler"],
+                        ["bench", "controller"], ["train"], ["deploy"], ["paper"]):
+            for flag in ("--help", "-h"):
+                done = subprocess.run([str(ROOT / "trpo"), *command, flag], env=env,
+                                      capture_output=True, text=True, timeout=60)
+                shown = " ".join(command + [flag])
+                self.assertEqual(done.returncode, 0, f"./trpo {shown}: {done.stderr}")
+                self.assertRegex(done.stdout, r"(?i)usage|\./trpo bench",
+                                 f"./trpo {shown} printed no help:\n{done.stdout}")
+                self.assertFalse(workspace.exists(), f"./trpo {shown} set the workspace up")
+
+    def test_launch_arguments_documented(self):
+        for launch in sorted(LAUNCH.glob("*.launch")):
+            for arg in ET.parse(launch).getroot().findall("arg"):
+                if "value" in arg.attrib:
+                    continue  # a constant, not an argument a user gives
+                self.assertTrue(arg.get("doc"), f"{launch.name}: arg '{arg.get('name')}' has no doc=")
+                if arg.get("name") == "seed":
+                    self.assertEqual(arg.get("default"), "0",
+                                     f"{launch.name}: seed defaults to {arg.get('default')}")
+
+    def test_script_seeds_default_to_zero(self):
+        for script in ("train", "deploy"):
+            done = subprocess.run([sys.executable, str(ROOT / "scripts" / f"{script}.py"),
+                                   "--help"], capture_output=True, text=True, timeout=60)
+            text = " ".join(done.stdout.split())
+            self.assertRegex(text, r"--seed SEED .*\(default 0\)", f"{script}.py --help:\n{done.stdout}")
+
+    def test_default_output_names_the_seed(self):
+        config = roslaunch.config.ROSLaunchConfig()
+        roslaunch.xmlloader.XmlLoader().load(str(LAUNCH / "train.launch"), config,
+                                             argv=["train.launch", "task:=cartpole", "seed:=5"],
+                                             verbose=False)
+        output = config.params["/learner/output"].value
+        self.assertTrue(output.endswith("cartpole_single_path_s5"), output)
+        self.assertEqual(config.params["/learner/seed"].value, 5)
+        self.assertFalse(config.params["/learner/resume"].value)
+
+    def test_resume_with_other_settings_is_refused(self):
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_resume_"))
+        out = folder / "run"
+        status, text = train(out, "--seed", "0", "--iterations", "1")
+        self.assertEqual(status, 0, text)
+        checkpoint = (out / "checkpoint.bin").read_bytes()
+        self.assertIn("seed: 0", (out / "settings.yaml").read_text())
+
+        # Another seed and another config: refused, each difference named, nothing changed.
+        config = folder / "cartpole_kl.yaml"
+        config.write_text((ROOT / "config" / "cartpole.yaml").read_text().replace(
+            "max_kl: 0.01 ", "max_kl: 0.02 "))
+        status, text = train(out, "--seed", "1", "--iterations", "2", "--config", str(config))
+        self.assertNotEqual(status, 0, text)
+        self.assertIn("refusing to resume", text)
+        self.assertIn("seed 0 (now 1)", text)
+        self.assertIn("trpo/max_kl 0.01 (now 0.02)", text)
+        self.assertEqual((out / "checkpoint.bin").read_bytes(), checkpoint)
+        self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 2)
+
+        # The same settings resume without asking; other ones with --resume.
+        status, text = train(out, "--seed", "0", "--iterations", "2")
+        self.assertEqual(status, 0, text)
+        self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 3)
+        status, text = train(out, "--seed", "1", "--iterations", "3", "--config", str(config),
+                             "--resume")
+        self.assertEqual(status, 0, text)
+        self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 4)
+        self.assertIn("seed: 1", (out / "settings.yaml").read_text())
+
+
+if __name__ == "__main__":
+    rostest.rosrun("trpo_ros", "cli", CommandLine)
