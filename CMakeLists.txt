@@ -30,7 +30,7 @@ catkin_package(
   DEPENDS EIGEN3
 )
 
-# Sources are found by folder, one folder per layer (DESIGN.md): adding a file needs
+# Sources are found by folder, one folder per layer (README "Layout"): adding a file needs
 # no edit here.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)

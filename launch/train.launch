@@ -1,5 +1,5 @@
 <launch>
-  <!-- Trains a policy with TRPO through the ROS graph (DESIGN.md): rollout nodes
+  <!-- Trains a policy with TRPO through the ROS graph: rollout nodes
        /rollout_0 ... /rollout_N-1 send /trajectories to /learner, which publishes the
        new /policy (latched) after every iteration.
        roslaunch trpo_ros train.launch task:=cartpole iterations:=50 output:=/tmp/cartpole
