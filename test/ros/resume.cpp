@@ -192,7 +192,8 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   for (const auto& entry : std::filesystem::directory_iterator(output)) {
     files.insert(entry.path().filename().string());
   }
-  EXPECT_EQ(files, (std::set<std::string>{"checkpoint.bin", "policy.trpo", "progress.csv"}));
+  EXPECT_EQ(files, (std::set<std::string>{"checkpoint.bin", "policy.trpo", "progress.csv",
+                                          "settings.yaml"}));
   if (!HasFailure()) {
     std::filesystem::remove_all(output);
     std::filesystem::remove(log);
