@@ -10,6 +10,7 @@
 """
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -33,7 +34,9 @@ def train(out, *args, timeout=300):
 
 class CommandLine(unittest.TestCase):
     def test_help_without_setup(self):
-        workspace = pathlib.Path(tempfile.mkdtemp()) / "never_built"
+        parent = pathlib.Path(tempfile.mkdtemp())
+        self.addCleanup(shutil.rmtree, parent, True)
+        workspace = parent / "never_built"
         env = dict(os.environ, TRPO_WS=str(workspace))
         for command in (["setup"], ["test"], ["env"], ["bench"], ["bench", "sampler"],
                         ["bench", "controller"], ["train"], ["deploy"], ["paper"]):
@@ -75,6 +78,7 @@ class CommandLine(unittest.TestCase):
 
     def test_resume_with_other_settings_is_refused(self):
         folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_resume_"))
+        self.addCleanup(shutil.rmtree, folder, True)
         out = folder / "run"
         status, text = train(out, "--seed", "0", "--iterations", "1")
         self.assertEqual(status, 0, text)

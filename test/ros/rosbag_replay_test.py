@@ -14,6 +14,7 @@ recorder's connection.
 """
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import tempfile
@@ -54,6 +55,7 @@ class RosbagReplay(unittest.TestCase):
         policy = rospy.get_param("~policy")
         models = rospy.get_param("~model_directory")
         folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_rosbag_"))
+        self.addCleanup(shutil.rmtree, folder, True)
         bag_path = folder / "deploy.bag"
 
         seen = []

@@ -8,6 +8,7 @@ message or call a service (for instance "Cannot load message class for
 """
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import tempfile
@@ -159,7 +160,9 @@ class ShellTools(unittest.TestCase):
 
     def test_learner_services(self):
         self.assertTool('rosservice call /learner/update "iterations: 1"', "success: True")
-        path = pathlib.Path(tempfile.mkdtemp()) / "saved.trpo"
+        folder = pathlib.Path(tempfile.mkdtemp())
+        self.addCleanup(shutil.rmtree, folder, True)
+        path = folder / "saved.trpo"
         self.assertTool(f'rosservice call /learner/save_policy "path: {path}"', "success: True")
         self.assertTrue(path.is_file(), f"save_policy wrote no {path}")
 
