@@ -12,11 +12,10 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs urdf
+  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs rosgraph_msgs
   message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
-find_package(urdfdom REQUIRED)
 # Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev.
 find_package(yaml-cpp REQUIRED)
 
@@ -25,14 +24,17 @@ add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 
+# trpo_core's public headers include Eigen (EIGEN3_INCLUDE_DIRS); MuJoCo stays inside
+# trpo_sim's sources, so users of the headers need no MuJoCo include path.
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
   CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs
-                 message_runtime
+                 rosgraph_msgs message_runtime
+  DEPENDS EIGEN3
 )
 
-# Sources are found by folder, one folder per layer (DESIGN.md): adding a file needs
+# Sources are found by folder, one folder per layer (README "Layout"): adding a file needs
 # no edit here.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
@@ -58,7 +60,11 @@ if(SIM_SOURCES)
   target_include_directories(trpo_sim PUBLIC include)
   target_link_libraries(trpo_sim PUBLIC trpo_core mujoco::mujoco PRIVATE yaml-cpp)
   # Task names resolve to the built-in task files of this source tree by default.
-  target_compile_definitions(trpo_sim PRIVATE TRPO_TASK_DIRECTORY="${PROJECT_SOURCE_DIR}/config/tasks")
+  # The built-in task files: the install space's share/trpo_ros/config/tasks when the
+  # running executable is installed (found relative to it), else this source tree's.
+  target_compile_definitions(trpo_sim PRIVATE
+    TRPO_TASK_DIRECTORY="${PROJECT_SOURCE_DIR}/config/tasks"
+    TRPO_SHARE_FROM_BIN="../../${CATKIN_PACKAGE_SHARE_DESTINATION}")
 endif()
 
 # Layer 3: one class per node.
@@ -96,12 +102,28 @@ foreach(src ${TOOL_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} trpo_sim)
   target_compile_definitions(${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
+# Install space: the libraries the nodes link, headers, the ./trpo train and deploy
+# scripts (with their helper module), launch files, configs and models.
+foreach(lib trpo_core trpo_sim trpo_ros_nodes)
+  if(TARGET ${lib})
+    install(TARGETS ${lib}
+      ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+      LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+      RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  endif()
+endforeach()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/train.py scripts/deploy.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/rosrun.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  # urdfdom: test/sim/urdf_test reads the URDFs to compare them with the MuJoCo models.
+  find_package(urdfdom REQUIRED)
   # test/core/*_test.cpp and test/sim/*_test.cpp: one gtest binary per file.
   file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*_test.cpp)
   file(GLOB SIM_TESTS CONFIGURE_DEPENDS test/sim/*_test.cpp)

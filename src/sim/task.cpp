@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -87,7 +88,19 @@ bool isBaseQuantity(Quantity quantity) {
   }
 }
 
-std::string defaultTaskDirectory() { return TRPO_TASK_DIRECTORY; }
+std::string defaultTaskDirectory() {
+  // An installed executable (install/lib/trpo_ros/NAME) reads the installed task files,
+  // whatever became of the source tree; a devel-space one has none there and reads the
+  // source tree's.
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed =
+        exe.parent_path() / TRPO_SHARE_FROM_BIN / "config" / "tasks";
+    if (std::filesystem::is_directory(installed, error)) return installed.lexically_normal().string();
+  }
+  return TRPO_TASK_DIRECTORY;
+}
 
 std::vector<std::string> taskNames(const std::string& task_directory) {
   std::vector<std::string> names;

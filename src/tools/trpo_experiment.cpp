@@ -6,7 +6,7 @@
 /// given as --param KEY=VALUE; scripts/paper_experiments.py passes a config file's).
 /// See sim/experiment.h for what each algorithm does and what is counted.
 ///
-///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR
+///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR (or --output)
 ///       [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]
 ///       [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]
 ///
@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -104,7 +105,7 @@ Options parse(int argc, char** argv) {
       const double seed = parseNumber(option, value);
       if (seed < 0 || seed != std::floor(seed)) throw BadArguments("--seed must be an integer >= 0");
       o.settings.seed = static_cast<std::uint64_t>(seed);
-    } else if (option == "--out") {
+    } else if (option == "--out" || option == "--output") {
       o.out = value;
     } else if (option == "--iterations") {
       iterations = parseCount(option, value);
