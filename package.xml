@@ -60,7 +60,6 @@
   <exec_depend>rosmsg</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
