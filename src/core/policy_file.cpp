@@ -348,6 +348,24 @@ void validatePolicyFileContents(const PolicyFileContents& c, const std::string& 
   } else {
     checkDimension(c.action_low.size(), 0, context, "number of action bounds");
   }
+  const DeploymentRecipe& d = c.recipe;
+  if (d.task_definition.size() > PolicyFileLimits::kMaxDefinition) {
+    fail(context, "task definition is " + std::to_string(d.task_definition.size()) +
+                      " bytes long, at most " + std::to_string(PolicyFileLimits::kMaxDefinition) +
+                      " allowed");
+  }
+  if (d.actuator_names.size() > PolicyFileLimits::kMaxNames) {
+    fail(context, std::to_string(d.actuator_names.size()) + " actuator names, at most " +
+                      std::to_string(PolicyFileLimits::kMaxNames) + " allowed");
+  }
+  for (std::size_t i = 0; i < d.actuator_names.size(); ++i) {
+    checkString(d.actuator_names[i], context, "actuator name " + std::to_string(i));
+  }
+  checkSizeEquals(d.actuator_gear.size(), static_cast<long long>(d.actuator_names.size()), context,
+                  "actuator gear (one per actuator name)");
+  checkFinite(d.actuator_gear, context, "actuator gear");
+  checkFinite(d.control_period, context, "control period");
+  if (d.control_period < 0.0) fail(context, "control period is negative");
   checkFinite(c.action_low, context, "action_low");
   checkFinite(c.action_high, context, "action_high");
   for (Eigen::Index i = 0; i < c.action_low.size(); ++i) {
@@ -359,11 +377,14 @@ void validatePolicyFileContents(const PolicyFileContents& c, const std::string& 
   }
 }
 
-std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c) {
+std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c, std::uint32_t version) {
   validatePolicyFileContents(c, "policy file contents");
+  if (version != 1 && version != 2) {
+    fail("policy file contents", "cannot write format version " + std::to_string(version));
+  }
   BinaryWriter w;
   w.raw(kMagic.data(), kMagic.size());
-  w.u32(kPolicyFileVersion);
+  w.u32(version);
   w.u32(c.policy_version);
   w.string(c.task);
   w.u32(static_cast<std::uint32_t>(c.joint_names.size()));
@@ -383,6 +404,14 @@ std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c) {
   w.f64(c.normalizer.clip);
   w.f64Array(c.action_low);
   w.f64Array(c.action_high);
+  if (version >= 2) {
+    const DeploymentRecipe& d = c.recipe;
+    w.string(d.task_definition);
+    w.u32(static_cast<std::uint32_t>(d.actuator_names.size()));
+    for (const std::string& name : d.actuator_names) w.string(name);
+    w.f64Array(d.actuator_gear);
+    w.f64(d.control_period);
+  }
   w.crc();
   return w.bytes();
 }
@@ -394,9 +423,9 @@ PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
   r.raw("magic", magic.data(), magic.size());
   if (magic != kMagic) fail(context, "not a trpo_ros policy file (wrong magic bytes)");
   const std::uint32_t version = r.u32("format version");
-  if (version != kPolicyFileVersion) {
+  if (version != 1 && version != 2) {
     fail(context, "unsupported format version " + std::to_string(version) +
-                      " (this build reads version " + std::to_string(kPolicyFileVersion) + ")");
+                      " (this build reads versions 1 and 2)");
   }
   PolicyFileContents c;
   c.policy_version = r.u32("policy version");
@@ -438,6 +467,20 @@ PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
   a.observation_clip = c.normalizer.clip;
   c.action_low = r.f64Array("action_low", PolicyFileLimits::kMaxDimension);
   c.action_high = r.f64Array("action_high", PolicyFileLimits::kMaxDimension);
+  if (version >= 2) {
+    DeploymentRecipe& d = c.recipe;
+    d.task_definition = r.string("task definition", PolicyFileLimits::kMaxDefinition);
+    const std::uint32_t actuators = r.u32("actuator count");
+    if (actuators > PolicyFileLimits::kMaxNames) {
+      fail(context, std::to_string(actuators) + " actuator names, at most " +
+                        std::to_string(PolicyFileLimits::kMaxNames) + " allowed");
+    }
+    for (std::uint32_t i = 0; i < actuators; ++i) {
+      d.actuator_names.push_back(r.string("actuator name", PolicyFileLimits::kMaxString));
+    }
+    d.actuator_gear = r.f64Array("actuator gear", PolicyFileLimits::kMaxNames);
+    d.control_period = r.f64("control period");
+  }
   r.checkCrc();
   r.expectEnd();
   validatePolicyFileContents(c, context);

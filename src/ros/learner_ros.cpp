@@ -179,6 +179,10 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   const Environment environment(environment_settings);
   const Task& task = environment.task();
   settings_.task = task.name;  // a task file names its own task
+  recipe_.task_definition = task.source_text;
+  recipe_.actuator_names = task.actuators;
+  recipe_.actuator_gear = environment.actuatorGear();
+  recipe_.control_period = environment.dt();
   joint_names_ = task.observationJoints();
   action_low_ = environment.controlLow();
   action_high_ = environment.controlHigh();
@@ -353,6 +357,7 @@ PolicyFileContents LearnerRos::currentPolicy() const {
   contents.action_low = action_low_;
   contents.action_high = action_high_;
   contents.policy_version = trainer_->policyVersion();
+  contents.recipe = recipe_;
   return contents;
 }
 

@@ -105,7 +105,15 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
 void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   auto controller = std::make_unique<Controller>();
   controller->contents = contents;
-  controller->task = resolveTask(contents.task, settings_.task_file, settings_.task_directory);
+  // A version-2 policy file carries its task definition and control period: no task file
+  // or MuJoCo model is needed (a robot's computer). Else the task resolves by name or file.
+  const DeploymentRecipe& recipe = contents.recipe;
+  const bool self_contained = settings_.task_file.empty() && !recipe.task_definition.empty();
+  controller->task = self_contained ? parseTaskFile(recipe.task_definition,
+                                                    "task definition of policy '" + contents.task + "'",
+                                                    /*require_model=*/false)
+                                    : resolveTask(contents.task, settings_.task_file,
+                                                  settings_.task_directory);
   const Task& task = controller->task;
   if (task.name != contents.task) {
     throw std::invalid_argument("policy is for task '" + contents.task + "', ~task_file '" +
@@ -144,6 +152,8 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
 
   if (settings_.control_rate > 0.0) {
     controller->period = 1.0 / settings_.control_rate;
+  } else if (self_contained && recipe.control_period > 0.0) {
+    controller->period = recipe.control_period;
   } else {
     EnvironmentSettings environment;
     environment.task = task.name;

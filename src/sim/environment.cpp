@@ -351,7 +351,9 @@ void Environment::bindModel() {
   const int nu = model_->nu;
   actuator_low_.resize(nu);
   actuator_high_.resize(nu);
+  actuator_gear_.resize(nu);
   for (int a = 0; a < nu; ++a) {
+    actuator_gear_[a] = model_->actuator_gear[6 * a];
     if (model_->actuator_trntype[a] != mjTRN_JOINT) {
       fail("action.actuators[" + std::to_string(a) + "]",
            "actuator '" + task_.actuators[static_cast<std::size_t>(a)] + "' does not drive a joint");

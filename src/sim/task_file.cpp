@@ -476,7 +476,7 @@ void readAction(const Reader& r, const YAML::Node& node, Task* task) {
 
 }  // namespace
 
-Task parseTaskFile(const std::string& text, const std::string& path) {
+Task parseTaskFile(const std::string& text, const std::string& path, bool require_model) {
   const Reader r(path);
   YAML::Node root;
   try {
@@ -489,12 +489,13 @@ Task parseTaskFile(const std::string& text, const std::string& path) {
                          "action", "observation", "reward", "termination", "reset"});
   Task task;
   task.source_file = path;
+  task.source_text = text;
   task.name = root["name"] ? r.string(root["name"], "name") : stemOf(path);
   if (root["description"]) r.string(root["description"], "description");
 
   const std::string model = r.string(r.required(root, "", "model"), "model");
   task.model_file = model[0] == '/' ? model : folderOf(path) + "/" + model;
-  if (!std::ifstream(task.model_file)) {
+  if (require_model && !std::ifstream(task.model_file)) {
     r.fail("model", "model file '" + task.model_file + "' cannot be read (paths are relative to "
                     "the task file's folder)");
   }

@@ -57,7 +57,7 @@ void putU32(std::vector<std::uint8_t>* bytes, std::size_t offset, std::uint32_t 
   for (int i = 0; i < 4; ++i) (*bytes)[offset + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 
-DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 1) {
+DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 2) {
   DocEncoder e;
   for (char ch : std::string("TRPOPOLY")) e.bytes.push_back(static_cast<std::uint8_t>(ch));
   e.mark("version");
@@ -84,6 +84,15 @@ DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 1) {
   e.f64(c.normalizer.clip);
   e.array(c.action_low);
   e.array(c.action_high);
+  if (version >= 2) {
+    e.mark("task_definition");
+    e.str(c.recipe.task_definition);
+    e.u32(static_cast<std::uint32_t>(c.recipe.actuator_names.size()));
+    for (const auto& n : c.recipe.actuator_names) e.str(n);
+    e.mark("actuator_gear");
+    e.array(c.recipe.actuator_gear);
+    e.f64(c.recipe.control_period);
+  }
   e.mark("crc");
   e.u32(referenceCrc(e.bytes, e.bytes.size()));
   return e;
@@ -110,6 +119,10 @@ PolicyFileContents sampleContents() {
   c.action_low = Eigen::Vector2d(-1.0, -0.4);
   c.action_high = Eigen::Vector2d(1.0, 0.4);
   c.policy_version = 42;
+  c.recipe.task_definition = "name: hopper\nmodel: ../../urdf/hopper.xml\n";
+  c.recipe.actuator_names = {"thigh_motor", "leg_motor"};
+  c.recipe.actuator_gear = Eigen::Vector2d(200.0, 150.0);
+  c.recipe.control_period = 0.008;
   return c;
 }
 
@@ -201,6 +214,41 @@ TEST_F(PolicyFileTest, BytesFollowTheDocumentedLayout) {
   EXPECT_EQ(crc32(on_disk.data(), on_disk.size() - 4), referenceCrc(on_disk, on_disk.size() - 4));
 }
 
+TEST_F(PolicyFileTest, VersionTwoCarriesTheDeploymentRecipe) {
+  const PolicyFileContents c = sampleContents();
+  const PolicyFileContents d = decodePolicyFile(encodePolicyFile(c), "v2");
+  EXPECT_EQ(d.recipe.task_definition, c.recipe.task_definition);
+  EXPECT_EQ(d.recipe.actuator_names, c.recipe.actuator_names);
+  EXPECT_TRUE(bitEqual(d.recipe.actuator_gear, c.recipe.actuator_gear));
+  EXPECT_EQ(d.recipe.control_period, 0.008);
+
+  PolicyFileContents bad = c;
+  bad.recipe.actuator_gear = Eigen::VectorXd::Ones(3);
+  EXPECT_THROW(encodePolicyFile(bad), PolicyFileError);
+  bad = c;
+  bad.recipe.control_period = -1.0;
+  EXPECT_THROW(encodePolicyFile(bad), PolicyFileError);
+  DocEncoder e = docEncode(c);
+  putU32(&e.bytes, e.offsets.at("task_definition"), (1u << 20) + 1);
+  expectRejected(e.bytes, "task definition is 1048577 bytes long, at most 1048576");
+}
+
+TEST_F(PolicyFileTest, VersionOneFilesStillLoad) {
+  // A version-1 file (written by the previous build, layout of docs/policy_file.md
+  // without fields 21-25) loads with an empty recipe; this build can still write one.
+  const PolicyFileContents c = sampleContents();
+  const std::vector<std::uint8_t> v1 = docEncode(c, 1).bytes;
+  EXPECT_EQ(encodePolicyFile(c, 1), v1);
+  const PolicyFileContents d = decodePolicyFile(v1, "v1");
+  EXPECT_TRUE(bitEqual(d.theta, c.theta));
+  EXPECT_EQ(d.task, c.task);
+  EXPECT_EQ(d.policy_version, 42u);
+  EXPECT_TRUE(d.recipe.task_definition.empty());
+  EXPECT_TRUE(d.recipe.actuator_names.empty());
+  EXPECT_EQ(d.recipe.actuator_gear.size(), 0);
+  EXPECT_EQ(d.recipe.control_period, 0.0);
+}
+
 TEST_F(PolicyFileTest, CategoricalAndLinearPoliciesRoundTrip) {
   PolicyFileContents c = sampleContents();
   c.architecture.distribution = "categorical";
@@ -259,7 +307,7 @@ TEST_F(PolicyFileTest, RejectsStructuralDamage) {
   b[0] = 'X';
   expectRejected(b, "wrong magic");
 
-  expectRejected(docEncode(sampleContents(), 2).bytes, "unsupported format version 2");
+  expectRejected(docEncode(sampleContents(), 3).bytes, "unsupported format version 3");
 
   expectRejected(std::vector<std::uint8_t>(good.begin(), good.begin() + 5), "truncated: magic");
   const std::size_t theta_at = docEncode(sampleContents()).offsets.at("theta");

@@ -175,6 +175,29 @@ TEST(TaskFile, MissingModelFileIsRefusedBeforeLoading) {
   EXPECT_THROW(loadTaskFile("/nonexistent/task.yaml"), TaskFileError);
 }
 
+TEST(TaskFile, ATaskDefinitionParsesWithoutItsModel) {
+  // A policy file carries the task file's text; a robot's computer has no urdf/ folder.
+  const Task original = makeTask("hopper");
+  EXPECT_EQ(original.source_text, readFile(kTasks + "/hopper.yaml"));
+  EXPECT_THROW(parseTaskFile(original.source_text, "/robot/has/no/models/hopper.yaml"), TaskFileError);
+  const Task task = parseTaskFile(original.source_text, "/robot/has/no/models/hopper.yaml", false);
+  EXPECT_EQ(task.name, "hopper");
+  EXPECT_EQ(task.actuators, original.actuators);
+  const std::vector<std::string> joints = {"rootx", "rootz", "rooty", "thigh_joint", "leg_joint", "foot_joint"};
+  Eigen::VectorXd pos(6), vel(6), a, b;
+  pos << 3.0, 1.2, 0.1, -0.2, -0.3, 0.4;
+  vel << 20.0, -30.0, 1.0, 2.0, -3.0, 9.5;
+  task.observationFromJoints(joints, pos, vel, &a);
+  original.observationFromJoints(joints, pos, vel, &b);
+  EXPECT_EQ(a, b);
+  Environment env([] {
+    EnvironmentSettings s;
+    s.task = "hopper";
+    return s;
+  }());
+  EXPECT_EQ(env.actuatorGear(), Eigen::Vector3d(200.0, 200.0, 200.0));
+}
+
 TEST(TaskFile, TaskFileOverridesTheName) {
   EnvironmentSettings settings;
   settings.task = "hopper";

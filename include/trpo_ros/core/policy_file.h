@@ -37,6 +37,16 @@ struct PolicyFileLimits {
   static constexpr std::size_t kMaxDimension = 1000000;  ///< observation/action/hidden size
   static constexpr std::size_t kMaxHiddenLayers = 64;
   static constexpr std::size_t kMaxParameters = 100000000;  ///< theta entries
+  static constexpr std::size_t kMaxDefinition = 1u << 20;   ///< bytes of the task definition
+};
+
+/// What a controller needs besides the network to run on a robot without the simulator's
+/// model (format version 2; empty, period 0, when read from a version-1 file).
+struct DeploymentRecipe {
+  std::string task_definition;              ///< the task file's text (YAML, config/tasks.md)
+  std::vector<std::string> actuator_names;  ///< actuators in action order
+  Eigen::VectorXd actuator_gear;            ///< effort (N m or N) per unit of control, per actuator
+  double control_period = 0.0;              ///< s per control step (frame skip x timestep); 0: unknown
 };
 
 /// Everything a policy file holds.
@@ -51,10 +61,11 @@ struct PolicyFileContents {
   /// any equal number (the actuators the discrete actions drive), possibly none.
   Eigen::VectorXd action_low, action_high;
   std::uint32_t policy_version = 0;  ///< learner's version counter (0: initial policy)
+  DeploymentRecipe recipe;           ///< version 2
 };
 
-/// Current format version written by savePolicyFile; loadPolicyFile reads only this.
-constexpr std::uint32_t kPolicyFileVersion = 1;
+/// Current format version written by savePolicyFile; loadPolicyFile reads it and 1.
+constexpr std::uint32_t kPolicyFileVersion = 2;
 
 /// Number of theta entries a policy of this architecture has:
 /// sum_l out_l (in_l + 1) over the MLP layers, plus action_size log-stds (Gaussian).
@@ -70,7 +81,8 @@ void validatePolicyFileContents(const PolicyFileContents& contents, const std::s
 
 /// Encodes to the byte layout of docs/policy_file.md (after validation).
 /// @throws PolicyFileError if the contents are invalid.
-std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& contents);
+std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& contents,
+                                           std::uint32_t version = kPolicyFileVersion);
 /// Decodes and validates; `context` (the file name) prefixes error messages.
 /// @throws PolicyFileError on any problem.
 PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,

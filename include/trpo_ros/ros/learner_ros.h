@@ -146,6 +146,7 @@ class LearnerRos {
   LearnerSettings settings_;
   BatchShape shape_;
   std::vector<std::string> joint_names_;
+  DeploymentRecipe recipe_;  ///< the task file, actuators, gear and period for policy files
   Eigen::VectorXd action_low_, action_high_;
   std::string progress_path_, checkpoint_path_, policy_path_;
 

@@ -120,6 +120,8 @@ class Environment {
   /// model sets no limit) in effort mode; [-1, 1] in position mode.
   const Eigen::VectorXd& controlLow() const { return control_low_; }
   const Eigen::VectorXd& controlHigh() const { return control_high_; }
+  /// Effort (N m or N) per unit of actuator control, per actuator (MuJoCo's gear).
+  const Eigen::VectorXd& actuatorGear() const { return actuator_gear_; }
   /// The actuator controls last applied (clamped), controlSize().
   Eigen::Map<const Eigen::VectorXd> control() const;
   /// Position mode: the PD targets of the last step (m or rad, actuator order).
@@ -181,6 +183,7 @@ class Environment {
   std::vector<int> pd_dof_;
   std::vector<double> pd_gear_;
   Eigen::VectorXd targets_;
+  Eigen::VectorXd actuator_gear_;
   Eigen::VectorXd actuator_low_;   ///< actuator control range
   Eigen::VectorXd actuator_high_;
   Eigen::VectorXd control_low_;    ///< command bounds (see controlLow())

@@ -145,6 +145,7 @@ struct TaskInputs {
 struct Task {
   std::string name;         ///< e.g. "hopper_paper"
   std::string source_file;  ///< the task file it was read from
+  std::string source_text;  ///< the task file's text (policy files carry it, DeploymentRecipe)
   std::string model_file;   ///< MJCF or URDF, absolute or relative to the working folder
   /// Actuators in action order: the model's (MJCF) or the declared ones (URDF) by name.
   std::vector<std::string> actuators;

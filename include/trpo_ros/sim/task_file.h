@@ -25,7 +25,9 @@ class TaskFileError : public std::invalid_argument {
 Task loadTaskFile(const std::string& path);
 
 /// Same from YAML text; `path` names it in messages and anchors the relative model path.
-Task parseTaskFile(const std::string& text, const std::string& path);
+/// With require_model false the model file is not looked for: a controller reads a policy
+/// file's task definition on a robot without the simulator's models.
+Task parseTaskFile(const std::string& text, const std::string& path, bool require_model = true);
 
 /// The task a (name, file) pair selects: the file when `task_file` is not empty, else
 /// <task_directory>/<name>.yaml (empty directory: defaultTaskDirectory()).
