@@ -133,6 +133,11 @@ def main(argv):
             rosrun.stop(launch)
             return 130
     if launch.returncode != 0 or done < iterations:
+        # A node that refused to start (a bad task file: its file, key and valid names)
+        # says why in a FATAL line; show it rather than only pointing at the log.
+        for line in (out / "train.log").read_text(errors="replace").splitlines():
+            if "[FATAL]" in line:
+                print(line.strip(), file=sys.stderr)
         print(f"training stopped after {done} of {iterations} iterations "
               f"(roslaunch exit {launch.returncode}); see {out / 'train.log'}", file=sys.stderr)
         return 1

@@ -33,7 +33,6 @@ PolicyFileContents weakPolicy() {
 Environment makeEnvironment(const std::string& task) {
   EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   settings.seed = 9;
   return Environment(settings);
 }
