@@ -109,8 +109,9 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   // or MuJoCo model is needed (a robot's computer). Else the task resolves by name or file.
   const DeploymentRecipe& recipe = contents.recipe;
   const bool self_contained = settings_.task_file.empty() && !recipe.task_definition.empty();
+  // Named <task>.yaml so that a definition without `name:` still names the policy's task.
   controller->task = self_contained ? parseTaskFile(recipe.task_definition,
-                                                    "task definition of policy '" + contents.task + "'",
+                                                    "(policy file)/" + contents.task + ".yaml",
                                                     /*require_model=*/false)
                                     : resolveTask(contents.task, settings_.task_file,
                                                   settings_.task_directory);
