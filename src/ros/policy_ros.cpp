@@ -107,7 +107,16 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
 void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   auto controller = std::make_unique<Controller>();
   controller->contents = contents;
-  controller->task = resolveTask(contents.task, settings_.task_file, settings_.task_directory);
+  // A version-2 policy file carries its task definition and control period: no task file
+  // or MuJoCo model is needed (a robot's computer). Else the task resolves by name or file.
+  const DeploymentRecipe& recipe = contents.recipe;
+  const bool self_contained = settings_.task_file.empty() && !recipe.task_definition.empty();
+  // Named <task>.yaml so that a definition without `name:` still names the policy's task.
+  controller->task = self_contained ? parseTaskFile(recipe.task_definition,
+                                                    "(policy file)/" + contents.task + ".yaml",
+                                                    /*require_model=*/false)
+                                    : resolveTask(contents.task, settings_.task_file,
+                                                  settings_.task_directory);
   const Task& task = controller->task;
   if (task.name != contents.task) {
     throw std::invalid_argument("policy is for task '" + contents.task + "', ~task_file '" +
@@ -144,10 +153,25 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
   }
   controller->policy = std::make_unique<StochasticPolicy>(makePolicy(contents));
 
-  // The model gives the control period (unless ~control_rate is set) and the gears.
+  // The control period (unless ~control_rate is set) and, for efforts, the gears: from a
+  // version-2 file's recipe, else from the task's model.
   const CommandUnits units = parseCommandUnits(settings_.command_units);
   controller->command_scale = Eigen::VectorXd::Ones(task.controlSize());
-  if (settings_.control_rate == 0.0 || units == CommandUnits::kEffort) {
+  const bool recipe_complete = self_contained && recipe.control_period > 0.0 &&
+                               recipe.actuator_gear.size() == task.controlSize();
+  if (recipe_complete) {
+    controller->period = recipe.control_period;
+    if (units == CommandUnits::kEffort) {
+      for (Eigen::Index a = 0; a < recipe.actuator_gear.size(); ++a) {
+        if (!std::isfinite(recipe.actuator_gear[a]) || recipe.actuator_gear[a] == 0.0) {
+          throw std::invalid_argument("policy file: actuator '" + task.actuators[a] +
+                                      "' has gear " + std::to_string(recipe.actuator_gear[a]) +
+                                      ": efforts cannot be computed; use ~command_units normalized");
+        }
+      }
+      controller->command_scale = recipe.actuator_gear;
+    }
+  } else if (settings_.control_rate == 0.0 || units == CommandUnits::kEffort) {
     EnvironmentSettings environment;
     environment.task = task.name;
     environment.task_file = settings_.task_file;
