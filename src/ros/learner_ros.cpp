@@ -91,12 +91,13 @@ std::string settingText(StepRule rule) {
   return "unknown";
 }
 
-// What a checkpoint must have been trained with to be resumed without ~resume: the task,
-// the mode, the seed and every training parameter of the config but the budget
+// What a checkpoint must have been trained with to be resumed without ~resume: the task
+// (and its file, if one was given), the mode, the seed and every training parameter of the config but the budget
 // (total_steps, iterations: resuming to train longer is what a resume is for).
 std::vector<std::pair<std::string, std::string>> runSettings(LearnerSettings s) {
   std::vector<std::pair<std::string, std::string>> run = {
-      {"task", s.task}, {"mode", s.mode}, {"seed", std::to_string(s.seed)}};
+      {"task", s.task}, {"task_file", s.task_file}, {"mode", s.mode},
+      {"seed", std::to_string(s.seed)}};
   forEachTrainingParameter(&s, [&run](const char* name, auto* field) {
     const std::string key = name;
     if (key != "total_steps" && key != "iterations") run.emplace_back(key, settingText(*field));
