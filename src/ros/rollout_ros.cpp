@@ -7,7 +7,6 @@
 #include "trpo_ros/ros/batch_conversions.h"
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
-#include "trpo_ros/sim/random.h"
 
 namespace trpo_ros {
 namespace {
@@ -45,14 +44,6 @@ RolloutSettings RolloutRos::readSettings(const ros::NodeHandle& private_node) {
   if (!(s.gamma >= 0.0 && s.gamma <= 1.0)) throw std::invalid_argument("~gamma must be in [0, 1]");
   if (s.max_rollout_steps < 1) throw std::invalid_argument("~max_rollout_steps must be >= 1");
   return s;
-}
-
-std::uint64_t RolloutRos::batchSeed(std::uint64_t seed, std::uint32_t policy_version,
-                                    std::uint32_t request_id) {
-  std::uint64_t x = seed;
-  std::uint64_t mixed = splitmix64(&x);
-  x = mixed ^ (static_cast<std::uint64_t>(policy_version) << 32 | request_id);
-  return splitmix64(&x);
 }
 
 RolloutRos::RolloutRos(ros::NodeHandle node, ros::NodeHandle private_node)
@@ -221,19 +212,21 @@ void RolloutRos::samplingLoop() {
 
 void RolloutRos::sampleBatch(const SampleRequest& request, StochasticPolicy* policy,
                              TrajectoryBatch* msg) {
-  const std::uint64_t seed =
-      batchSeed(static_cast<std::uint64_t>(settings_.seed), request.policy_version,
-                request.request_id);
-  const auto worker = static_cast<std::uint64_t>(settings_.worker_id);
   ExperienceBatch batch;
   batch.policy_version = request.policy_version;
+  // One sampler for the node's life: its environment, its noise streams and the episode
+  // in progress carry over from one batch to the next, whatever the batch sizes.
   if (request.mode == "single_path") {
-    SinglePathSettings s;
-    s.num_steps = static_cast<int>(request.steps);
-    s.seed = seed;
-    s.worker_id = worker;
-    SinglePathSampler sampler(environment_.get(), s);
-    sampler.sample(policy, &batch.paths);
+    if (!single_path_) {
+      vine_.reset();
+      SinglePathSettings s;
+      s.num_steps = static_cast<int>(request.steps);
+      s.seed = static_cast<std::uint64_t>(settings_.seed);
+      s.worker_id = static_cast<std::uint64_t>(settings_.worker_id);
+      single_path_ = std::make_unique<SinglePathSampler>(environment_.get(), s);
+    }
+    single_path_->setNumSteps(static_cast<int>(request.steps));
+    single_path_->sample(policy, &batch.paths);
   } else if (request.mode == "vine") {
     VineSettings s;
     s.num_trunks = static_cast<int>(request.vine_trunks);
@@ -242,10 +235,14 @@ void RolloutRos::sampleBatch(const SampleRequest& request, StochasticPolicy* pol
     s.actions_per_state = static_cast<int>(request.vine_actions_per_state);
     s.rollout_length = static_cast<int>(request.vine_rollout_length);
     s.gamma = request.vine_gamma;
-    s.seed = seed;
-    s.worker_id = worker;
-    VineSampler sampler(environment_.get(), s);
-    sampler.sample(policy, &batch);
+    s.seed = static_cast<std::uint64_t>(settings_.seed);
+    s.worker_id = static_cast<std::uint64_t>(settings_.worker_id);
+    if (!vine_) {
+      single_path_.reset();
+      vine_ = std::make_unique<VineSampler>(environment_.get(), s);
+    }
+    vine_->setBatchSettings(s);
+    vine_->sample(policy, &batch);
   } else {
     throw std::invalid_argument("unknown mode '" + request.mode + "' (single_path or vine)");
   }

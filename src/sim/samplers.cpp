@@ -60,14 +60,21 @@ void finishPathBatch(PathBatch* batch) {
                                                static_cast<Eigen::Index>(batch->segment_ends.size()));
 }
 
-// Runs `count` steps from a reset into columns [first, first + count) of a prepared
-// batch, appending segments. before_step(column) sees the state before each action.
+// Runs `count` steps into columns [first, first + count) of a prepared batch,
+// appending segments. The episode in `episode` continues (a new one starts from a reset
+// when none is in progress); the batch's last segment is cut there, non-terminal, and
+// the episode goes on in the next call. An episode's return is recorded in the batch
+// where it ends, summed over every batch it ran through. before_step(column) sees the
+// state before each action.
 template <class BeforeStep>
 void runPath(Environment* env, StochasticPolicy* policy, Rng* noise_rng, Eigen::VectorXd* noise,
-             int first, int count, PathBatch* batch, BeforeStep before_step) {
-  env->reset();
-  double episode_return = 0.0;
+             int first, int count, PathBatch* batch, EpisodeProgress* episode,
+             BeforeStep before_step) {
   for (int i = 0; i < count; ++i) {
+    if (!episode->in_progress) {
+      env->reset();
+      *episode = EpisodeProgress{true, 0, 0.0};
+    }
     const int t = first + i;
     before_step(t);
     drawNoise(*policy, noise_rng, noise);
@@ -75,7 +82,8 @@ void runPath(Environment* env, StochasticPolicy* policy, Rng* noise_rng, Eigen::
     policy->act(env->observation(), *noise, batch->distributions.col(t), batch->actions.col(t));
     const StepResult result = env->step(batch->actions.col(t));
     batch->rewards[t] = result.reward;
-    episode_return += result.reward;
+    episode->episode_return += result.reward;
+    ++episode->steps;
     const bool last = i + 1 == count;
     if (result.done() || last) {
       const auto segment = static_cast<Eigen::Index>(batch->segment_ends.size());
@@ -83,9 +91,8 @@ void runPath(Environment* env, StochasticPolicy* policy, Rng* noise_rng, Eigen::
       batch->segment_terminal.push_back(result.terminated);
       batch->final_observations.col(segment) = env->observation();
       if (result.done()) {
-        batch->episode_returns.push_back(episode_return);
-        episode_return = 0.0;
-        if (!last) env->reset();
+        batch->episode_returns.push_back(episode->episode_return);
+        episode->in_progress = false;
       }
     }
   }
@@ -98,18 +105,25 @@ SinglePathSampler::SinglePathSampler(Environment* environment, const SinglePathS
     : environment_(environment),
       settings_(settings),
       noise_rng_(settings.seed, stream(settings.worker_id, kPolicyNoise)) {
-  if (settings.num_steps < 1) {
-    throw std::invalid_argument("SinglePathSettings.num_steps must be >= 1, got " +
-                                std::to_string(settings.num_steps));
-  }
+  setNumSteps(settings.num_steps);
   environment_->seed(settings.seed, stream(settings.worker_id, kResetNoise));
+}
+
+void SinglePathSampler::setNumSteps(int num_steps) {
+  if (num_steps < 1) {
+    throw std::invalid_argument("SinglePathSettings.num_steps must be >= 1, got " +
+                                std::to_string(num_steps));
+  }
+  settings_.num_steps = num_steps;
 }
 
 void SinglePathSampler::sample(StochasticPolicy* policy, PathBatch* batch) {
   checkPolicyFits(*policy, *environment_);
   noise_.resize(policy->noiseSize());
   preparePathBatch(*policy, settings_.num_steps, batch);
-  runPath(environment_, policy, &noise_rng_, &noise_, 0, settings_.num_steps, batch, [](int) {});
+  if (!settings_.continue_episodes) episode_.in_progress = false;
+  runPath(environment_, policy, &noise_rng_, &noise_, 0, settings_.num_steps, batch, &episode_,
+          [](int) {});
   finishPathBatch(batch);
 }
 
@@ -118,7 +132,12 @@ VineSampler::VineSampler(Environment* environment, const VineSettings& settings)
       settings_(settings),
       trunk_rng_(settings.seed, stream(settings.worker_id, kPolicyNoise)),
       choice_rng_(settings.seed, stream(settings.worker_id, kVineChoices)) {
-  const VineSettings& s = settings;
+  checkSettings(settings);
+  checkActionsPerState(settings.actions_per_state);
+  environment_->seed(settings.seed, stream(settings.worker_id, kResetNoise));
+}
+
+void VineSampler::checkSettings(const VineSettings& s) {
   if (s.num_trunks < 1 || s.trunk_length < 1 || s.q_values_per_batch < 1 ||
       s.actions_per_state < 1 || s.rollout_length < 1) {
     throw std::invalid_argument(
@@ -128,19 +147,27 @@ VineSampler::VineSampler(Environment* environment, const VineSettings& settings)
   if (!(s.gamma >= 0.0 && s.gamma <= 1.0)) {
     throw std::invalid_argument("VineSettings.gamma must lie in [0, 1], got " + std::to_string(s.gamma));
   }
-  if (numStates() < 1) {
+  const int states = s.q_values_per_batch / s.actions_per_state;
+  if (states < 1) {
     throw std::invalid_argument("VineSettings: q_values_per_batch " +
                                 std::to_string(s.q_values_per_batch) + " < actions_per_state " +
                                 std::to_string(s.actions_per_state) + " gives no states");
   }
-  if (static_cast<long long>(numStates()) > static_cast<long long>(s.num_trunks) * s.trunk_length) {
-    throw std::invalid_argument("VineSettings: rollout set of " + std::to_string(numStates()) +
+  if (static_cast<long long>(states) > static_cast<long long>(s.num_trunks) * s.trunk_length) {
+    throw std::invalid_argument("VineSettings: rollout set of " + std::to_string(states) +
                                 " states exceeds the " +
                                 std::to_string(static_cast<long long>(s.num_trunks) * s.trunk_length) +
                                 " trunk states");
   }
-  checkActionsPerState(s.actions_per_state);
-  environment_->seed(s.seed, stream(s.worker_id, kResetNoise));
+}
+
+void VineSampler::setBatchSettings(const VineSettings& settings) {
+  checkSettings(settings);
+  checkActionsPerState(settings.actions_per_state);
+  const std::uint64_t seed = settings_.seed, worker_id = settings_.worker_id;
+  settings_ = settings;
+  settings_.seed = seed;
+  settings_.worker_id = worker_id;
 }
 
 int VineSampler::numStates() const {
@@ -263,6 +290,8 @@ void VineSampler::sample(StochasticPolicy* policy, ExperienceBatch* batch) {
 
   PathBatch* paths = &batch->paths;
   preparePathBatch(*policy, trunk_steps, paths);
+  // The previous batch's branches left the environment elsewhere.
+  if (episode_.in_progress) environment_->restore(trunk_end_);
   std::size_t next = 0;
   const auto snapshot_chosen = [&](int column) {
     if (next < rollout_set_.size() && rollout_set_[next] == column) {
@@ -270,9 +299,11 @@ void VineSampler::sample(StochasticPolicy* policy, ExperienceBatch* batch) {
     }
   };
   for (int trunk = 0; trunk < s.num_trunks; ++trunk) {
+    if (!s.continue_episodes) episode_.in_progress = false;
     runPath(environment_, policy, &trunk_rng_, &noise_, trunk * s.trunk_length, s.trunk_length,
-            paths, snapshot_chosen);
+            paths, &episode_, snapshot_chosen);
   }
+  if (episode_.in_progress) environment_->snapshot(&trunk_end_);
   finishPathBatch(paths);
 
   VineBatch* vine = &batch->vine;

@@ -5,9 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <map>
+#include <memory>
 #include <set>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "../core/numerical_checks.h"
@@ -172,6 +177,188 @@ TEST(SinglePathSampler, DeterministicGivenSeedAndWorker) {
   EXPECT_FALSE(samePaths(a, run(5, 0, 1)));
   EXPECT_FALSE(samePaths(a, run(4, 0, 2))) << "the second batch continues the streams";
   EXPECT_TRUE(samePaths(run(4, 0, 2), run(4, 0, 2)));
+}
+
+// Persistent episodes: batches of 37 steps are exactly one batch of 37 x 30 steps cut
+// in pieces (same states, actions, rewards; episodes go on across the cuts), and each
+// episode's return is reported once, in the batch where it ends, over all its steps.
+TEST(SinglePathSampler, BatchesContinueTheEpisodeInProgress) {
+  const int pieces = 30, piece = 37;
+  const auto sampler_run = [](int num_steps, std::uint64_t seed) {
+    auto env = std::make_unique<Environment>(settingsFor("cartpole"));
+    SinglePathSettings settings;
+    settings.num_steps = num_steps;
+    settings.seed = seed;
+    return std::make_pair(std::move(env), settings);
+  };
+  StochasticPolicy policy = linearCartPolePolicy({0.1, 2.0, 0.2, 0.4}, -1.5);
+  auto [long_env, long_settings] = sampler_run(pieces * piece, 3);
+  SinglePathSampler whole(long_env.get(), long_settings);
+  PathBatch all;
+  whole.sample(&policy, &all);
+
+  auto [env, settings] = sampler_run(piece, 3);
+  SinglePathSampler cut(env.get(), settings);
+  std::vector<double> returns;
+  int since_start = 0;  // steps of the episode in progress, from the batch structure
+  for (int b = 0; b < pieces; ++b) {
+    if (cut.episode().in_progress) {
+      EXPECT_EQ(cut.episode().steps, since_start);
+    }
+    PathBatch batch;
+    cut.sample(&policy, &batch);
+    ASSERT_EQ(batch.numSteps(), piece);
+    EXPECT_TRUE(sameBits(batch.observations, all.observations.middleCols(b * piece, piece)));
+    EXPECT_TRUE(sameBits(batch.actions, all.actions.middleCols(b * piece, piece)));
+    EXPECT_TRUE(sameBits(batch.rewards, all.rewards.segment(b * piece, piece)));
+    EXPECT_EQ(batch.segment_ends.back(), piece);
+    std::size_t ended = 0;
+    int begin = 0;
+    for (std::size_t s = 0; s < batch.segment_ends.size(); ++s) {
+      since_start += batch.segment_ends[s] - begin;
+      begin = batch.segment_ends[s];
+      const bool last = s + 1 == batch.segment_ends.size();
+      if (!last || !cut.episode().in_progress) {
+        // An episode ended here: cart-pole pays +1 per step, so its return is its length,
+        // steps in earlier batches included.
+        ASSERT_LT(ended, batch.episode_returns.size());
+        EXPECT_EQ(batch.episode_returns[ended++], since_start);
+        since_start = 0;
+      }
+    }
+    EXPECT_EQ(ended, batch.episode_returns.size());
+    returns.insert(returns.end(), batch.episode_returns.begin(), batch.episode_returns.end());
+  }
+  // The same episodes as the long batch; some were longer than a piece.
+  EXPECT_EQ(returns, all.episode_returns);
+  ASSERT_FALSE(returns.empty());
+  EXPECT_GT(*std::max_element(returns.begin(), returns.end()), 4.0 * piece);
+
+  // The old behaviour, on request: every batch starts from a reset.
+  settings.continue_episodes = false;
+  Environment fresh_env(settingsFor("cartpole"));
+  SinglePathSampler resetting(&fresh_env, settings);
+  PathBatch first, second;
+  resetting.sample(&policy, &first);
+  resetting.sample(&policy, &second);
+  EXPECT_TRUE(sameBits(first.observations, all.observations.leftCols(piece)));
+  EXPECT_FALSE(sameBits(second.observations, all.observations.middleCols(piece, piece)));
+}
+
+struct VisitSample {
+  std::vector<int> indices;      ///< episode-step index of each sampled state
+  std::vector<int> episode_ids;  ///< which episode (cluster) each belongs to
+};
+
+// Appends the episode-step index (steps since the episode's reset) of every state of a
+// batch. *episode is the id of the episode the batch starts in; inner segments end
+// episodes (the last one is cut or ends one: the next batch's start, taken from the
+// sampler, tells), each new episode taking id (*next_id)++.
+void appendEpisodeSteps(const PathBatch& batch, int first_index, int* episode, int* next_id,
+                        VisitSample* out) {
+  int index = first_index, begin = 0;
+  for (std::size_t s = 0; s < batch.segment_ends.size(); ++s) {
+    for (int t = begin; t < batch.segment_ends[s]; ++t) {
+      out->indices.push_back(index++);
+      out->episode_ids.push_back(*episode);
+    }
+    begin = batch.segment_ends[s];
+    if (s + 1 < batch.segment_ends.size()) {
+      index = 0;
+      *episode = (*next_id)++;
+    }
+  }
+}
+
+// `workers` samplers (worker ids 0..workers-1) share each batch of batch_steps equally,
+// as the learner splits it; a fixed noisy balancing policy, `iterations` batches.
+VisitSample visitedSteps(int workers, int batch_steps, int iterations, bool continue_episodes) {
+  StochasticPolicy policy = linearCartPolePolicy({0.1, 2.0, 0.2, 0.4}, -1.5);
+  std::vector<std::unique_ptr<Environment>> envs;
+  std::vector<std::unique_ptr<SinglePathSampler>> samplers;
+  for (int w = 0; w < workers; ++w) {
+    envs.push_back(std::make_unique<Environment>(settingsFor("cartpole")));
+    SinglePathSettings settings;
+    settings.num_steps = (batch_steps + workers - 1) / workers;
+    settings.seed = 11;
+    settings.worker_id = static_cast<std::uint64_t>(w);
+    settings.continue_episodes = continue_episodes;
+    samplers.push_back(std::make_unique<SinglePathSampler>(envs.back().get(), settings));
+  }
+  VisitSample out;
+  int next_id = 0;
+  std::vector<int> episode(static_cast<std::size_t>(workers));
+  PathBatch batch;
+  for (int i = 0; i < iterations; ++i) {
+    for (int w = 0; w < workers; ++w) {
+      SinglePathSampler& sampler = *samplers[static_cast<std::size_t>(w)];
+      const bool continues = continue_episodes && sampler.episode().in_progress;
+      if (!continues) episode[static_cast<std::size_t>(w)] = next_id++;
+      const int first_index = continues ? sampler.episode().steps : 0;
+      sampler.sample(&policy, &batch);
+      appendEpisodeSteps(batch, first_index, &episode[static_cast<std::size_t>(w)], &next_id, &out);
+    }
+  }
+  return out;
+}
+
+// Fraction of states with index >= threshold, and its variance with episodes as the
+// independent units (a ratio estimator: states within an episode are correlated,
+// episodes are independent given the fixed policy and independent reset noise).
+std::pair<double, double> fractionAtLeast(const VisitSample& v, int threshold) {
+  std::map<int, std::pair<double, double>> clusters;  // id -> (states, states >= threshold)
+  for (std::size_t j = 0; j < v.indices.size(); ++j) {
+    auto& c = clusters[v.episode_ids[j]];
+    c.first += 1.0;
+    c.second += v.indices[j] >= threshold ? 1.0 : 0.0;
+  }
+  const double n = static_cast<double>(v.indices.size());
+  double hits = 0.0;
+  for (const auto& [id, c] : clusters) hits += c.second;
+  const double p = hits / n;
+  double variance = 0.0;
+  for (const auto& [id, c] : clusters) variance += (c.second - p * c.first) * (c.second - p * c.first);
+  return {p, variance / (n * n)};
+}
+
+// Largest |z| over thresholds of the difference in state-visit fractions.
+double largestVisitZ(const VisitSample& a, const VisitSample& b, const std::vector<int>& thresholds) {
+  double largest = 0.0;
+  for (int threshold : thresholds) {
+    const auto [pa, va] = fractionAtLeast(a, threshold);
+    const auto [pb, vb] = fractionAtLeast(b, threshold);
+    largest = std::max(largest, std::abs(pa - pb) / std::sqrt(va + vb + 1e-300));
+  }
+  return largest;
+}
+
+// The state-visit distribution (episode-step index of the sampled states) with 8 workers
+// sharing a 2048-step batch equals that of 1 worker sampling all 2048 steps. Episodes of
+// the cart-pole's noisy balancer run up to its 500-step limit, longer than a worker's
+// 256-step share. Tolerance: the fractions of states at index >= 50, 100, ..., 450 agree
+// within 4 standard errors (episode-clustered, both samples' variances added); for a
+// correct sampler each threshold exceeds that with probability about 6e-5. The same test
+// on samplers that reset at every batch (the behaviour before) fails by far.
+TEST(SinglePathSampler, StateVisitsDoNotDependOnTheNumberOfWorkers) {
+  const int batch = 2048, iterations = 30;
+  const std::vector<int> thresholds = {50, 100, 150, 200, 250, 300, 350, 400, 450};
+  const VisitSample one = visitedSteps(1, batch, iterations, true);
+  const VisitSample eight = visitedSteps(8, batch, iterations, true);
+  ASSERT_EQ(one.indices.size(), eight.indices.size());
+  const auto [late_one, late_variance] = fractionAtLeast(one, 300);
+  EXPECT_GT(late_one, 0.1) << "the policy must reach states beyond a worker's share";
+  EXPECT_GT(late_one, 8.0 * std::sqrt(late_variance));
+  const double z = largestVisitZ(one, eight, thresholds);
+  EXPECT_LT(z, 4.0);
+
+  const VisitSample eight_resetting = visitedSteps(8, batch, iterations, false);
+  const double z_resetting = largestVisitZ(one, eight_resetting, thresholds);
+  std::printf("largest |z| of the visit fractions, 8 vs 1 workers: %.2f (resetting every batch: %.1f); "
+              "1 worker: %.3f of states at index >= 300\n",
+              z, z_resetting, late_one);
+  EXPECT_EQ(*std::max_element(eight_resetting.indices.begin(), eight_resetting.indices.end()),
+            batch / 8 - 1);
+  EXPECT_GT(z_resetting, 8.0);
 }
 
 TEST(SinglePathSampler, RejectsAPolicyOfAnotherTask) {
@@ -357,7 +544,7 @@ TEST(VineSampler, BatchStructure) {
   EXPECT_EQ(v.actions.cols(), 60);
   EXPECT_EQ(v.distributions.cols(), 15);
   EXPECT_EQ(v.q.size(), 60);
-  // Trunks restart at every trunk boundary.
+  // Every trunk ends a segment (cut, or an episode end).
   for (int trunk = 1; trunk <= 3; ++trunk) {
     EXPECT_NE(std::find(paths.segment_ends.begin(), paths.segment_ends.end(), trunk * 200),
               paths.segment_ends.end());
@@ -380,6 +567,50 @@ TEST(VineSampler, BatchStructure) {
   EXPECT_LE(v.q.maxCoeff(), most + 1e-9);
   EXPECT_GT(paths.simulator_steps, 600u);
   EXPECT_LE(paths.simulator_steps, 600u + 60u * 30u);
+}
+
+// Trunks continue the episode where the previous trunk stopped, also across batches
+// (the branches in between do not disturb it).
+TEST(VineSampler, TrunksContinueTheEpisodeInProgress) {
+  Environment env(settingsFor("cartpole"));
+  StochasticPolicy policy = linearCartPolePolicy({0.1, 2.0, 0.2, 0.4}, -1.5);
+  VineSettings settings;
+  settings.num_trunks = 2;
+  settings.trunk_length = 60;
+  settings.q_values_per_batch = 40;
+  settings.actions_per_state = 4;
+  settings.rollout_length = 30;
+  VineSampler vine(&env, settings);
+  ExperienceBatch batch;
+  int across_batches = 0, across_trunks = 0, trunk_cuts = 0;
+  for (int b = 0; b < 20; ++b) {
+    const bool in_progress = vine.episode().in_progress;
+    const Eigen::VectorXd last_final =
+        b > 0 ? Eigen::VectorXd(batch.paths.final_observations.rightCols(1)) : Eigen::VectorXd();
+    vine.sample(&policy, &batch);
+    const PathBatch& p = batch.paths;
+    if (in_progress) {
+      EXPECT_TRUE(sameBits(p.observations.col(0), last_final)) << "batch " << b;
+      ++across_batches;
+    }
+    // A non-terminal segment ending at the first trunk's end is a cut (or, rarely, the
+    // episode limit): the second trunk starts where it stopped.
+    for (std::size_t s = 0; s + 1 < p.segment_ends.size(); ++s) {
+      if (p.segment_ends[s] != settings.trunk_length || p.segment_terminal[s]) continue;
+      ++trunk_cuts;
+      across_trunks += sameBits(p.observations.col(settings.trunk_length),
+                                p.final_observations.col(static_cast<Eigen::Index>(s)));
+    }
+  }
+  EXPECT_GT(across_batches, 10);
+  EXPECT_GT(trunk_cuts, 10);
+  EXPECT_EQ(across_trunks, trunk_cuts);
+  settings.trunk_length = 50;
+  vine.setBatchSettings(settings);
+  EXPECT_EQ(vine.settings().trunk_length, 50);
+  settings.rollout_length = 0;
+  EXPECT_THROW(vine.setBatchSettings(settings), std::invalid_argument);
+  EXPECT_EQ(vine.settings().rollout_length, 30);
 }
 
 TEST(VineSampler, DiscreteTasksTryEveryActionOnce) {

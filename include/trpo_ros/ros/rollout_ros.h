@@ -19,9 +19,12 @@
 ///    at a saved state and their branch returns with common random numbers; the same
 ///    request (state, K, horizon, seed) gives the same answer.
 ///
-/// Seeds: batch b of a worker uses the sampler seed mix(~seed, policy_version,
-/// request_id) and the worker id as its noise stream, so workers never share noise and a
-/// run is reproducible given the learner's requests.
+/// Episodes: the worker keeps one sampler (samplers.h) for its whole life, so its
+/// environment, its noise streams (seeded by ~seed, the worker id selecting the stream:
+/// workers never share noise) and the episode in progress carry over from one batch to
+/// the next: a batch continues the episode the last one cut, under the new policy, and
+/// reports the return of each episode that ended in it over all the episode's steps. The
+/// batches are reproducible given ~seed, ~worker_id and the requests the worker answered.
 
 #include <condition_variable>
 #include <cstdint>
@@ -71,10 +74,6 @@ class RolloutRos {
 
   const RolloutSettings& settings() const { return settings_; }
 
-  /// Sampler seed of the batch answering (policy_version, request_id).
-  static std::uint64_t batchSeed(std::uint64_t seed, std::uint32_t policy_version,
-                                 std::uint32_t request_id);
-
  private:
   static RolloutSettings readSettings(const ros::NodeHandle& private_node);
 
@@ -112,6 +111,8 @@ class RolloutRos {
 
   // Sampling thread only.
   std::unique_ptr<Environment> environment_;
+  std::unique_ptr<SinglePathSampler> single_path_;  ///< of the mode last asked for
+  std::unique_ptr<VineSampler> vine_;
   std::thread sampling_thread_;
 
   // ~rollout_from_state only (its own model, so it never disturbs a batch).
