@@ -122,7 +122,8 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
       seed_(seed),
       policy_(architecture, seed),
       value_function_(architecture.observation_size, settings.value_function,
-                      deriveSeed(seed, kValueFunctionStream, 0)) {
+                      deriveSeed(seed, kValueFunctionStream, 0)),
+      spare_value_function_(value_function_) {
   if (!(settings.gamma >= 0.0 && settings.gamma <= 1.0) ||
       !(settings.gae_lambda >= 0.0 && settings.gae_lambda <= 1.0)) {
     throw std::invalid_argument("TrainerSettings: gamma and gae_lambda must be in [0, 1]");
@@ -192,22 +193,67 @@ void Trainer::mergeObservationStatistics(const std::vector<ExperienceBatch>& bat
 }
 
 IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
+  const std::uint32_t policy_version = policy_version_;
+  const std::uint64_t iteration = iteration_, env_steps = env_steps_;
+  const Eigen::VectorXd theta = policy_.theta();
+  const ObservationNormalizer normalizer = policy_.normalizer();
+  IterationResult result = updatePolicy(batches);
+  try {
+    fitValueFunction(&result);
+  } catch (...) {
+    // All or nothing, as before the split: the policy step is undone too.
+    policy_.normalizer() = normalizer;
+    policy_.setTheta(theta);
+    policy_version_ = policy_version;
+    iteration_ = iteration;
+    env_steps_ = env_steps;
+    throw;
+  }
+  return result;
+}
+
+IterationResult Trainer::updatePolicy(const std::vector<ExperienceBatch>& batches) {
   const Clock::time_point start = Clock::now();
+  if (value_fit_pending_) {
+    throw std::invalid_argument(
+        "Trainer::updatePolicy: the value fit of iteration " + std::to_string(iteration_) +
+        " is pending (call fitValueFunction first)");
+  }
   bool vine = false;
   checkBatches(batches, &vine);
   // The checks above catch bad data; should anything later still throw (say, settings
   // trpoUpdate rejects), the trainer is put back as it was.
   const ObservationNormalizer normalizer = policy_.normalizer();
   const Eigen::VectorXd theta = policy_.theta();
-  const ValueFunctionState value_function = value_function_.state();
   try {
     return step(batches, vine, start);
   } catch (...) {
     policy_.normalizer() = normalizer;
     policy_.setTheta(theta);
-    value_function_.setState(value_function);
+    value_fit_pending_ = false;
     throw;
   }
+}
+
+void Trainer::fitValueFunction(IterationResult* result) {
+  if (!value_fit_pending_) {
+    throw std::invalid_argument("Trainer::fitValueFunction: no value fit is pending");
+  }
+  value_fit_pending_ = false;
+  const Clock::time_point value_start = Clock::now();
+  if (pending_vine_) {
+    result->value_loss_before = result->value_loss = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    // On a copy (buffers kept between iterations), swapped in on success.
+    spare_value_function_.setState(value_function_.state());
+    const ValueFitStats fit = spare_value_function_.fit(pending_observations_, pending_targets_);
+    std::swap(value_function_, spare_value_function_);
+    result->value_loss_before = fit.loss_before;
+    result->value_loss = fit.loss_after;
+  }
+  result->value_seconds = secondsSince(value_start);
+  // The update's own time: the policy part and the fit, not the gap between them.
+  result->update_seconds = pending_policy_part_seconds_ + result->value_seconds;
 }
 
 IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool vine,
@@ -299,15 +345,12 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   if (result.trpo.accepted) policy_.setTheta(theta);
   result.policy_seconds = secondsSince(policy_start);
 
-  const Clock::time_point value_start = Clock::now();
-  if (vine) {
-    result.value_loss_before = result.value_loss = std::numeric_limits<double>::quiet_NaN();
-  } else {
-    const ValueFitStats fit = value_function_.fit(batch.observations, value_targets);
-    result.value_loss_before = fit.loss_before;
-    result.value_loss = fit.loss_after;
+  pending_vine_ = vine;
+  if (!vine) {
+    pending_observations_.swap(batch.observations);
+    pending_targets_.swap(value_targets);
   }
-  result.value_seconds = secondsSince(value_start);
+  value_fit_pending_ = true;
 
   ++iteration_;
   ++policy_version_;
@@ -315,11 +358,16 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   result.iteration = iteration_;
   result.policy_version = policy_version_;
   result.env_steps = env_steps_;
-  result.update_seconds = secondsSince(start);
+  pending_policy_part_seconds_ = secondsSince(start);
+  result.update_seconds = pending_policy_part_seconds_;
   return result;
 }
 
 void Trainer::saveCheckpoint(const std::string& path) const {
+  if (value_fit_pending_) {
+    throw std::invalid_argument("Trainer::saveCheckpoint: the value fit of iteration " +
+                                std::to_string(iteration_) + " is still pending");
+  }
   BinaryWriter w;
   w.raw(kCheckpointMagic.data(), kCheckpointMagic.size());
   w.u32(kCheckpointVersion);
@@ -408,6 +456,7 @@ void Trainer::loadCheckpoint(const std::string& path) {
   }
   policy_ = std::move(policy);
   value_function_ = std::move(value_function);
+  value_fit_pending_ = false;
   seed_ = seed;
   policy_version_ = policy_version;
   iteration_ = iteration;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -437,33 +438,41 @@ void LearnerRos::publishIdle() {
   request_publisher_.publish(idle);
 }
 
+void LearnerRos::beginGatherLocked() {
+  collecting_ = true;
+  collect_version_ = trainer_->policyVersion();
+  collected_ = 0;
+  batches_.clear();
+  answered_.clear();
+  responders_.clear();
+  dropped_ = 0;
+  sends_ = 0;
+  resends_ = 0;
+  gather_start_ = ros::WallTime::now();
+  last_batch_time_ = gather_start_;
+  // The master keeps listing a worker that was killed, so the registered publishers
+  // may overcount; the workers that answered last time are the better estimate.
+  const std::uint64_t publishers = std::max(1U, trajectory_subscriber_.getNumPublishers());
+  std::uint64_t workers = publishers;
+  if (last_workers_ > 0) {
+    workers = std::min(last_workers_, publishers);
+  } else if (settings_.workers > 0) {
+    workers = static_cast<std::uint64_t>(settings_.workers);
+  }
+  requestLocked(1, batchAmount(), workers);
+}
+
 bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
                         std::string* error) {
-  const ros::WallTime start = ros::WallTime::now();
   const std::uint64_t needed = batchAmount();
   const char* unit = settings_.mode == "single_path" ? "environment steps" : "Q-values";
   bool ok = false;
+  ros::WallTime start;
   {
     std::unique_lock<std::mutex> lock(data_mutex_);
-    collecting_ = true;
-    collect_version_ = trainer_->policyVersion();
-    collected_ = 0;
-    batches_.clear();
-    answered_.clear();
-    dropped_ = 0;
-    sends_ = 0;
-    resends_ = 0;
-    last_batch_time_ = start;
-    // The master keeps listing a worker that was killed, so the registered publishers
-    // may overcount; the workers that answered last time are the better estimate.
-    const std::uint64_t publishers = std::max(1U, trajectory_subscriber_.getNumPublishers());
-    std::uint64_t workers = publishers;
-    if (last_workers_ > 0) {
-      workers = std::min(last_workers_, publishers);
-    } else if (settings_.workers > 0) {
-      workers = static_cast<std::uint64_t>(settings_.workers);
-    }
-    requestLocked(1, needed, workers);
+    // The last iteration may have begun this one's gathering already (overlap).
+    if (!collecting_ || collect_version_ != trainer_->policyVersion()) beginGatherLocked();
+    start = gather_start_;
     while (true) {
       if (collected_ >= needed) {
         ok = true;
@@ -511,9 +520,7 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
       data_arrived_.wait_for(lock, std::chrono::milliseconds(20));
     }
     collecting_ = false;
-    std::set<std::string> workers_seen;
-    for (const auto& entry : answered_) workers_seen.insert(entry.second);
-    last_workers_ = workers_seen.size();
+    last_workers_ = responders_.size();
     std::sort(batches_.begin(), batches_.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     batches->clear();
@@ -567,6 +574,10 @@ void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
   {
     std::lock_guard<std::mutex> lock(data_mutex_);
     if (!collecting_ || msg->policy_version != collect_version_ || answered_.count(key)) return;
+    // A worker that answered is alive, also when its batch is not needed: the next
+    // gathering splits over it (counting only the batches used would shrink the split
+    // whenever a few answers fill the batch, and then the rest are dropped every time).
+    responders_.insert(msg->worker);
     // Full already: a second late answer may come in before gather() wakes up and stops;
     // an iteration's batch is never larger than it needs to be.
     if (collected_ >= batchAmount()) {
@@ -584,27 +595,43 @@ void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
   data_arrived_.notify_all();
 }
 
-bool LearnerRos::runIteration(TrainingStats* stats, std::string* error) {
+bool LearnerRos::runIteration(TrainingStats* stats, std::string* error, bool another_follows) {
   std::lock_guard<std::mutex> lock(train_mutex_);
   std::vector<ExperienceBatch> batches;
   double sampling_seconds = 0.0;
   if (!gather(&batches, &sampling_seconds, error)) return false;
   IterationResult result;
   try {
-    result = trainer_->update(batches);
+    result = trainer_->updatePolicy(batches);
   } catch (const std::invalid_argument& e) {
     *error = std::string("the update rejected the batch: ") + e.what();
     return false;
   }
-  *stats = toStats(result, sampling_seconds);
+  // The new policy goes out before the value fit, and when another iteration follows,
+  // its gathering starts at once: the workers sample while V is fitted (the fit only
+  // changes the next iteration's advantages, computed after this batch arrives).
+  publishPolicy();
+  if (another_follows) {
+    std::lock_guard<std::mutex> data_lock(data_mutex_);
+    beginGatherLocked();
+  }
   bool ok = true;
+  try {
+    trainer_->fitValueFunction(&result);
+  } catch (const std::invalid_argument& e) {
+    // The policy is out already; the value function stays as it was (the fit ran on a
+    // copy) and this iteration's value loss is unknown.
+    result.value_loss_before = result.value_loss = std::numeric_limits<double>::quiet_NaN();
+    *error = std::string("the value-function fit failed (value function unchanged): ") + e.what();
+    ok = false;
+  }
+  *stats = toStats(result, sampling_seconds);
   try {
     writeOutputs(*stats);
   } catch (const std::invalid_argument& e) {  // PolicyFileError: I/O
     *error = std::string("iteration done, but writing the output failed: ") + e.what();
     ok = false;
   }
-  publishPolicy();
   stats_publisher_.publish(*stats);
   ROS_INFO_STREAM_NAMED(kLog, "learner: iteration " << stats->iteration << ": return "
                                                     << stats->mean_return << " ("
@@ -626,7 +653,7 @@ bool LearnerRos::onUpdate(Update::Request& request, Update::Response& response) 
   for (std::uint32_t i = 0; i < iterations; ++i) {
     TrainingStats stats;
     std::string error;
-    if (!runIteration(&stats, &error)) {
+    if (!runIteration(&stats, &error, i + 1 < iterations)) {
       response.success = false;
       response.message = "iteration " + std::to_string(i + 1) + " of " +
                          std::to_string(iterations) + " failed: " + error;
@@ -686,7 +713,8 @@ void LearnerRos::autoTrain() {
     }
     TrainingStats stats;
     std::string error;
-    if (!runIteration(&stats, &error)) {
+    if (!runIteration(&stats, &error,
+                      done + 1 < static_cast<std::uint64_t>(settings_.iterations))) {
       ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying");
     }
   }

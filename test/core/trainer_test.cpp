@@ -362,6 +362,37 @@ TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
   EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
 }
 
+// The overlapped order of the learner (publish the policy, fit V while the next batch
+// is sampled) gives bit-identical iterations to update() on the same batches.
+TEST_F(TrainerCheckpointTest, PolicyThenValueFitEqualsUpdate) {
+  Trainer a(balanceArchitecture(), smallSettings(), 7);
+  Trainer b(balanceArchitecture(), smallSettings(), 7);
+  Balance task1(8), task2(9);
+  for (int i = 0; i < 5; ++i) {
+    const std::vector<ExperienceBatch> batches = {singlePathBatch(a, &task1, 300),
+                                                  singlePathBatch(a, &task2, 200)};
+    const IterationResult ra = a.update(batches);
+    IterationResult rb = b.updatePolicy(batches);
+    EXPECT_TRUE(b.valueFitPending());
+    // The policy is final before the fit: what the learner publishes.
+    EXPECT_TRUE(bitEqual(a.policy().theta(), b.policy().theta()));
+    EXPECT_EQ(a.policyVersion(), b.policyVersion());
+    EXPECT_THROW(b.updatePolicy(batches), std::invalid_argument);
+    EXPECT_THROW(b.saveCheckpoint(folder_ + "/pending.ckpt"), std::invalid_argument);
+    b.fitValueFunction(&rb);
+    EXPECT_FALSE(b.valueFitPending());
+    EXPECT_EQ(ra.value_loss_before, rb.value_loss_before);
+    EXPECT_EQ(ra.value_loss, rb.value_loss);
+    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
+    expectSameState(a, b);
+  }
+  a.saveCheckpoint(folder_ + "/a.ckpt");
+  b.saveCheckpoint(folder_ + "/b.ckpt");
+  EXPECT_EQ(fileBytes(folder_ + "/a.ckpt"), fileBytes(folder_ + "/b.ckpt"));
+  IterationResult none;
+  EXPECT_THROW(b.fitValueFunction(&none), std::invalid_argument);
+}
+
 TEST_F(TrainerCheckpointTest, RejectsForeignOrDamagedCheckpoints) {
   Trainer a(balanceArchitecture(), smallSettings(), 7);
   Balance task(8);

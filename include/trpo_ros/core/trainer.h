@@ -87,6 +87,23 @@ class Trainer {
   ///         sizes, a non-finite number, mixed modes, no data).
   IterationResult update(const std::vector<ExperienceBatch>& batches);
 
+  /// update() in two parts, for a learner that publishes the new policy before the value
+  /// fit so that sampling the next batch overlaps it: updatePolicy() is steps 1-3 (the
+  /// policy, normaliser and counters change; the result's value fields are not set yet)
+  /// and fitValueFunction() is step 4. The fit only affects the next iteration's
+  /// advantages, so updatePolicy() then fitValueFunction() is bit-identical to update().
+  /// updatePolicy() leaves the trainer unchanged when it throws (as update()).
+  /// @throws std::invalid_argument as update(), or if a value fit is still pending.
+  IterationResult updatePolicy(const std::vector<ExperienceBatch>& batches);
+  /// Fits the value function on the last updatePolicy()'s batch (nothing for vine) and
+  /// completes *result (value_loss_before, value_loss, value_seconds, update_seconds).
+  /// The fit runs on a copy that replaces the value function only when it succeeded: on
+  /// an exception the value function is as it was, and the fit is no longer pending.
+  /// @throws std::invalid_argument if no fit is pending, or the fit rejects its data.
+  void fitValueFunction(IterationResult* result);
+  /// True between updatePolicy() and fitValueFunction().
+  bool valueFitPending() const { return value_fit_pending_; }
+
   /// The current policy (theta and normaliser): what workers should sample with next.
   const StochasticPolicy& policy() const { return policy_; }
   const ValueFunction& valueFunction() const { return value_function_; }
@@ -98,7 +115,8 @@ class Trainer {
   std::uint64_t envSteps() const { return env_steps_; }
 
   /// Writes the complete trainer state atomically (policy_file.h primitives).
-  /// @throws PolicyFileError on an I/O error.
+  /// @throws PolicyFileError on an I/O error; std::invalid_argument while a value fit is
+  ///         pending (the state would mix two iterations).
   void saveCheckpoint(const std::string& path) const;
   /// Restores a state written by saveCheckpoint from a trainer with the same
   /// architecture and value-function layout. Leaves *this unchanged on error.
@@ -108,6 +126,7 @@ class Trainer {
  private:
   void checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const;
   /// update() after the checks.
+  /// updatePolicy() after the checks; leaves the value fit pending.
   IterationResult step(const std::vector<ExperienceBatch>& batches, bool vine,
                        std::chrono::steady_clock::time_point start);
   void mergeObservationStatistics(const std::vector<ExperienceBatch>& batches);
@@ -123,6 +142,14 @@ class Trainer {
   // Buffers of trpoUpdate, reused: batches have the same size every iteration. A cache
   // only, not part of a checkpoint.
   TrpoWorkspace trpo_workspace_;
+  // The value fit between updatePolicy() and fitValueFunction(): its data, the policy
+  // part's time (for update_seconds), and the copy the fit runs on.
+  bool value_fit_pending_ = false;
+  bool pending_vine_ = false;
+  Eigen::MatrixXd pending_observations_;
+  Eigen::VectorXd pending_targets_;
+  double pending_policy_part_seconds_ = 0.0;
+  ValueFunction spare_value_function_;
 };
 
 }  // namespace trpo_ros

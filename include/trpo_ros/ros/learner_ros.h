@@ -6,7 +6,11 @@
 ///     trpo_ros/SampleRequest on `~sample_request` asking each rollout worker for an
 ///     equal share of the batch, and collects the trpo_ros/TrajectoryBatch answers on
 ///     `trajectories` until the batch size is reached (single path: environment steps;
-///     vine: Q-values). While data is missing it asks again for the rest, split over the
+///     vine: Q-values). The first request of an iteration is split over the workers that
+///     answered the previous one, whether their batch was used or came after the batch
+///     was full (~workers, or the registered publishers, before any answer); workers
+///     continue their episodes across batches (rollout_ros.h), so the share's length does
+///     not change the states sampled. While data is missing it asks again for the rest, split over the
 ///     workers that answered: when all asked workers answered (a share is capped at
 ///     ~max_request_steps), or when some answered and the others are late by more than
 ///     max(1 s, twice the first answer's time) (a killed worker stays registered with the
@@ -110,9 +114,14 @@ class LearnerRos {
 
   const LearnerSettings& settings() const { return settings_; }
 
-  /// One iteration: gather, update, write, publish. Serialised with other calls.
-  /// @return false with *error set (and nothing changed) if it failed.
-  bool runIteration(TrainingStats* stats, std::string* error);
+  /// One iteration: gather, policy step, publish the policy, value fit, write, publish
+  /// the stats. Serialised with other calls. With another_follows, the next iteration's
+  /// gathering starts right after the policy is published, so the workers sample while
+  /// the value function is fitted.
+  /// @return false with *error set if it failed: nothing changed when the batch never
+  ///         came or was rejected; the iteration stands (policy published, value function
+  ///         unchanged) when only the value fit failed, or only writing the outputs.
+  bool runIteration(TrainingStats* stats, std::string* error, bool another_follows = false);
 
  private:
   static LearnerSettings readSettings(const ros::NodeHandle& private_node);
@@ -124,7 +133,11 @@ class LearnerRos {
   void publishPolicy();
   void writeOutputs(const TrainingStats& stats);
 
-  /// Asks the workers for a batch of the current version and waits for it.
+  /// Starts gathering the current version's batch: resets the collection and publishes
+  /// the first request. Caller holds data_mutex_.
+  void beginGatherLocked();
+  /// Waits for the current version's batch, asking the workers for it unless
+  /// beginGatherLocked() did already.
   /// @return false with *error explaining why (timeout, shutdown) if it failed.
   bool gather(std::vector<ExperienceBatch>* batches, double* seconds, std::string* error);
   /// Publishes request `request_id` for `amount` (steps or Q-values) split over
@@ -169,12 +182,14 @@ class LearnerRos {
   std::uint64_t collected_ = 0;         ///< amount gathered so far
   std::vector<std::pair<std::pair<std::uint32_t, std::string>, ExperienceBatch>> batches_;
   std::set<std::pair<std::uint32_t, std::string>> answered_;  ///< (request, worker)
+  std::set<std::string> responders_;  ///< workers that answered this version, used or not
   ros::WallTime request_time_;             ///< when request_id_ was published
   std::uint64_t expected_answers_ = 1;     ///< workers request_id_ was split over
   std::uint64_t answers_this_request_ = 0;
   double first_answer_seconds_ = 0.0;      ///< latency of the first answer to request_id_
   ros::WallTime last_batch_time_;
-  std::uint64_t last_workers_ = 0;         ///< workers that answered the last gathering
+  ros::WallTime gather_start_;             ///< when this version's first request went out
+  std::uint64_t last_workers_ = 0;         ///< workers that answered the last gathering (used or not)
   std::uint64_t dropped_ = 0;  ///< batches of other versions or requests
 
   std::thread auto_thread_;
