@@ -6,9 +6,16 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Eigen's vectorised kernels are most of the update's speed; -march=native is not
-# used so a build runs on any x86-64 host of a multi-machine training graph.
+# Eigen's vectorised kernels are most of the update's speed; -march=native is off by
+# default so a build runs on any x86-64 host of a multi-machine training graph. On for a
+# build that stays on its machine (TRPO_NATIVE=1 ./trpo setup): `./trpo bench update`
+# measured the 25k-sample gradient 80 -> 35 ms and the value fit 950 -> 398 ms (AVX-512
+# host). Results then differ from the default build's in the last bits (FMA rounding).
+option(TRPO_NATIVE "Build for this machine's CPU (-march=native)" OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(TRPO_NATIVE)
+  string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=native")
+endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS

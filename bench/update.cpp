@@ -7,6 +7,14 @@
 /// default), and in double for comparison. Single thread; medians over repeats of the
 /// thread's CPU time (what one core spends: stable on a shared machine, where wall time
 /// also counts waiting for the CPU); the wall-clock medians are printed beside them.
+///
+/// Before that, the update's steps at the batch sizes people use (--sizes, default 2048,
+/// 25000, 100000; median of 3): the surrogate gradient, one Fisher-vector product (float,
+/// 10% of the states), one line-search try (policy forward, surrogate, KL), the whole
+/// trpoUpdate, the value-function fit (config/hopper.yaml's: 64-64, 10 epochs of
+/// 128-sample Adam steps) and the batch conversion the learner does per batch
+/// (TrajectoryBatch -> ExperienceBatch, fromMsg). Per size one line
+///   STEP update samples=<N> grad_ms= fvp_ms= line_search_try_ms= update_ms= value_fit_ms= convert_ms=
 
 #include <time.h>
 
@@ -17,11 +25,18 @@
 #include <random>
 #include <vector>
 
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
 #include <Eigen/Core>
 
 #include "trpo_ros/core/fisher.h"
 #include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/surrogate.h"
 #include "trpo_ros/core/trpo.h"
+#include "trpo_ros/core/value_function.h"
+#include "trpo_ros/ros/batch_conversions.h"
 
 namespace {
 
@@ -35,6 +50,7 @@ using trpo_ros::TrpoStats;
 
 constexpr int kSamples = 25000;
 constexpr int kRepeats = 7;
+constexpr int kStepRepeats = 3;
 
 struct Timing {
   double cpu_ms = 0.0;   ///< median CPU time of this thread
@@ -47,10 +63,10 @@ double threadCpuMs() {
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
-Timing median(const std::function<void()>& run) {
+Timing median(const std::function<void()>& run, int repeats = kRepeats) {
   std::vector<double> cpu, wall;
   run();  // warm-up: first-touch of buffers and caches
-  for (int i = 0; i < kRepeats; ++i) {
+  for (int i = 0; i < repeats; ++i) {
     const double cpu_start = threadCpuMs();
     const auto wall_start = std::chrono::steady_clock::now();
     run();
@@ -61,12 +77,14 @@ Timing median(const std::function<void()>& run) {
   }
   std::sort(cpu.begin(), cpu.end());
   std::sort(wall.begin(), wall.end());
-  return Timing{cpu[kRepeats / 2], wall[kRepeats / 2]};
+  return Timing{cpu[repeats / 2], wall[repeats / 2]};
 }
 
 /// States from N(0, 1) (what the normaliser outputs), actions sampled from the policy,
 /// advantages rewarding actions near a smooth function of the state, standardised.
-TrpoBatch hopperBatch(const StochasticPolicy& policy, const Eigen::VectorXd& theta) {
+TrpoBatch hopperBatch(const StochasticPolicy& policy, const Eigen::VectorXd& theta,
+                      int samples = kSamples) {
+  const int kSamples = samples;
   std::mt19937_64 engine(1);
   std::normal_distribution<double> normal;
   TrpoBatch batch;
@@ -89,10 +107,105 @@ TrpoBatch hopperBatch(const StochasticPolicy& policy, const Eigen::VectorXd& the
   return batch;
 }
 
+/// A worker's batch of the same samples as a message: raw observations (here the
+/// normalised ones), behaviour distributions, rewards, segments of up to 1000 steps.
+trpo_ros::TrajectoryBatch hopperMessage(const TrpoBatch& batch) {
+  trpo_ros::ExperienceBatch experience;
+  trpo_ros::PathBatch& p = experience.paths;
+  const Eigen::Index n = batch.observations.cols();
+  p.observations = batch.observations;
+  p.actions = batch.actions;
+  p.distributions = batch.old_distributions;
+  p.rewards = batch.advantages;
+  for (Eigen::Index end = 1000; end < n + 1000; end += 1000) {
+    p.segment_ends.push_back(static_cast<int>(std::min(end, n)));
+    p.segment_terminal.push_back(false);
+  }
+  p.final_observations = batch.observations.leftCols(static_cast<Eigen::Index>(p.segment_ends.size()));
+  p.simulator_steps = static_cast<std::uint64_t>(n);
+  return trpo_ros::toMsg(experience, "bench", "hopper");
+}
+
+/// The update's steps at one batch size; prints its STEP line.
+void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_old, int samples) {
+  const TrpoBatch batch = hopperBatch(policy, theta_old, samples);
+  trpo_ros::TrpoWorkspace workspace;
+  Eigen::VectorXd gradient, product;
+  const Timing grad = median(
+      [&] { trpo_ros::surrogateGradient(policy, batch, theta_old, &gradient, &workspace); },
+      kStepRepeats);
+  TrpoSettings settings;
+  FisherSettings fisher;
+  fisher.subsample = settings.fvp_subsample;
+  fisher.damping = settings.damping;
+  FisherVectorProductF fvp_product(policy, theta_old, batch, fisher);
+  const Timing fvp = median([&] { fvp_product.apply(gradient, &product); }, kStepRepeats);
+  // One line-search try: the policy at a candidate theta, the surrogate and the KL.
+  const Eigen::VectorXd candidate = theta_old + 1e-3 * gradient;
+  const trpo_ros::Surrogate surrogate(policy.distribution(), batch);
+  trpo_ros::PolicyWorkspace policy_workspace;
+  Eigen::MatrixXd params;
+  Eigen::VectorXd kl;
+  double sink = 0.0;
+  const Timing line_search = median(
+      [&] {
+        policy.distributions(candidate, batch.observations, &policy_workspace, &params);
+        sink += surrogate.value(params);
+        policy.distribution().kl(batch.old_distributions, params, &kl);
+        sink += kl.mean();
+      },
+      kStepRepeats);
+  trpo_ros::TrpoWorkspace update_workspace;
+  const Timing update = median(
+      [&] {
+        Eigen::VectorXd theta = theta_old;
+        trpo_ros::trpoUpdate(policy, batch, settings, &theta, &update_workspace);
+      },
+      kStepRepeats);
+  trpo_ros::ValueFunctionSettings value_settings;  // config/hopper.yaml's
+  value_settings.epochs = 10;
+  value_settings.minibatch_size = 128;
+  trpo_ros::ValueFunction value_function(policy.observationSize(), value_settings, 3);
+  const trpo_ros::ValueFunctionState initial = value_function.state();
+  const Eigen::VectorXd targets = 100.0 * batch.advantages.array().tanh();
+  const Timing value_fit = median(
+      [&] {
+        value_function.setState(initial);
+        value_function.fit(batch.observations, targets);
+      },
+      kStepRepeats);
+  const trpo_ros::TrajectoryBatch message = hopperMessage(batch);
+  const Timing convert = median(
+      [&] {
+        const trpo_ros::ExperienceBatch converted = trpo_ros::fromMsg(message);
+        sink += converted.paths.rewards(0);
+      },
+      kStepRepeats);
+  std::printf(
+      "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f line_search_try_ms=%.2f update_ms=%.2f "
+      "value_fit_ms=%.2f convert_ms=%.2f%s\n",
+      samples, grad.cpu_ms, fvp.cpu_ms, line_search.cpu_ms, update.cpu_ms, value_fit.cpu_ms,
+      convert.cpu_ms, sink == 12345.678 ? " " : "");
+  std::fflush(stdout);
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   Eigen::setNbThreads(1);
+  std::vector<int> sizes = {2048, 25000, 100000};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--sizes" && i + 1 < argc) {
+      sizes.clear();
+      std::stringstream in(argv[++i]);
+      std::string item;
+      while (std::getline(in, item, ',')) sizes.push_back(std::atoi(item.c_str()));
+    } else {
+      std::fprintf(stderr, "usage: ./trpo bench update [--sizes N1,N2,...] (\"\" for none)\n");
+      return 2;
+    }
+  }
   PolicyArchitecture architecture;
   architecture.distribution = "gaussian";
   architecture.observation_size = 11;
@@ -105,6 +218,11 @@ int main() {
   Eigen::VectorXd theta_old = policy.theta();
   for (Eigen::Index i = 0; i < theta_old.size(); ++i) theta_old(i) += normal(engine);
   policy.setTheta(theta_old);
+  std::printf("the update's steps, CPU ms (median of %d), value fit 64-64 x 10 epochs x 128:\n",
+              kStepRepeats);
+  for (int samples : sizes) {
+    if (samples > 0) stepTimings(policy, theta_old, samples);
+  }
   const TrpoBatch batch = hopperBatch(policy, theta_old);
 
   // Both sides keep their buffers between repeats, as a training loop does, so neither
