@@ -145,6 +145,7 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   p.read("timeout", &s.timeout);
   p.read("workers", &s.workers);
   p.read("max_request_steps", &s.max_request_steps);
+  p.read("overlap_value_fit", &s.overlap_value_fit);
   forEachTrainingParameter(&s, [&p](const char* name, auto* field) { readKnob(&p, name, field); });
 
   require(!s.model_directory.empty(),
@@ -226,7 +227,9 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   if (settings_.mode == "single_path") {
     ROS_INFO_STREAM_NAMED(kLog, "learner: batch_steps " << settings_.batch_steps
                                                         << ", max_request_steps "
-                                                        << settings_.max_request_steps);
+                                                        << settings_.max_request_steps
+                                                        << ", overlap_value_fit "
+                                                        << settings_.overlap_value_fit);
   } else {
     ROS_INFO_STREAM_NAMED(
         kLog, "learner: vine trunks " << settings_.vine.num_trunks << " x "
@@ -607,13 +610,17 @@ bool LearnerRos::runIteration(TrainingStats* stats, std::string* error, bool ano
     *error = std::string("the update rejected the batch: ") + e.what();
     return false;
   }
-  // The new policy goes out before the value fit, and when another iteration follows,
-  // its gathering starts at once: the workers sample while V is fitted (the fit only
-  // changes the next iteration's advantages, computed after this batch arrives).
-  publishPolicy();
-  if (another_follows) {
-    std::lock_guard<std::mutex> data_lock(data_mutex_);
-    beginGatherLocked();
+  // With ~overlap_value_fit the new policy goes out before the value fit, and when another
+  // iteration follows, its gathering starts at once: the workers sample while V is fitted
+  // (the fit only changes the next iteration's advantages, computed after this batch
+  // arrives). Without it, the policy goes out after its checkpoint, as every resume relies on.
+  const bool overlap = settings_.overlap_value_fit;
+  if (overlap) {
+    publishPolicy();
+    if (another_follows) {
+      std::lock_guard<std::mutex> data_lock(data_mutex_);
+      beginGatherLocked();
+    }
   }
   bool ok = true;
   try {
@@ -632,6 +639,7 @@ bool LearnerRos::runIteration(TrainingStats* stats, std::string* error, bool ano
     *error = std::string("iteration done, but writing the output failed: ") + e.what();
     ok = false;
   }
+  if (!overlap) publishPolicy();
   stats_publisher_.publish(*stats);
   ROS_INFO_STREAM_NAMED(kLog, "learner: iteration " << stats->iteration << ": return "
                                                     << stats->mean_return << " ("

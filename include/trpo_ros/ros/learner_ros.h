@@ -97,6 +97,11 @@ struct LearnerSettings : TrainingParameters {
   /// request is split; 0: the workers registered on the topic.
   int workers = 0;
   int max_request_steps = 50000;     ///< ~max_request_steps: most steps asked of one worker at once
+  /// ~overlap_value_fit: publish the policy (and ask for the next batch) right after the
+  /// policy step, fitting the value function while the workers sample. Results are the
+  /// same given the same batches; but the checkpoint then follows the fit, so a learner
+  /// killed in between resumes one version before the last policy it published.
+  bool overlap_value_fit = false;
 };
 
 /// The learner node.
@@ -114,10 +119,10 @@ class LearnerRos {
 
   const LearnerSettings& settings() const { return settings_; }
 
-  /// One iteration: gather, policy step, publish the policy, value fit, write, publish
-  /// the stats. Serialised with other calls. With another_follows, the next iteration's
-  /// gathering starts right after the policy is published, so the workers sample while
-  /// the value function is fitted.
+  /// One iteration: gather, policy step, value fit, write, publish the policy and the
+  /// stats. Serialised with other calls. With ~overlap_value_fit the policy is published
+  /// before the value fit and, with another_follows, the next iteration's gathering
+  /// starts then, so the workers sample while the value function is fitted.
   /// @return false with *error set if it failed: nothing changed when the batch never
   ///         came or was rejected; the iteration stands (policy published, value function
   ///         unchanged) when only the value fit failed, or only writing the outputs.
