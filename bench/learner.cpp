@@ -65,7 +65,6 @@ class RecordedWorkers {
   explicit RecordedWorkers(const std::string& task) : task_(task) {
     trpo_ros::EnvironmentSettings settings;
     settings.task = task;
-    settings.model_directory = TRPO_SOURCE_DIR "/urdf";
     environment_ = std::make_unique<trpo_ros::Environment>(settings);
     publisher_ = node_.advertise<trpo_ros::TrajectoryBatch>("/trajectories", 8);
     policy_subscriber_ = node_.subscribe("/policy", 1, &RecordedWorkers::onPolicy, this);
@@ -231,7 +230,6 @@ int main(int argc, char** argv) {
     const pid_t load = children.start({"rosparam", "load", config, "/learner"});
     if (children.wait(load, 60.0) != 0) fail("rosparam load " + config + " failed");
     ros::param::set("/learner/task", task);
-    ros::param::set("/learner/model_directory", std::string(TRPO_SOURCE_DIR "/urdf"));
     ros::param::set("/learner/mode", std::string("single_path"));
     ros::param::set("/learner/auto", true);
     ros::param::set("/learner/iterations", iterations[s]);
