@@ -9,7 +9,7 @@ frame_skip: 2                        # dt = 2 x 0.01 s
 episode_limit: 1000                  # 20 s
 action:
   actuators:
-    - {name: cart_motor, joint: slider, gear: 20, control_range: [-1, 1]}   # N per control
+    - {name: cart_motor, joint: slider, gear: 50, control_range: [-1, 1]}   # N per control
 observation:
   - {type: joint_position, joints: [slider, hinge1, hinge2]}
   - {type: joint_velocity, joints: [slider, hinge1, hinge2], clip: 20}
