@@ -5,6 +5,7 @@
 # mode "" means the learner is not gathering: stay idle.
 uint32 policy_version
 uint32 request_id             # 1, 2, ... within a policy version (a top-up when workers left)
+string run_id                 # the learner's id of this run (new at every start): workers echo it
 string mode                   # "single_path", "vine" or "" (idle)
 uint32 steps                  # single path: environment steps of this batch
 # Vine (paper section 5.2, Table 2 knobs), for this batch:

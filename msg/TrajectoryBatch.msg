@@ -2,6 +2,7 @@
 # Matrices are flattened one sample after another (sample-major), dimensions given.
 uint32 policy_version
 uint32 request_id             # the learner's SampleRequest this batch answers
+string run_id                 # that SampleRequest's run_id (a batch of another run is dropped)
 string worker
 string task
 uint32 observation_size

@@ -4,6 +4,7 @@
 import argparse
 import os
 import pathlib
+import signal
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -35,12 +36,15 @@ def main(argv):
     # A user's own master (ROS_MASTER_URI) is used, so rviz or a robot can join.
     env = dict(os.environ)
     print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
+    rosrun.stop_on_signals()
     try:
         rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
                       realtime_factor=args.realtime_factor,
                       on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
-    except KeyboardInterrupt:
-        pass
+    except KeyboardInterrupt as interrupt:
+        # Ctrl-C is how a deploy without --episodes ends; another signal is a stop from outside.
+        status = rosrun.exit_status(interrupt)
+        return 0 if status == 128 + signal.SIGINT and not args.episodes else status
     return 0
 
 

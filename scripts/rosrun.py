@@ -50,20 +50,83 @@ def private_master_env():
     return env
 
 
-def stop(process, timeout=15.0):
-    """SIGINT to the process group (roslaunch shuts its nodes down), then SIGKILL."""
-    if process is None or process.poll() is not None:
-        return
-    for sig, wait in ((signal.SIGINT, timeout), (signal.SIGKILL, 5.0)):
-        try:
-            os.killpg(process.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            process.wait(wait)
-            return
-        except subprocess.TimeoutExpired:
+class Interrupted(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP arrived; `signum` says which."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def stop_on_signals():
+    """SIGTERM and SIGHUP (a supervisor, a CI timeout, a closed terminal) stop a run the
+    way Ctrl-C does: each raises Interrupted, so the run's `finally` blocks stop its ROS
+    graph. The exit status is then 128 + the signal number."""
+    def handler(signum, frame):
+        raise Interrupted(signum)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, handler)
+
+
+def exit_status(interrupt):
+    return 128 + getattr(interrupt, "signum", signal.SIGINT)
+
+
+def descendants(pid):
+    """Pids of every live descendant of `pid` (from /proc's parent links). roslaunch
+    starts each node in a session of its own, so a process group does not reach them."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
             continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                stat = f.read()
+        except OSError:
+            continue
+        # Fields after the command name, which is in parentheses and may hold spaces.
+        fields = stat[stat.rfind(")") + 2:].split()
+        children.setdefault(int(fields[1]), []).append(int(entry))
+    found, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
+
+
+def stop(process, timeout=10.0):
+    """Stops a roslaunch and everything it started: SIGINT (roslaunch shuts its nodes
+    down), then SIGKILL to roslaunch and to every process it had started that is still
+    alive, so nothing of the run is left behind."""
+    if process is None:
+        return
+    # Ignored while stopping: a second signal must not cut the cleanup short.
+    signals = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in signals}
+    try:
+        tree = set(descendants(process.pid))
+        if process.poll() is None:
+            try:
+                os.killpg(process.pid, signal.SIGINT)
+                process.wait(timeout)
+            except ProcessLookupError:
+                pass
+            except subprocess.TimeoutExpired:
+                tree |= set(descendants(process.pid))
+                try:
+                    os.killpg(process.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                process.wait(5.0)
+        for pid in tree:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
 
 
 def read_csv(path):
@@ -108,15 +171,22 @@ def plot_curve(progress, png, title):
 
 def policy_task(path):
     """The task name recorded in a policy file (docs/policy_file.md: magic, format
-    version, policy version, then the task as a u32-length string)."""
+    version, policy version, then the task as a u32-length string), after checking the
+    whole file's CRC-32, so a corrupted or truncated file stops a deploy at once (the
+    controller checks everything else, and exits on a file it cannot use)."""
     import struct
+    import zlib
     try:
         with open(path, "rb") as f:
-            head = f.read(8 + 4 + 4 + 4 + 4096)
+            head = f.read()
     except OSError as err:
         fail(f"cannot read policy file {path}: {err.strerror}")
     if len(head) < 20 or head[:8] != b"TRPOPOLY":
         fail(f"{path} is not a trpo_ros policy file")
+    (stored,) = struct.unpack_from("<I", head, len(head) - 4)
+    if zlib.crc32(head[:-4]) != stored:
+        fail(f"{path}: checksum mismatch (stored CRC-32 {stored}, computed "
+             f"{zlib.crc32(head[:-4])}): the file is corrupted or truncated")
     (length,) = struct.unpack_from("<I", head, 16)
     if length > 4096 or len(head) < 20 + length:
         fail(f"{path}: truncated or malformed task name")
@@ -154,10 +224,10 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0,
         rospy.Subscriber("/simulator/episode_return", Float64, record)
         while episodes == 0 or len(returns) < episodes:
             if launch.poll() is not None:
-                if episodes:
-                    fail(f"deploy.launch exited after {len(returns)} of {episodes} episodes; "
-                         f"see {log.name}")
-                break
+                # Only a stop from outside ends a deploy: the controller exits (and the
+                # launch with it) when it cannot use its policy file.
+                fail(f"deploy.launch exited (status {launch.returncode}) after {len(returns)}"
+                     f"{f' of {episodes}' if episodes else ''} episodes; see {log.name}")
             time.sleep(0.2)
     finally:
         stop(launch)

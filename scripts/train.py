@@ -110,6 +110,7 @@ def main(argv):
                    f"iterations:={iterations}", f"output:={out}", f"seed:={args.seed}",
                    f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true"]
     start = time.time()
+    rosrun.stop_on_signals()
     with open(out / "train.log", "w") as log:
         # roslaunch starts its own master on the private port of ROS_MASTER_URI.
         launch = subprocess.Popen(["roslaunch", "trpo_ros", "train.launch"] + launch_args,
@@ -117,10 +118,13 @@ def main(argv):
                                   start_new_session=True)
         try:
             done = follow_progress(out / "progress.csv", launch, iterations, start)
-        except KeyboardInterrupt:
-            print("\ninterrupted: stopping the training graph (the last checkpoint is kept)")
+        except KeyboardInterrupt as interrupt:
+            print(f"\ninterrupted ({interrupt}): stopping the training graph (the last "
+                  "checkpoint is kept)", flush=True)
             rosrun.stop(launch)
-            return 130
+            return rosrun.exit_status(interrupt)
+        finally:
+            rosrun.stop(launch)
     if launch.returncode != 0 or done < iterations:
         print(f"training stopped after {done} of {iterations} iterations "
               f"(roslaunch exit {launch.returncode}); see {out / 'train.log'}", file=sys.stderr)
@@ -131,7 +135,11 @@ def main(argv):
     policy = rosrun.policy_file(out)
     print(f"wrote {out / 'progress.csv'}, {policy}, {out / 'learning_curve.png'}")
     if args.eval_episodes > 0:
-        returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log")
+        try:
+            returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log")
+        except KeyboardInterrupt as interrupt:
+            print(f"\ninterrupted ({interrupt}) during the evaluation", flush=True)
+            return rosrun.exit_status(interrupt)
         mean = sum(returns) / len(returns)
         print(f"evaluation episodes: {', '.join(f'{r:.1f}' for r in returns)}")
         (out / "evaluation.txt").write_text(

@@ -235,9 +235,7 @@ void BinaryReader::expectEnd() {
   }
 }
 
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  const std::size_t slash = path.rfind('/');
-  const std::string folder = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+std::string stageFile(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   std::string temp = path + ".tmp.XXXXXX";
   std::vector<char> name(temp.begin(), temp.end());
   name.push_back('\0');
@@ -267,17 +265,27 @@ void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t
     ::unlink(temp.c_str());
     fail(path, text);
   }
+  return temp;
+}
+
+void commitStagedFile(const std::string& temp, const std::string& path) {
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     const std::string text = "rename failed: " + errnoText();
     ::unlink(temp.c_str());
     fail(path, text);
   }
   // The rename is durable only once the folder's entry is on disk.
+  const std::size_t slash = path.rfind('/');
+  const std::string folder = slash == std::string::npos ? "." : path.substr(0, slash + 1);
   const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
   if (dir >= 0) {
     ::fsync(dir);
     ::close(dir);
   }
+}
+
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  commitStagedFile(stageFile(path, bytes), path);
 }
 
 std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes) {

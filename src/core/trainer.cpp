@@ -183,6 +183,32 @@ void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vi
   if (!*vine && steps == 0) throw std::invalid_argument("Trainer::update: the batches hold no steps");
 }
 
+void Trainer::checkStateFinite() const {
+  const auto check = [](const Eigen::VectorXd& values, const char* what) {
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+      if (!std::isfinite(values(i))) {
+        throw std::invalid_argument(std::string("Trainer::update: the batches make the ") + what +
+                                    " non-finite (entry " + std::to_string(i) + " is " +
+                                    std::to_string(values(i)) +
+                                    "): values far beyond the task's range?");
+      }
+    }
+  };
+  const ObservationNormalizer& normalizer = policy_.normalizer();
+  check(normalizer.mean(), "observation normaliser's mean");
+  check(normalizer.stddev(), "observation normaliser's std");
+  check(normalizer.m2(), "observation normaliser's moments");
+  check(policy_.theta(), "policy parameters");
+  const ValueFunctionState& v = value_function_.state();
+  check(v.theta, "value function's parameters");
+  check(v.adam_m, "value function's optimiser state");
+  check(v.adam_v, "value function's optimiser state");
+  if (!std::isfinite(v.target_mean) || !std::isfinite(v.target_std)) {
+    throw std::invalid_argument(
+        "Trainer::update: the batches make the value function's target scale non-finite");
+  }
+}
+
 void Trainer::mergeObservationStatistics(const std::vector<ExperienceBatch>& batches) {
   // Trunk paths only: vine states are drawn from them and would count twice. An empty
   // batch may have any number of rows (checkBatches), so it is skipped, not merged.
@@ -221,7 +247,10 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   result.mean_return = result.episodes > 0 ? result.mean_return / result.episodes
                                            : std::numeric_limits<double>::quiet_NaN();
 
-  if (settings_.normalize_observations) mergeObservationStatistics(batches);
+  if (settings_.normalize_observations) {
+    mergeObservationStatistics(batches);
+    checkStateFinite();  // names the normaliser, before anything else goes non-finite
+  }
   const ObservationNormalizer& normalizer = policy_.normalizer();
 
   // The surrogate batch: every batch's states, normalised, in batch order.
@@ -274,6 +303,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     state_offset += n;
     sample_offset += n;
   }
+  if (!value_targets.allFinite()) {
+    throw std::invalid_argument(
+        "Trainer::update: the batches make the value targets non-finite (rewards or "
+        "observations far beyond the task's range?)");
+  }
   if (vine) {
     const bool enumerate_actions = policy_.isDiscrete() &&
                                    k == policy_.architecture().action_size &&
@@ -283,6 +317,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   } else {
     batch.surrogate = SurrogateKind::kSinglePath;
     if (settings_.standardize_advantages) standardize(&batch.advantages);
+  }
+  if (!batch.advantages.allFinite()) {
+    throw std::invalid_argument(
+        "Trainer::update: the batches make the advantages non-finite (rewards, Q-values or "
+        "observations far beyond the task's range?)");
   }
   policy_.distributions(policy_.theta(), batch.observations, &batch.old_distributions);
   Eigen::VectorXd behaviour_kl;
@@ -296,6 +335,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   trpo.fvp_seed = deriveSeed(seed_, kFisherStream, iteration_);
   Eigen::VectorXd theta = policy_.theta();
   result.trpo = trpoUpdate(policy_, batch, trpo, &theta, &trpo_workspace_);
+  if (!std::isfinite(result.trpo.surrogate_before)) {
+    throw std::invalid_argument(
+        "Trainer::update: the surrogate of the batches is not finite at the current policy "
+        "(actions far outside the behaviour distributions?)");
+  }
   if (result.trpo.accepted) policy_.setTheta(theta);
   result.policy_seconds = secondsSince(policy_start);
 
@@ -308,6 +352,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     result.value_loss = fit.loss_after;
   }
   result.value_seconds = secondsSince(value_start);
+  checkStateFinite();
 
   ++iteration_;
   ++policy_version_;
@@ -320,6 +365,10 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
 }
 
 void Trainer::saveCheckpoint(const std::string& path) const {
+  writeFileAtomically(path, checkpointBytes());
+}
+
+std::vector<std::uint8_t> Trainer::checkpointBytes() const {
   BinaryWriter w;
   w.raw(kCheckpointMagic.data(), kCheckpointMagic.size());
   w.u32(kCheckpointVersion);
@@ -347,12 +396,16 @@ void Trainer::saveCheckpoint(const std::string& path) const {
   w.u64(v.fits);
   w.u64(v.seed);
   w.crc();
-  writeFileAtomically(path, w.bytes());
+  return w.bytes();
 }
 
 void Trainer::loadCheckpoint(const std::string& path) {
-  const std::vector<std::uint8_t> bytes = readFileBytes(path, kMaxCheckpointBytes);
-  BinaryReader r(bytes, path);
+  loadCheckpointBytes(readFileBytes(path, kMaxCheckpointBytes), path);
+}
+
+void Trainer::loadCheckpointBytes(const std::vector<std::uint8_t>& bytes,
+                                  const std::string& context) {
+  BinaryReader r(bytes, context);
   std::array<std::uint8_t, 8> magic{};
   r.raw("magic", magic.data(), magic.size());
   if (magic != kCheckpointMagic) r.fail("not a trpo_ros trainer checkpoint (wrong magic bytes)");

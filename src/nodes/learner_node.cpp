@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "learner");
+  // Held outside the try: when the last NodeHandle goes, roscpp shuts down and the
+  // fatal message below would never be printed.
+  ros::NodeHandle node, private_node("~");
   try {
-    trpo_ros::LearnerRos learner(ros::NodeHandle(), ros::NodeHandle("~"));
+    trpo_ros::LearnerRos learner(node, private_node);
     // Two threads: ~save_policy is served while an ~update call runs.
     ros::MultiThreadedSpinner spinner(2);
     spinner.spin();

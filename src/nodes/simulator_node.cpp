@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "simulator");
+  // Held outside the try: when the last NodeHandle goes, roscpp shuts down and the
+  // fatal message below would never be printed.
+  ros::NodeHandle node, private_node("~");
   try {
-    trpo_ros::SimulatorRos simulator(ros::NodeHandle(), ros::NodeHandle("~"));
+    trpo_ros::SimulatorRos simulator(node, private_node);
     simulator.spin();
   } catch (const std::exception& error) {
     ROS_FATAL_STREAM_NAMED("simulator", "simulator: " << error.what());

@@ -9,12 +9,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/core/experience_screen.h"
+#include "trpo_ros/core/iteration_outputs.h"
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/environment.h"
+#include "trpo_ros/sim/experience_bounds.h"
 
 namespace trpo_ros {
 namespace {
@@ -84,26 +89,16 @@ std::string progressRow(const TrainingStats& s, double wall_seconds) {
   return row.str();
 }
 
-// Appends `text` to `path` and forces it to disk; a header first if the file is new.
-void appendDurably(const std::string& path, const std::string& header, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw PolicyFileError(path + ": cannot open for appending");
-  std::string data = text;
-  if (::lseek(fd, 0, SEEK_END) == 0) data = header + "\n" + text;
-  const char* p = data.data();
-  std::size_t left = data.size();
-  while (left > 0) {
-    const ssize_t written = ::write(fd, p, left);
-    if (written <= 0) {
-      ::close(fd);
-      throw PolicyFileError(path + ": write failed");
-    }
-    p += written;
-    left -= static_cast<std::size_t>(written);
-  }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) throw PolicyFileError(path + ": fsync failed");
+// A new id per learner start: batches a stale worker of an earlier run still sends for
+// the same version and request are told apart by it (it is not authentication).
+std::string newRunId() {
+  std::random_device device;
+  std::mt19937_64 engine((static_cast<std::uint64_t>(device()) << 32) ^ device() ^
+                         static_cast<std::uint64_t>(::getpid()) ^
+                         static_cast<std::uint64_t>(ros::WallTime::now().toNSec()));
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(engine()));
+  return text;
 }
 
 TrainingStats toStats(const IterationResult& r, double sampling_seconds) {
@@ -182,6 +177,8 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   joint_names_ = task.observationJoints();
   action_low_ = environment.controlLow();
   action_high_ = environment.controlHigh();
+  bounds_ = experienceBounds(environment, settings_.vine.rollout_length);
+  run_id_ = newRunId();
 
   PolicyArchitecture architecture = settings_.policy;
   architecture.distribution = environment.isDiscrete() ? "categorical" : "gaussian";
@@ -346,13 +343,15 @@ void LearnerRos::resumeOrStart() {
   if (trainer_->iteration() > 0) savePolicyFile(policy_path_, currentPolicy());
 }
 
-PolicyFileContents LearnerRos::currentPolicy() const {
-  PolicyFileContents contents = policyFileContents(trainer_->policy());
+PolicyFileContents LearnerRos::currentPolicy() const { return policyOf(*trainer_); }
+
+PolicyFileContents LearnerRos::policyOf(const Trainer& trainer) const {
+  PolicyFileContents contents = policyFileContents(trainer.policy());
   contents.task = settings_.task;
   contents.joint_names = joint_names_;
   contents.action_low = action_low_;
   contents.action_high = action_high_;
-  contents.policy_version = trainer_->policyVersion();
+  contents.policy_version = trainer.policyVersion();
   return contents;
 }
 
@@ -363,14 +362,44 @@ void LearnerRos::publishPolicy() {
   policy_ = std::move(contents);
 }
 
-void LearnerRos::writeOutputs(const TrainingStats& stats) {
+void LearnerRos::writeOutputs(const Trainer& next, const TrainingStats& stats,
+                              const std::vector<std::uint8_t>& policy_bytes) {
   if (settings_.output.empty()) return;
   const double wall = wall_offset_ + (ros::WallTime::now() - start_time_).toSec();
-  // Order matters for resume: the row first (cut back if the checkpoint never came),
-  // then the checkpoint, then the policy file (rewritten from the checkpoint on resume).
-  appendDurably(progress_path_, kProgressHeader, progressRow(stats, wall));
-  trainer_->saveCheckpoint(checkpoint_path_);
-  savePolicyFile(policy_path_, currentPolicy());
+  // The policy file is renamed first, the checkpoint last: the checkpoint is what a
+  // resume trusts (it cuts progress.csv back to it and rewrites the policy file from it).
+  OutputFile policy{policy_path_, policy_bytes, std::nullopt};
+  if (std::filesystem::is_regular_file(policy_path_)) {
+    policy.previous = readFileBytes(policy_path_, std::numeric_limits<std::size_t>::max());
+  }
+  writeIterationOutputs(progress_path_, kProgressHeader, progressRow(stats, wall),
+                        {policy, OutputFile{checkpoint_path_, next.checkpointBytes(), std::nullopt}});
+}
+
+bool LearnerRos::commitIteration(const std::vector<ExperienceBatch>& batches,
+                                 double sampling_seconds, TrainingStats* stats,
+                                 std::string* error) {
+  // All or nothing: the update runs on a copy of the trainer, the new policy is checked
+  // as a policy file, and the outputs are written; only then does the copy replace the
+  // trainer and the policy get published. Any failure leaves the trainer, the published
+  // policy and the files as they were, so the next iteration starts from the same state.
+  auto next = std::make_unique<Trainer>(*trainer_);
+  PolicyFileContents contents;
+  try {
+    const IterationResult result = next->update(batches);
+    *stats = toStats(result, sampling_seconds);
+    contents = policyOf(*next);
+    const std::vector<std::uint8_t> policy_bytes = encodePolicyFile(contents);
+    writeOutputs(*next, *stats, policy_bytes);
+  } catch (const std::exception& e) {
+    *error = "the update of policy version " + std::to_string(trainer_->policyVersion()) +
+             " on the batches of " + senders_ + " failed, nothing changed: " + e.what();
+    return false;
+  }
+  trainer_ = std::move(next);
+  publishPolicy();
+  stats_publisher_.publish(*stats);
+  return true;
 }
 
 std::uint64_t LearnerRos::batchAmount() const {
@@ -390,6 +419,7 @@ void LearnerRos::requestLocked(std::uint32_t request_id, std::uint64_t amount,
   SampleRequest request;
   request.policy_version = collect_version_;
   request.request_id = request_id;
+  request.run_id = run_id_;
   request.mode = settings_.mode;
   if (settings_.mode == "single_path") {
     request.steps = static_cast<std::uint32_t>(
@@ -434,6 +464,7 @@ void LearnerRos::resendLocked() {
 void LearnerRos::publishIdle() {
   SampleRequest idle;
   idle.policy_version = trainer_->policyVersion();
+  idle.run_id = run_id_;
   request_publisher_.publish(idle);
 }
 
@@ -447,6 +478,9 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
     std::unique_lock<std::mutex> lock(data_mutex_);
     collecting_ = true;
     collect_version_ = trainer_->policyVersion();
+    screen_policy_ = std::make_shared<const StochasticPolicy>(trainer_->policy());
+    rejected_ = 0;
+    last_rejection_.clear();
     collected_ = 0;
     batches_.clear();
     answered_.clear();
@@ -483,7 +517,11 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
                 << trajectory_subscriber_.getNumPublishers()
                 << " rollout workers registered on " << trajectory_subscriber_.getTopic();
         if (dropped_ > 0) {
-          message << "; dropped " << dropped_ << " batches of other policy versions or requests";
+          message << "; dropped " << dropped_
+                  << " batches of other runs, policy versions or requests";
+        }
+        if (rejected_ > 0) {
+          message << "; rejected " << rejected_ << " batches (last: " << last_rejection_ << ")";
         }
         if (trajectory_subscriber_.getNumPublishers() == 0) {
           message << ". Start rollout nodes for task " << settings_.task
@@ -517,7 +555,13 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
     std::sort(batches_.begin(), batches_.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     batches->clear();
-    for (auto& entry : batches_) batches->push_back(std::move(entry.second));
+    std::set<std::string> senders;
+    for (auto& entry : batches_) {
+      senders.insert(entry.first.second);
+      batches->push_back(std::move(entry.second));
+    }
+    senders_.clear();
+    for (const std::string& sender : senders) senders_ += (senders_.empty() ? "" : ", ") + sender;
     batches_.clear();
   }
   publishIdle();
@@ -526,18 +570,31 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
 }
 
 void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
+  // Nothing may escape a subscriber callback (it would end the spinner thread).
+  try {
+    receiveBatch(msg);
+  } catch (const std::exception& e) {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(5.0, kLog, "learner: a batch of " << msg->worker
+                                                                  << " failed: " << e.what());
+  }
+}
+
+void LearnerRos::receiveBatch(const TrajectoryBatch::ConstPtr& msg) {
   const auto key = std::make_pair(msg->request_id, msg->worker);
+  std::shared_ptr<const StochasticPolicy> policy;  // of the version being gathered
   {
     std::lock_guard<std::mutex> lock(data_mutex_);
-    if (!collecting_ || msg->policy_version != collect_version_ || msg->request_id == 0 ||
-        msg->request_id > request_id_ || answered_.count(key)) {
+    if (!collecting_ || msg->run_id != run_id_ || msg->policy_version != collect_version_ ||
+        msg->request_id == 0 || msg->request_id > request_id_ || answered_.count(key)) {
       ++dropped_;
       ROS_DEBUG_STREAM_NAMED(kLog, "learner: dropped a batch of " << msg->worker << " (version "
                                                                   << msg->policy_version
                                                                   << ", request "
-                                                                  << msg->request_id << ")");
+                                                                  << msg->request_id << ", run '"
+                                                                  << msg->run_id << "')");
       return;
     }
+    policy = screen_policy_;
   }
   ExperienceBatch batch;
   try {
@@ -558,10 +615,14 @@ void LearnerRos::onTrajectories(const TrajectoryBatch::ConstPtr& msg) {
       throw std::invalid_argument("mode single_path needs steps and no vine data");
     }
     batch = fromMsg(*msg);
+    screenExperience(batch, *policy, bounds_);
   } catch (const std::invalid_argument& error) {
     ROS_ERROR_STREAM_THROTTLE_NAMED(5.0, kLog, "learner: rejected a batch of " << msg->worker
                                                                             << ": "
                                                                             << error.what());
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    ++rejected_;
+    last_rejection_ = msg->worker + ": " + error.what();
     return;
   }
   {
@@ -589,23 +650,7 @@ bool LearnerRos::runIteration(TrainingStats* stats, std::string* error) {
   std::vector<ExperienceBatch> batches;
   double sampling_seconds = 0.0;
   if (!gather(&batches, &sampling_seconds, error)) return false;
-  IterationResult result;
-  try {
-    result = trainer_->update(batches);
-  } catch (const std::invalid_argument& e) {
-    *error = std::string("the update rejected the batch: ") + e.what();
-    return false;
-  }
-  *stats = toStats(result, sampling_seconds);
-  bool ok = true;
-  try {
-    writeOutputs(*stats);
-  } catch (const std::invalid_argument& e) {  // PolicyFileError: I/O
-    *error = std::string("iteration done, but writing the output failed: ") + e.what();
-    ok = false;
-  }
-  publishPolicy();
-  stats_publisher_.publish(*stats);
+  if (!commitIteration(batches, sampling_seconds, stats, error)) return false;
   ROS_INFO_STREAM_NAMED(kLog, "learner: iteration " << stats->iteration << ": return "
                                                     << stats->mean_return << " ("
                                                     << stats->episodes << " episodes), kl "
@@ -617,10 +662,22 @@ bool LearnerRos::runIteration(TrainingStats* stats, std::string* error) {
                                                     << " steps, sampling "
                                                     << stats->sampling_seconds << " s, update "
                                                     << stats->update_seconds << " s");
-  return ok;
+  return true;
 }
 
 bool LearnerRos::onUpdate(Update::Request& request, Update::Response& response) {
+  // Nothing may escape a service callback: roscpp would answer with a bare error.
+  try {
+    return update(request, response);
+  } catch (const std::exception& e) {
+    response.success = false;
+    response.message = std::string("update failed: ") + e.what();
+    ROS_ERROR_STREAM_NAMED(kLog, "learner: " << response.message);
+    return true;
+  }
+}
+
+bool LearnerRos::update(const Update::Request& request, Update::Response& response) {
   const std::uint32_t iterations = std::max<std::uint32_t>(1, request.iterations);
   response.success = true;
   for (std::uint32_t i = 0; i < iterations; ++i) {
@@ -660,7 +717,7 @@ bool LearnerRos::onSavePolicy(SavePolicy::Request& request, SavePolicy::Response
     response.success = true;
     response.message = "saved policy version " + std::to_string(contents.policy_version) +
                        " to " + request.path;
-  } catch (const std::invalid_argument& error) {
+  } catch (const std::exception& error) {
     response.message = error.what();
     ROS_ERROR_STREAM_NAMED(kLog, "learner: save_policy: " << error.what());
   }
@@ -686,9 +743,13 @@ void LearnerRos::autoTrain() {
     }
     TrainingStats stats;
     std::string error;
-    if (!runIteration(&stats, &error)) {
-      ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying");
+    bool ok = false;
+    try {
+      ok = runIteration(&stats, &error);
+    } catch (const std::exception& e) {
+      error = e.what();
     }
+    if (!ok) ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying");
   }
 }
 

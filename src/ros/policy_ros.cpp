@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/ros/control_conversions.h"
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/environment.h"
@@ -87,13 +88,12 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
   }
   command_publisher_ = node.advertise<std_msgs::Float64MultiArray>("command", 10);
   if (!settings_.policy.empty()) {
+    // A deploy given a file it cannot use stops at once (deploy.launch marks this node
+    // required): waiting on /policy is only for a controller given no file.
     try {
       setPolicy(loadPolicyFile(settings_.policy));
-    } catch (const std::invalid_argument& error) {
-      policy_error_ = std::string("policy file rejected: ") + error.what();
-      ROS_ERROR_STREAM_NAMED("controller", "controller: " << policy_error_
-                                               << "; waiting for a policy on "
-                                               << node.resolveName("policy"));
+    } catch (const std::exception& error) {
+      throw std::invalid_argument(std::string("policy file rejected: ") + error.what());
     }
   }
   joint_state_subscriber_ = node.subscribe("joint_states", 10, &PolicyRos::onJointState, this,
@@ -171,49 +171,12 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
 void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
   try {
     setPolicy(fromMsg(*msg));
-  } catch (const std::invalid_argument& error) {
+  } catch (const std::exception& error) {
     if (!controller_) policy_error_ = std::string("policy message rejected: ") + error.what();
     ROS_ERROR_STREAM_NAMED("controller", "controller: policy message version "
                                              << msg->version << " rejected: " << error.what()
                                              << (controller_ ? "; keeping the running policy"
                                                              : "; still waiting for a policy"));
-  }
-}
-
-void PolicyRos::checkJointState(const sensor_msgs::JointState& msg) {
-  Controller& c = *controller_;
-  const std::size_t joints = msg.name.size();
-  if (msg.position.size() != joints || msg.velocity.size() != joints) {
-    throw std::invalid_argument(std::to_string(joints) + " joint names but " +
-                                std::to_string(msg.position.size()) + " positions and " +
-                                std::to_string(msg.velocity.size()) + " velocities");
-  }
-  if (msg.name == c.bound_names) return;
-  if (!settings_.ignore_extra_joints) {
-    for (const std::string& name : msg.name) {
-      if (std::find(c.contents.joint_names.begin(), c.contents.joint_names.end(), name) ==
-          c.contents.joint_names.end()) {
-        throw std::invalid_argument("unknown joint '" + name + "' (the policy reads " +
-                                    joinNames(c.contents.joint_names) + ")");
-      }
-    }
-  }
-  c.binding = c.task.bind(msg.name);
-  c.bound_names = msg.name;
-}
-
-void PolicyRos::observe(const sensor_msgs::JointState& msg) {
-  Controller& c = *controller_;
-  const auto joints = static_cast<Eigen::Index>(msg.name.size());
-  c.task.observe(c.binding, Eigen::Map<const Eigen::VectorXd>(msg.position.data(), joints),
-                 Eigen::Map<const Eigen::VectorXd>(msg.velocity.data(), joints), c.observation);
-  for (Eigen::Index i = 0; i < c.observation.size(); ++i) {
-    if (!std::isfinite(c.observation(i))) {
-      const ObservationEntry& entry = c.task.observation[static_cast<std::size_t>(i)];
-      throw std::invalid_argument(
-          std::string(entry.quantity == JointQuantity::kPosition ? "position" : "velocity") +
-          " of joint '" + entry.joint + "' is not finite");
-    }
   }
 }
 
@@ -244,9 +207,10 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
     return;
   }
   try {
-    checkJointState(*msg);
-    observe(*msg);
-  } catch (const std::invalid_argument& error) {
+    Controller& c = *controller_;
+    observationFromJointState(*msg, c.task, c.contents.joint_names, settings_.ignore_extra_joints,
+                              &c.joint_state_binding, &c.observation);
+  } catch (const std::exception& error) {
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
                                     "controller: joint state rejected: " << error.what());
     return;

@@ -120,7 +120,7 @@ void RolloutRos::onPolicy(const PolicyParams::ConstPtr& msg) {
   try {
     contents = std::make_shared<const PolicyFileContents>(fromMsg(*msg));
     checkPolicyFits(*contents);
-  } catch (const std::invalid_argument& error) {
+  } catch (const std::exception& error) {
     ROS_ERROR_STREAM_NAMED(kLog, worker_name_ << ": rejected policy version " << msg->version
                                               << ": " << error.what());
     return;
@@ -209,7 +209,7 @@ void RolloutRos::samplingLoop() {
                                                   << " again: batch sent again");
       }
       trajectory_publisher_.publish(msg);
-    } catch (const std::invalid_argument& error) {
+    } catch (const std::exception& error) {
       ROS_ERROR_STREAM_NAMED(kLog, worker_name_ << ": cannot answer request "
                                                 << request.request_id << " of version "
                                                 << request.policy_version << ": " << error.what());
@@ -251,6 +251,7 @@ void RolloutRos::sampleBatch(const SampleRequest& request, StochasticPolicy* pol
   }
   *msg = toMsg(batch, worker_name_, settings_.task);
   msg->request_id = request.request_id;
+  msg->run_id = request.run_id;
 }
 
 bool RolloutRos::onRolloutFromState(RolloutFromState::Request& request,
@@ -299,7 +300,7 @@ bool RolloutRos::onRolloutFromState(RolloutFromState::Request& request,
     response.message = "policy version " + std::to_string(contents->policy_version) + ", " +
                        std::to_string(request.k) + " branches of " +
                        std::to_string(request.horizon) + " steps";
-  } catch (const std::invalid_argument& error) {
+  } catch (const std::exception& error) {
     response.message = error.what();
     ROS_ERROR_STREAM_NAMED(kLog, worker_name_ << ": rollout_from_state rejected: " << error.what());
   }

@@ -8,6 +8,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Float64.h>
 
+#include "trpo_ros/ros/control_conversions.h"
 #include "trpo_ros/ros/parameters.h"
 
 namespace trpo_ros {
@@ -208,31 +209,35 @@ void SimulatorRos::publishJointStates() {
 }
 
 void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
-  const std::size_t expected = static_cast<std::size_t>(environment_->controlSize());
-  if (msg->data.size() != expected) {
-    ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator",
-                                    "command rejected: " << msg->data.size()
-                                        << " efforts, expected " << expected
-                                        << " (one per actuator); holding the last good command");
+  try {
+    commandFromMsg(*msg, environment_->actuatorNames(), &command_);
+  } catch (const std::exception& error) {
+    // One throttle per kind of problem: a second kind is reported at once.
+    if (msg->data.size() != environment_->actuatorNames().size()) {
+      ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator", "command rejected: "
+                                                            << error.what()
+                                                            << "; holding the last good command");
+    } else {
+      ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator", "command rejected: "
+                                                            << error.what()
+                                                            << "; holding the last good command");
+    }
     return;
   }
-  for (std::size_t i = 0; i < expected; ++i) {
-    if (!std::isfinite(msg->data[i])) {
-      ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator",
-                                      "command rejected: effort " << i << " ("
-                                          << environment_->actuatorNames()[i]
-                                          << ") is not finite; holding the last good command");
-      return;
-    }
-  }
-  for (std::size_t i = 0; i < expected; ++i) command_(static_cast<Eigen::Index>(i)) = msg->data[i];
   ++commands_;
   awaiting_command_ = false;
 }
 
 bool SimulatorRos::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
-  resetEpisode();
-  publishJointStates();
+  try {
+    resetEpisode();
+    publishJointStates();
+  } catch (const std::exception& error) {
+    response.success = false;
+    response.message = std::string("reset failed: ") + error.what();
+    ROS_ERROR_STREAM_NAMED("simulator", "simulator: " << response.message);
+    return true;
+  }
   response.success = true;
   response.message = "reset: new episode, command zeroed";
   ROS_INFO_STREAM_NAMED("simulator", "simulator: " << response.message);
@@ -254,20 +259,30 @@ bool SimulatorRos::onStep(Step::Request& request, Step::Response& response) {
                            "~step refused: the simulator is running; call ~pause true first");
     return false;
   }
-  for (std::uint32_t i = 0; i < request.steps && ros::ok(); ++i) step();
-  response.state = toMsg(environment_->snapshot());
+  try {
+    for (std::uint32_t i = 0; i < request.steps && ros::ok(); ++i) step();
+    response.state = toMsg(environment_->snapshot());
+  } catch (const std::exception& error) {
+    ROS_ERROR_STREAM_NAMED("simulator", "simulator: ~step failed: " << error.what());
+    return false;
+  }
   return true;
 }
 
 bool SimulatorRos::onGetState(GetState::Request&, GetState::Response& response) {
-  response.state = toMsg(environment_->snapshot());
+  try {
+    response.state = toMsg(environment_->snapshot());
+  } catch (const std::exception& error) {
+    ROS_ERROR_STREAM_NAMED("simulator", "simulator: ~get_state failed: " << error.what());
+    return false;
+  }
   return true;
 }
 
 bool SimulatorRos::onSetState(SetState::Request& request, SetState::Response& response) {
   try {
     environment_->restore(fromMsg(request.state));
-  } catch (const std::invalid_argument& error) {
+  } catch (const std::exception& error) {
     response.success = false;
     response.message = std::string("set_state rejected: ") + error.what();
     ROS_ERROR_STREAM_NAMED("simulator", response.message);

@@ -455,6 +455,49 @@ TEST(Trainer, RejectsBadBatchesAndStaysUnchanged) {
                        Trainer(balanceArchitecture(), bad, 1).valueFunction().theta()));
 }
 
+// Regression (issue 11): a batch of the right shape and version whose values are finite
+// but absurd made the normaliser's std infinite; the version advanced with no usable
+// policy and training was wedged. The update is all or nothing: it fails naming what
+// became non-finite, the whole state (checkpoint bytes) is unchanged, and a good batch
+// then trains as if the bad one never came.
+TEST(Trainer, FiniteButAbsurdBatchChangesNothing) {
+  Trainer trainer(balanceArchitecture(), smallSettings(), 1);
+  Trainer reference(balanceArchitecture(), smallSettings(), 1);
+  Balance task(2), reference_task(2);
+  trainer.update({singlePathBatch(trainer, &task, 200)});
+  reference.update({singlePathBatch(reference, &reference_task, 200)});
+  const std::vector<std::uint8_t> before = trainer.checkpointBytes();
+  ASSERT_EQ(before, reference.checkpointBytes());
+  const ExperienceBatch good = singlePathBatch(trainer, &task, 200);
+  singlePathBatch(reference, &reference_task, 200);  // same draws as `good`
+
+  ExperienceBatch b = good;
+  b.paths.observations.setConstant(1e300);
+  b.paths.final_observations.setConstant(1e300);
+  expectUpdateThrows(&trainer, {b}, "non-finite");
+  EXPECT_EQ(trainer.checkpointBytes(), before);
+  b = good;
+  b.paths.rewards.setConstant(1e300);
+  expectUpdateThrows(&trainer, {b}, "non-finite");
+  EXPECT_EQ(trainer.checkpointBytes(), before);
+  b = good;
+  b.paths.actions.setConstant(1e300);
+  expectUpdateThrows(&trainer, {b}, "surrogate");
+  EXPECT_EQ(trainer.checkpointBytes(), before);
+  b = good;
+  b.paths.actions.setConstant(1e300);
+  b.paths.rewards.setConstant(1e300);
+  b.paths.observations.row(0).setConstant(1e300);
+  expectUpdateThrows(&trainer, {b}, "non-finite");
+  EXPECT_EQ(trainer.checkpointBytes(), before);
+
+  const IterationResult next = trainer.update({good});
+  EXPECT_EQ(next.iteration, 2u);
+  EXPECT_EQ(next.policy_version, 2u);
+  reference.update({good});
+  EXPECT_EQ(trainer.checkpointBytes(), reference.checkpointBytes());
+}
+
 }  // namespace
 }  // namespace trpo_ros
 

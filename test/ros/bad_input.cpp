@@ -1,7 +1,8 @@
 // Bad input: wrong-size and NaN commands, a SimState of the wrong size (and other bad
 // states), unknown / missing joints and non-finite joint states, a malformed policy
-// file and policy message. Each is rejected with an error that names the problem (read
-// back from /rosout), and the node still serves good input afterwards.
+// message (a malformed policy file stops the node instead: process_lifecycle.test).
+// Each is rejected with an error that names the problem (read back from /rosout), and
+// the node still serves good input afterwards.
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -237,15 +238,9 @@ TEST_F(BadInputTest, ControllerRejectsBadJointStatesAndKeepsServing) {
   EXPECT_EQ(commands_[commands_.size() - 2], commands_.back());
 }
 
-TEST_F(BadInputTest, MalformedPolicyFileAndMessageRejected) {
-  // The node repeats why it has no policy while joint states arrive (at most every 5 s).
+TEST_F(BadInputTest, MalformedPolicyMessageRejected) {
   ASSERT_TRUE(test::spinUntil([&] { return bad_controller_commands_.getNumPublishers() > 0; }, 10.0));
-  const std::vector<std::string> file_error = {"no policy to run", "policy file rejected",
-                                               "trpo_bad_input_truncated", "truncated"};
-  for (int i = 0; i < 30 && !logs_.has("/controller_bad", Log::ERROR, file_error); ++i) {
-    EXPECT_EQ(noAnswer(goodJointState(), &bad_commands_), 0u) << "no policy, no command";
-  }
-  ASSERT_TRUE(logs_.has("/controller_bad", Log::ERROR, file_error));
+  EXPECT_EQ(noAnswer(goodJointState(), &bad_commands_), 0u) << "no policy, no command";
 
   PolicyParams wrong = toMsg(test::balancingCartpolePolicy());
   wrong.theta.pop_back();
@@ -254,6 +249,12 @@ TEST_F(BadInputTest, MalformedPolicyFileAndMessageRejected) {
   EXPECT_TRUE(test::spinUntil(
       [&] { return logs_.has("/controller_bad", Log::ERROR, {"version 41 rejected", "theta"}); }, 5.0));
   EXPECT_EQ(noAnswer(goodJointState(), &bad_commands_), 0u);
+  // The node repeats why it has no policy while joint states arrive (at most every 5 s).
+  const std::vector<std::string> why = {"no policy to run", "policy message rejected", "theta"};
+  for (int i = 0; i < 30 && !logs_.has("/controller_bad", Log::ERROR, why); ++i) {
+    EXPECT_EQ(noAnswer(goodJointState(), &bad_commands_), 0u) << "no policy, no command";
+  }
+  EXPECT_TRUE(logs_.has("/controller_bad", Log::ERROR, why));
 
   PolicyParams nan = toMsg(test::balancingCartpolePolicy());
   nan.obs_mean[2] = kNaN;

@@ -77,6 +77,7 @@ class ForgetfulWorker {
     sampler.sample(&policy, &batch.paths);
     last_answer_ = toMsg(batch, "/forgetful_worker", "cartpole");
     last_answer_.request_id = request.request_id;
+    last_answer_.run_id = request.run_id;
     trajectories_.publish(last_answer_);
   }
 

@@ -1,6 +1,7 @@
 // /learner without workers: an update fails after ~timeout (2 s here) with a message
 // naming the cause, never hangs; ~save_policy is served while an update waits; a
-// malformed batch is rejected and the node keeps serving.
+// malformed batch and one with a value the task cannot produce are rejected, batches of
+// another version or run are dropped, and the node keeps serving.
 #include <unistd.h>
 
 #include <chrono>
@@ -107,6 +108,7 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   TrajectoryBatch bad;
   bad.policy_version = request.policy_version;
   bad.request_id = request.request_id;
+  bad.run_id = request.run_id;
   bad.worker = "/impostor";
   bad.task = "cartpole";
   bad.observation_size = 4;
@@ -132,7 +134,20 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   old.segment_ends.assign(1, 1);
   old.segment_terminal.assign(1, 0);
   old.final_observations.assign(4, 0.0);
+  old.run_id = request.run_id;
   trajectories.publish(old);
+  // A well-formed batch of this version and request from a stale worker of another run.
+  TrajectoryBatch stale = old;
+  stale.policy_version = request.policy_version;
+  stale.worker = "/stale_worker";
+  stale.run_id = "an-earlier-run";
+  trajectories.publish(stale);
+  // One of this run, but with a reward cart-pole cannot give (at most 1 per step).
+  TrajectoryBatch absurd = stale;
+  absurd.worker = "/absurd";
+  absurd.run_id = request.run_id;
+  absurd.rewards.assign(1, 1e300);
+  trajectories.publish(absurd);
   ASSERT_TRUE(test::spinUntil([&] { return !rejection.empty(); }, 10.0));
   EXPECT_NE(rejection.find("rejected a batch of /impostor: TrajectoryBatch.observations: has 10 "
                            "values, expected 16000"),
@@ -142,7 +157,12 @@ TEST(LearnerTimeout, MalformedBatchIsRejected) {
   EXPECT_FALSE(update.response.success);
   EXPECT_NE(update.response.message.find("got 0 of 4000"), std::string::npos)
       << update.response.message;
-  EXPECT_NE(update.response.message.find("dropped 1 batches of other policy versions"),
+  EXPECT_NE(update.response.message.find("dropped 2 batches of other runs, policy versions"),
+            std::string::npos)
+      << update.response.message;
+  EXPECT_NE(update.response.message.find(
+                "rejected 2 batches (last: /absurd: paths.rewards[0] = 1e+300 is beyond what the "
+                "task can produce (|reward| per step <= 1))"),
             std::string::npos)
       << update.response.message;
   // Still serving.

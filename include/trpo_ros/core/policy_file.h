@@ -148,6 +148,13 @@ class BinaryReader {
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, fsync,
 /// rename over `path`, fsync of the folder. @throws PolicyFileError on an I/O error.
 void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+/// The first half of writeFileAtomically: writes `bytes` to a new temporary file beside
+/// `path` (PATH.tmp.XXXXXX) and fsyncs it; `path` is untouched.
+/// @return the temporary file's path. @throws PolicyFileError on an I/O error (nothing left behind).
+std::string stageFile(const std::string& path, const std::vector<std::uint8_t>& bytes);
+/// The second half: renames the staged `temp` over `path` and fsyncs the folder.
+/// @throws PolicyFileError if the rename fails (`temp` is removed, `path` untouched).
+void commitStagedFile(const std::string& temp, const std::string& path);
 /// Reads a whole file of at most `max_bytes` bytes.
 /// @throws PolicyFileError if it cannot be read or is larger.
 std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes);

@@ -81,10 +81,13 @@ class Trainer {
 
   /// One iteration on the batches of the current policy version (one per worker).
   /// Batches are all single path or all vine (vine.numStates() > 0); single-path
-  /// batches must hold at least one step. Every batch is checked before anything
-  /// changes: on an exception the trainer is unchanged.
+  /// batches must hold at least one step. All or nothing: every batch is checked before
+  /// anything changes, and the new state (normaliser, advantages, value targets, policy
+  /// and value-function parameters) is checked to be finite before it is kept; on an
+  /// exception the trainer is unchanged (bit for bit, counters included).
   /// @throws std::invalid_argument naming the batch and the problem (wrong version,
-  ///         sizes, a non-finite number, mixed modes, no data).
+  ///         sizes, a non-finite number, mixed modes, no data), or the state the
+  ///         batches would have made non-finite (finite but absurd values, e.g. 1e300).
   IterationResult update(const std::vector<ExperienceBatch>& batches);
 
   /// The current policy (theta and normaliser): what workers should sample with next.
@@ -100,10 +103,16 @@ class Trainer {
   /// Writes the complete trainer state atomically (policy_file.h primitives).
   /// @throws PolicyFileError on an I/O error.
   void saveCheckpoint(const std::string& path) const;
+  /// The bytes saveCheckpoint writes (for writes that must go with others, all or
+  /// nothing: iteration_outputs.h).
+  std::vector<std::uint8_t> checkpointBytes() const;
   /// Restores a state written by saveCheckpoint from a trainer with the same
   /// architecture and value-function layout. Leaves *this unchanged on error.
   /// @throws PolicyFileError naming the file and the problem.
   void loadCheckpoint(const std::string& path);
+  /// loadCheckpoint from bytes already read; `context` (a file name) prefixes errors.
+  /// @throws PolicyFileError naming the problem.
+  void loadCheckpointBytes(const std::vector<std::uint8_t>& bytes, const std::string& context);
 
  private:
   void checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const;
@@ -111,6 +120,8 @@ class Trainer {
   IterationResult step(const std::vector<ExperienceBatch>& batches, bool vine,
                        std::chrono::steady_clock::time_point start);
   void mergeObservationStatistics(const std::vector<ExperienceBatch>& batches);
+  /// Throws std::invalid_argument naming the first non-finite part of the state.
+  void checkStateFinite() const;
 
   PolicyArchitecture architecture_;
   TrainerSettings settings_;

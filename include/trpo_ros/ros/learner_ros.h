@@ -15,14 +15,24 @@
 ///     batch lost to a connection not made yet (a worker or a learner just started) is
 ///     recovered, and a worker that already answered sends its answer again (the
 ///     learner keeps one per worker and request). So workers may join or leave at any
-///     time. Batches of another version are dropped;
+///     time. Batches of another version, request or run (each start of the learner
+///     stamps its requests with a new random run_id that workers echo; a stale worker
+///     of an earlier launch on the same master sends another) are dropped. Every other
+///     batch is screened before it can touch the state (experience_screen.h, bounds of
+///     experience_bounds.h): a value beyond what the task can produce, or distributions
+///     that are not the claimed version's, reject the batch with the worker named (in
+///     the log, and in the ~update answer if the iteration fails);
 ///  2. runs ONE Trainer::update on the batches (sorted by request and worker, so the
 ///     result does not depend on arrival order);
 ///  3. appends a row to `<output>/progress.csv`, writes `<output>/checkpoint.bin` and
 ///     `<output>/policy.trpo` (both atomically: a crash leaves the old file or the new
 ///     one), then publishes the new policy on `policy` (latched) and the stats on
 ///     `~stats`.
-/// An iteration fails, changing nothing, when no batch arrives for ~timeout seconds.
+/// An iteration is all or nothing (commitIteration): it fails, changing nothing (trainer,
+/// normaliser, value function, version, published policy, files), when no batch arrives
+/// for ~timeout seconds, when the update throws or would make the state non-finite, or
+/// when an output cannot be written (iteration_outputs.h); the ~update answer says why.
+/// No exception leaves a callback or service.
 ///
 /// progress.csv: a header, then one row per iteration with the trpo_ros/TrainingStats
 /// fields (TrainingStats.msg documents each) and wall_seconds, the wall time since
@@ -66,6 +76,7 @@
 #include <trpo_ros/TrajectoryBatch.h>
 #include <trpo_ros/Update.h>
 
+#include "trpo_ros/core/experience_screen.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/ros/batch_conversions.h"
@@ -121,8 +132,18 @@ class LearnerRos {
   void resumeOrStart();
   /// The current policy as a file, with task, joints, bounds and version.
   PolicyFileContents currentPolicy() const;
+  /// `trainer`'s policy as a file, with task, joints, bounds and version.
+  PolicyFileContents policyOf(const Trainer& trainer) const;
   void publishPolicy();
-  void writeOutputs(const TrainingStats& stats);
+  /// Appends the progress row and replaces the policy file and the checkpoint with
+  /// `next`'s, all or nothing (iteration_outputs.h). @throws PolicyFileError.
+  void writeOutputs(const Trainer& next, const TrainingStats& stats,
+                    const std::vector<std::uint8_t>& policy_bytes);
+  /// Updates a copy of the trainer on `batches`, writes the outputs, then makes the copy
+  /// the trainer and publishes its policy and `stats`. All or nothing: on any failure
+  /// (non-finite result, exception, I/O error) nothing changed and *error says why.
+  bool commitIteration(const std::vector<ExperienceBatch>& batches, double sampling_seconds,
+                       TrainingStats* stats, std::string* error);
 
   /// Asks the workers for a batch of the current version and waits for it.
   /// @return false with *error explaining why (timeout, shutdown) if it failed.
@@ -138,7 +159,9 @@ class LearnerRos {
   std::uint64_t batchAmount() const;
 
   void onTrajectories(const TrajectoryBatch::ConstPtr& msg);
+  void receiveBatch(const TrajectoryBatch::ConstPtr& msg);
   bool onUpdate(Update::Request& request, Update::Response& response);
+  bool update(const Update::Request& request, Update::Response& response);
   bool onSavePolicy(SavePolicy::Request& request, SavePolicy::Response& response);
   void autoTrain();
 
@@ -176,6 +199,14 @@ class LearnerRos {
   ros::WallTime last_batch_time_;
   std::uint64_t last_workers_ = 0;         ///< workers that answered the last gathering
   std::uint64_t dropped_ = 0;  ///< batches of other versions or requests
+  std::string senders_;        ///< workers of the last gathering's batches, for messages
+  std::uint64_t rejected_ = 0;  ///< batches of this gathering rejected by the screening
+  std::string last_rejection_;  ///< "worker: reason" of the last of them
+  /// The policy of the version being gathered, for screenExperience (a copy: the
+  /// trainer may change while a late batch is screened).
+  std::shared_ptr<const StochasticPolicy> screen_policy_;
+  ExperienceBounds bounds_;  ///< what the task can produce (experience_bounds.h)
+  std::string run_id_;       ///< stamped on every SampleRequest, echoed by workers
 
   std::thread auto_thread_;
   bool stopping_ = false;

@@ -8,9 +8,11 @@
 /// control range.
 ///
 /// Policy: the file `~policy` if given, and every valid trpo_ros/PolicyParams on the
-/// `policy` topic (the learner's latched /policy) replaces the running one. A malformed
-/// file or message is rejected with an error naming the problem; the node keeps the
-/// policy it has (or waits for one) and keeps serving.
+/// `policy` topic (the learner's latched /policy) replaces the running one. A file that
+/// cannot be used (missing, corrupted, truncated, not fitting its task) stops the node
+/// at start: the constructor throws and policy_node exits with status 1 and the file's
+/// problem. A malformed message is rejected with an error naming the problem; the node
+/// keeps the policy it has (or, given no file, waits for one) and keeps serving.
 ///
 /// Control rate: 1/dt of the policy's task (dt = frame skip x MuJoCo timestep), or
 /// `~control_rate`. A command answers the first joint state stamped at or after the
@@ -39,6 +41,7 @@
 
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/ros/control_conversions.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -63,8 +66,9 @@ std::string setRealtimePriority(int priority);
 /// The policy node. Single-threaded (ros::spin).
 class PolicyRos {
  public:
-  /// Reads the settings and loads ~policy (a bad file is logged, not thrown).
-  /// @throws std::invalid_argument on bad settings.
+  /// Reads the settings and loads ~policy.
+  /// @throws std::invalid_argument on bad settings or a ~policy file it cannot use
+  ///         ("policy file rejected: <file>: <problem>").
   PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node);
 
   /// Replaces the running policy. @throws std::invalid_argument (naming the problem) if
@@ -86,9 +90,8 @@ class PolicyRos {
     Eigen::VectorXd observation;
     Eigen::VectorXd action;
     Eigen::VectorXd control;   ///< controlSize()
-    /// Joint names of the last joint-state layout and the task's binding to it.
-    std::vector<std::string> bound_names;
-    JointBinding binding;
+    /// The task's binding to the last joint-state layout.
+    JointStateBinding joint_state_binding;
   };
 
   static PolicyNodeSettings readSettings(const ros::NodeHandle& private_node);
@@ -97,12 +100,6 @@ class PolicyRos {
   void onPolicy(const PolicyParams::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
 
-  /// Binds the task to the message's joint names (cached while the names repeat) and
-  /// checks sizes and finiteness. @throws std::invalid_argument naming the problem.
-  void checkJointState(const sensor_msgs::JointState& msg);
-  /// The observation of the (checked) state in `msg` into controller_->observation.
-  /// @throws std::invalid_argument naming a non-finite joint position or velocity.
-  void observe(const sensor_msgs::JointState& msg);
   /// controller_->control: the clamped control of the mean action at the observation.
   /// @return false if it is not finite.
   bool computeControl();

@@ -1,0 +1,33 @@
+#pragma once
+/// @file experience_bounds.h
+/// The largest values a task can produce, for screening experience that arrives over
+/// the network (experience_screen.h). Sound, not tight: each follows from MuJoCo's own
+/// guarantees and the task's definition (task.h), so no genuine batch is ever rejected.
+///  - MuJoCo resets a simulation whose qpos, qvel or qacc has an entry beyond mjMAXVAL
+///    = 1e10 (mj_checkPos, mj_checkVel, mj_checkAcc in every mj_step), so every joint
+///    position and velocity a sampler observes satisfies |x| <= 1e10.
+///  - Observation entry i: its clip (e.g. hopper's velocities, 10) if the task clips
+///    it, else 1e10.
+///  - Reward of one step, r = w_f (x_after - x_before) / dt - w_u |u|^2 + alive
+///    - w_i impact: the forward joint moves at most 2e10 per step, so
+///    |w_f v| <= |w_f| 2e10 / dt; u is clamped to the control range, so
+///    |u|^2 <= sum_j max(low_j^2, high_j^2); each foot's impact term
+///    max(0, F / (M g) - 1)^2 is at most (1e10 / g + 1)^2, a foot's normal force being
+///    at most M (1e10 + g) (a larger one would accelerate the robot beyond MuJoCo's
+///    bound). bound.reward is the sum of the four magnitudes.
+///  - An episode return: at most episode_limit steps of that; a vine Q-value: at most
+///    rollout_length steps of it (discounting only shrinks it).
+
+#include "trpo_ros/core/experience_screen.h"
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+
+/// MuJoCo's bound on every qpos, qvel and qacc entry (mjMAXVAL).
+constexpr double kMujocoMaxValue = 1e10;
+
+/// The bounds of `environment`'s task (file comment); vine branches of
+/// `vine_rollout_length` steps.
+ExperienceBounds experienceBounds(const Environment& environment, int vine_rollout_length);
+
+}  // namespace trpo_ros

@@ -1,0 +1,72 @@
+#include "trpo_ros/ros/control_conversions.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace trpo_ros {
+namespace {
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::ostringstream out;
+  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
+  return out.str();
+}
+
+}  // namespace
+
+void commandFromMsg(const std_msgs::Float64MultiArray& msg,
+                    const std::vector<std::string>& actuators, Eigen::VectorXd* command) {
+  const std::size_t expected = actuators.size();
+  if (msg.data.size() != expected) {
+    throw std::invalid_argument(std::to_string(msg.data.size()) + " efforts, expected " +
+                                std::to_string(expected) + " (one per actuator)");
+  }
+  for (std::size_t i = 0; i < expected; ++i) {
+    if (!std::isfinite(msg.data[i])) {
+      throw std::invalid_argument("effort " + std::to_string(i) + " (" + actuators[i] +
+                                  ") is not finite");
+    }
+  }
+  *command = Eigen::Map<const Eigen::VectorXd>(msg.data.data(), static_cast<Eigen::Index>(expected));
+}
+
+void observationFromJointState(const sensor_msgs::JointState& msg, const Task& task,
+                               const std::vector<std::string>& known_joints,
+                               bool ignore_extra_joints, JointStateBinding* cache,
+                               Eigen::VectorXd* observation) {
+  const std::size_t joints = msg.name.size();
+  if (msg.position.size() != joints || msg.velocity.size() != joints) {
+    throw std::invalid_argument(std::to_string(joints) + " joint names but " +
+                                std::to_string(msg.position.size()) + " positions and " +
+                                std::to_string(msg.velocity.size()) + " velocities");
+  }
+  if (msg.name != cache->names) {
+    if (!ignore_extra_joints) {
+      for (const std::string& name : msg.name) {
+        if (std::find(known_joints.begin(), known_joints.end(), name) == known_joints.end()) {
+          throw std::invalid_argument("unknown joint '" + name + "' (the policy reads " +
+                                      joinNames(known_joints) + ")");
+        }
+      }
+    }
+    JointBinding binding = task.bind(msg.name);
+    cache->binding = std::move(binding);
+    cache->names = msg.name;
+  }
+  const auto n = static_cast<Eigen::Index>(joints);
+  observation->resize(task.observationSize());
+  task.observe(cache->binding, Eigen::Map<const Eigen::VectorXd>(msg.position.data(), n),
+               Eigen::Map<const Eigen::VectorXd>(msg.velocity.data(), n), *observation);
+  for (Eigen::Index i = 0; i < observation->size(); ++i) {
+    if (!std::isfinite((*observation)(i))) {
+      const ObservationEntry& entry = task.observation[static_cast<std::size_t>(i)];
+      throw std::invalid_argument(
+          std::string(entry.quantity == JointQuantity::kPosition ? "position" : "velocity") +
+          " of joint '" + entry.joint + "' is not finite");
+    }
+  }
+}
+
+}  // namespace trpo_ros

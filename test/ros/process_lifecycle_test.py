@@ -1,0 +1,161 @@
+#!/usr/bin/python3
+"""Fail-fast deploys and clean shutdown, as a user or a supervisor meets them.
+
+- A policy file with one flipped byte, or truncated: `./trpo deploy --policy F` exits
+  non-zero at once naming the file's problem; `roslaunch trpo_ros deploy.launch
+  policy:=F` ends (its required controller exits with the problem) instead of waiting
+  on /policy.
+- `./trpo train` (SIGINT, SIGTERM, SIGHUP) and `./trpo deploy` (SIGTERM), once their
+  graph runs: the command exits with 128 + the signal and no process it started (the
+  roslaunch, its master, every node) is alive a few seconds later.
+The scripts are run as ./trpo runs them (/usr/bin/python3 scripts/NAME.py) in this
+test's built workspace.
+"""
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import rostest
+from catkin.find_in_workspaces import find_in_workspaces
+
+PACKAGE = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(PACKAGE / "scripts"))
+import rosrun  # noqa: E402  (descendants(): the same /proc walk the scripts use)
+
+
+def executable(name):
+    found = find_in_workspaces(search_dirs=["libexec"], project="trpo_ros", path=name,
+                               first_match_only=True)
+    if not found:
+        raise RuntimeError(f"{name} is not built")
+    return found[0]
+
+
+def alive(pids):
+    """Those of `pids` still running (zombies count as gone)."""
+    result = []
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                state = f.read().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            result.append(pid)
+    return result
+
+
+def command_line(pid):
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as f:
+            return f.read().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def wait_for(condition, timeout, step=0.2):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if condition():
+            return True
+        time.sleep(step)
+    return condition()
+
+
+class ProcessLifecycle(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = pathlib.Path(tempfile.mkdtemp(prefix="trpo_lifecycle_"))
+        helper = executable("bad_input_rostest")
+        cls.good = cls.tmp / "good.trpo"
+        cls.truncated = cls.tmp / "truncated.trpo"
+        cls.flipped = cls.tmp / "flipped.trpo"
+        subprocess.run([helper, "--write-policy", str(cls.good)], check=True, capture_output=True)
+        subprocess.run([helper, "--write-truncated-policy", str(cls.truncated)], check=True,
+                       capture_output=True)
+        data = bytearray(cls.good.read_bytes())
+        data[len(data) // 2] ^= 0x01  # one flipped bit in the middle of theta
+        cls.flipped.write_bytes(bytes(data))
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def script(self, name, *args, **kwargs):
+        return subprocess.Popen(["/usr/bin/python3", str(PACKAGE / "scripts" / f"{name}.py")]
+                                + list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, **kwargs)
+
+    def test_deploy_rejects_a_corrupted_policy_file_at_once(self):
+        for path in (self.flipped, self.truncated):
+            start = time.time()
+            run = self.script("deploy", "--policy", str(path), "--episodes", "1")
+            output, _ = run.communicate(timeout=60)
+            self.assertNotEqual(run.returncode, 0, output)
+            self.assertLess(time.time() - start, 10.0, output)
+            self.assertIn(str(path), output)
+            self.assertIn("checksum mismatch", output)
+            self.assertNotIn("waiting for a policy", output)
+
+    def test_deploy_launch_ends_on_a_corrupted_policy_file(self):
+        for path, problem in ((self.flipped, "checksum mismatch"), (self.truncated, "truncated")):
+            start = time.time()
+            launch = subprocess.Popen(
+                ["roslaunch", "trpo_ros", "deploy.launch", "task:=cartpole", f"policy:={path}"],
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                start_new_session=True)
+            try:
+                output, _ = launch.communicate(timeout=90)
+            finally:
+                rosrun.stop(launch)
+            self.assertLess(time.time() - start, 90.0)
+            self.assertIn("policy file rejected", output)
+            self.assertIn(str(path), output)
+            self.assertIn(problem, output)
+            self.assertIn("REQUIRED process [controller", output)
+
+    def stop_and_check(self, run, sig, ready, what):
+        """Waits for `ready`, then sends `sig` to `run` and checks that it exits with
+        128 + sig and leaves none of the processes it had started alive."""
+        self.assertTrue(wait_for(ready, 120.0), f"{what} did not start")
+        tree = rosrun.descendants(run.pid)
+        names = " | ".join(command_line(pid) for pid in tree)
+        self.assertTrue(any("roslaunch" in command_line(pid) for pid in tree), names)
+        run.send_signal(sig)
+        try:
+            output, _ = run.communicate(timeout=45)
+        except subprocess.TimeoutExpired:
+            run.kill()
+            output, _ = run.communicate()
+            self.fail(f"{what} did not exit within 45 s of {sig.name}:\n{output}")
+        self.assertEqual(run.returncode, 128 + sig, output)
+        self.assertTrue(wait_for(lambda: not alive(tree), 5.0),
+                        f"{what}: alive after {sig.name}: "
+                        + " | ".join(command_line(pid) for pid in alive(tree)))
+
+    def test_train_stops_its_graph_on_each_signal(self):
+        for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+            out = self.tmp / f"train_{sig.name}"
+            run = self.script("train", "--task", "cartpole", "--iterations", "100000",
+                              "--workers", "2", "--out", str(out), "--eval-episodes", "0")
+            self.stop_and_check(run, sig, lambda: len(rosrun.read_csv(out / "progress.csv")) > 0,
+                                f"./trpo train ({sig.name})")
+
+    def test_deploy_stops_its_graph_on_sigterm(self):
+        run = self.script("deploy", "--policy", str(self.good))
+
+        def running():
+            names = [command_line(pid) for pid in rosrun.descendants(run.pid)]
+            return (any("policy_node" in n for n in names)
+                    and any("simulator_node" in n for n in names))
+        self.stop_and_check(run, signal.SIGTERM, running, "./trpo deploy")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("trpo_ros", "process_lifecycle", ProcessLifecycle)
