@@ -74,6 +74,9 @@ void StochasticPolicy::distributionsImpl(
   network_.forward(theta.head(p), observations, &workspace->network, &workspace->network_output);
   const Eigen::Index n = observations.cols();
   if (params->rows() != 2 * d || params->cols() != n) params->resize(2 * d, n);
+  // No columns, no data pointer: a row block of it would offset a null pointer (UB;
+  // found by trajectory_batch_fuzz).
+  if (n == 0) return;
   params->topRows(d) = workspace->network_output;
   params->bottomRows(d).colwise() = theta.tail(d);
 }

@@ -42,7 +42,10 @@ void observationFromJointState(const sensor_msgs::JointState& msg, const Task& t
                                 std::to_string(msg.position.size()) + " positions and " +
                                 std::to_string(msg.velocity.size()) + " velocities");
   }
-  if (msg.name != cache->names) {
+  // Never bound yet, an empty name list included: before the fuzzer found it, a first
+  // joint state without names skipped the binding and read past an empty index list.
+  if (!cache->bound || msg.name != cache->names) {
+    cache->bound = false;
     if (!ignore_extra_joints) {
       for (const std::string& name : msg.name) {
         if (std::find(known_joints.begin(), known_joints.end(), name) == known_joints.end()) {
@@ -54,6 +57,7 @@ void observationFromJointState(const sensor_msgs::JointState& msg, const Task& t
     JointBinding binding = task.bind(msg.name);
     cache->binding = std::move(binding);
     cache->names = msg.name;
+    cache->bound = true;
   }
   const auto n = static_cast<Eigen::Index>(joints);
   observation->resize(task.observationSize());

@@ -25,6 +25,7 @@ void commandFromMsg(const std_msgs::Float64MultiArray& msg,
 
 /// A task's binding to the joint names of the last joint state (rebound when they change).
 struct JointStateBinding {
+  bool bound = false;  ///< names and binding are set (an empty name list is a layout too)
   std::vector<std::string> names;
   JointBinding binding;
 };
