@@ -114,7 +114,7 @@ def main():
         tail = "\n".join(args.build_failed.read_text(errors="replace").splitlines()[-40:])
         junit(args.results / "hardened_build.xml", "hardened.build", 0.0, tail)
         return 1
-    known = targets(args.build)
+    known = targets(args.build) if args.build else []
     if args.target:
         name = args.target if args.target.endswith("_fuzz") else f"{args.target}_fuzz"
         if name not in known:
