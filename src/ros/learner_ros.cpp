@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <limits>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 

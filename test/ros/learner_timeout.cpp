@@ -92,7 +92,8 @@ TEST(LearnerTimeout, SavePolicyIsServedWhileAnUpdateWaits) {
 
 TEST(LearnerTimeout, MalformedBatchIsRejected) {
   ros::NodeHandle node;
-  ros::Publisher trajectories = node.advertise<TrajectoryBatch>("/trajectories", 1);
+  // Four batches are published back to back: a queue of one would drop some.
+  ros::Publisher trajectories = node.advertise<TrajectoryBatch>("/trajectories", 10);
   std::string rejection;
   ros::Subscriber log = node.subscribe<rosgraph_msgs::Log>(
       "/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& msg) {
