@@ -10,11 +10,22 @@ namespace trpo_ros {
 ExperienceBounds experienceBounds(const Environment& environment, int vine_rollout_length) {
   static_assert(kMujocoMaxValue == mjMAXVAL, "MuJoCo's bound on qpos, qvel, qacc");
   const Task& task = environment.task();
+  const mjModel* model = environment.model();
+  const double gravity = std::sqrt(model->opt.gravity[0] * model->opt.gravity[0] +
+                                   model->opt.gravity[1] * model->opt.gravity[1] +
+                                   model->opt.gravity[2] * model->opt.gravity[2]);
+  // A contact force on the robot is at most M (1e10 + g): more would accelerate it beyond
+  // MuJoCo's bound.
+  double mass = 0.0;
+  for (int b = 1; b < model->nbody; ++b) mass += model->body_mass[b];
+  const double force_bound = std::max(1.0, mass) * (kMujocoMaxValue + gravity);
   ExperienceBounds bounds;
   bounds.observation.resize(task.observationSize());
   for (int i = 0; i < task.observationSize(); ++i) {
-    const double clip = task.observation[static_cast<std::size_t>(i)].clip;
-    bounds.observation(i) = std::isfinite(clip) ? std::min(clip, kMujocoMaxValue) : kMujocoMaxValue;
+    const ObservationEntry& entry = task.observation[static_cast<std::size_t>(i)];
+    const double largest =
+        entry.quantity == Quantity::kContactForce ? force_bound : kMujocoMaxValue;
+    bounds.observation(i) = std::isfinite(entry.clip) ? std::min(entry.clip, largest) : largest;
   }
   double control_squared = 0.0;
   for (Eigen::Index j = 0; j < environment.controlLow().size(); ++j) {
@@ -22,18 +33,26 @@ ExperienceBounds experienceBounds(const Environment& environment, int vine_rollo
     control_squared += std::max(low * low, high * high);
   }
   const double velocity = 2.0 * kMujocoMaxValue / environment.dt();
-  const double gravity = std::sqrt(environment.model()->opt.gravity[0] * environment.model()->opt.gravity[0] +
-                                   environment.model()->opt.gravity[1] * environment.model()->opt.gravity[1] +
-                                   environment.model()->opt.gravity[2] * environment.model()->opt.gravity[2]);
-  double impact = 0.0;
-  if (task.impact_weight != 0.0) {
-    const double per_foot = gravity > 0.0 ? kMujocoMaxValue / gravity + 1.0 : kMujocoMaxValue;
-    impact = std::abs(task.impact_weight) * static_cast<double>(task.impact_geoms.size()) *
-             per_foot * per_foot;
+  // The largest |weight x value| each reward term can reach in one step.
+  const double per_foot = gravity > 0.0 ? kMujocoMaxValue / gravity + 1.0 : kMujocoMaxValue;
+  bounds.reward = 0.0;
+  for (const RewardTerm& term : task.reward_terms) {
+    double value = 0.0;
+    switch (term.kind) {
+      case RewardKind::kForwardVelocity: value = velocity; break;
+      case RewardKind::kControlCost: value = control_squared; break;
+      case RewardKind::kAliveBonus: value = 1.0; break;
+      case RewardKind::kContactCost: {
+        const double force = std::isfinite(term.clip) ? std::min(term.clip, force_bound) : force_bound;
+        value = 3.0 * static_cast<double>(term.names.size()) * force * force;
+        break;
+      }
+      case RewardKind::kFootImpact:
+        value = static_cast<double>(term.names.size()) * per_foot * per_foot;
+        break;
+    }
+    bounds.reward += std::abs(term.weight) * value;
   }
-  bounds.reward = std::abs(task.forward_weight) * velocity +
-                  std::abs(task.control_cost_weight) * control_squared +
-                  std::abs(task.alive_bonus) + impact;
   bounds.episode_return = bounds.reward * std::max(1, task.episode_limit);
   bounds.q = bounds.reward * std::max(1, vine_rollout_length);
   return bounds;

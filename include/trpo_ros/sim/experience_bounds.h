@@ -6,15 +6,16 @@
 ///  - MuJoCo resets a simulation whose qpos, qvel or qacc has an entry beyond mjMAXVAL
 ///    = 1e10 (mj_checkPos, mj_checkVel, mj_checkAcc in every mj_step), so every joint
 ///    position and velocity a sampler observes satisfies |x| <= 1e10.
+///  - A contact force on the robot is at most M (1e10 + g), M its mass (a larger one
+///    would accelerate it beyond MuJoCo's bound).
 ///  - Observation entry i: its clip (e.g. hopper's velocities, 10) if the task clips
-///    it, else 1e10.
-///  - Reward of one step, r = w_f (x_after - x_before) / dt - w_u |u|^2 + alive
-///    - w_i impact: the forward joint moves at most 2e10 per step, so
-///    |w_f v| <= |w_f| 2e10 / dt; u is clamped to the control range, so
-///    |u|^2 <= sum_j max(low_j^2, high_j^2); each foot's impact term
-///    max(0, F / (M g) - 1)^2 is at most (1e10 / g + 1)^2, a foot's normal force being
-///    at most M (1e10 + g) (a larger one would accelerate the robot beyond MuJoCo's
-///    bound). bound.reward is the sum of the four magnitudes.
+///    it, else 1e10 (a contact force: M (1e10 + g)).
+///  - Reward of one step, the sum of the task's terms (task.h): a forward velocity is at
+///    most 2e10 / dt (a position moves at most 2e10 per step); u is clamped to the
+///    control range, so |u|^2 <= sum_j max(low_j^2, high_j^2); an alive bonus is 1; a
+///    contact cost at most 3 x bodies x (its clip, or M (1e10 + g))^2; a foot's impact
+///    term max(0, F / (M g) - 1)^2 at most (1e10 / g + 1)^2. bound.reward is the sum of
+///    |weight| x these.
 ///  - An episode return: at most episode_limit steps of that; a vine Q-value: at most
 ///    rollout_length steps of it (discounting only shrinks it).
 
