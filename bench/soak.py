@@ -33,7 +33,6 @@ import rosrun  # noqa: E402
 CONTROLLER_LAUNCH = """<launch>
   <include file="$(find trpo_ros)/launch/sim.launch"><arg name="task" value="{task}"/></include>
   <node pkg="trpo_ros" type="policy_node" name="controller" output="screen">
-    <param name="model_directory" value="$(find trpo_ros)/urdf"/>
   </node>
 </launch>
 """

@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static Environment* environment = [] {
     EnvironmentSettings settings;
     settings.task = "hopper";
-    settings.model_directory = TRPO_SOURCE_DIR "/urdf";
     return new Environment(settings);
   }();
   environment->reset();

@@ -53,7 +53,6 @@ class RosbagReplay(unittest.TestCase):
     def test_replay_gives_the_same_commands(self):
         rospy.init_node("rosbag_replay_test")
         policy = rospy.get_param("~policy")
-        models = rospy.get_param("~model_directory")
         folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_rosbag_"))
         self.addCleanup(shutil.rmtree, folder, True)
         bag_path = folder / "deploy.bag"
@@ -99,7 +98,7 @@ class RosbagReplay(unittest.TestCase):
                          lambda m: replayed.append(tuple(m.data)), queue_size=1000)
         controller = subprocess.Popen(
             ["rosrun", "trpo_ros", "policy_node", "__name:=replay_controller",
-             f"_policy:={policy}", f"_model_directory:={models}",
+             f"_policy:={policy}",
              "joint_states:=/replay/joint_states", "command:=/replay/command"],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
         try:

@@ -19,7 +19,6 @@ namespace {
 EnvironmentSettings settingsFor(const std::string& task) {
   EnvironmentSettings settings;
   settings.task = task;
-  settings.model_directory = TRPO_SOURCE_DIR "/urdf";
   return settings;
 }
 
