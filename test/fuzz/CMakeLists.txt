@@ -26,6 +26,7 @@ endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
+find_package(yaml-cpp REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
@@ -53,7 +54,10 @@ set(CONVERSION_SOURCES ${ROOT}/src/ros/batch_conversions.cpp ${ROOT}/src/ros/pol
 add_library(core_hardened STATIC ${CORE_SOURCES})
 target_link_libraries(core_hardened PUBLIC Eigen3::Eigen)
 add_library(sim_hardened STATIC ${SIM_SOURCES})
-target_link_libraries(sim_hardened PUBLIC core_hardened mujoco::mujoco)
+target_link_libraries(sim_hardened PUBLIC core_hardened mujoco::mujoco yaml-cpp)
+# As in the catkin build: the built-in task files of this source tree.
+target_compile_definitions(sim_hardened PRIVATE TRPO_TASK_DIRECTORY="${ROOT}/config/tasks"
+                           TRPO_SHARE_FROM_BIN="../../share/trpo_ros")
 if(FUZZ)
   add_library(conversions_hardened STATIC ${CONVERSION_SOURCES})
   target_link_libraries(conversions_hardened PUBLIC sim_hardened ${ROSTIME} ${CPP_COMMON})
