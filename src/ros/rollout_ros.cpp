@@ -138,7 +138,7 @@ void RolloutRos::onSampleRequest(const SampleRequest::ConstPtr& msg) {
 
 RolloutRos::RequestKey RolloutRos::keyOf(const SampleRequest& request,
                                          std::uint64_t policy_serial) {
-  return RequestKey(policy_serial, request.policy_version, request.request_id);
+  return RequestKey(policy_serial, request.run_id, request.policy_version, request.request_id);
 }
 
 void RolloutRos::samplingLoop() {

@@ -83,8 +83,9 @@ class RolloutRos {
   bool onRolloutFromState(RolloutFromState::Request& request,
                           RolloutFromState::Response& response);
 
-  /// (policy message serial, policy version, request id): what a batch answers.
-  using RequestKey = std::tuple<std::uint64_t, std::uint32_t, std::uint32_t>;
+  /// (policy message serial, learner run id, policy version, request id): a request of a
+  /// new learner run never matches an answer cached for the run before it.
+  using RequestKey = std::tuple<std::uint64_t, std::string, std::uint32_t, std::uint32_t>;
   static RequestKey keyOf(const SampleRequest& request, std::uint64_t policy_serial);
 
   /// Waits for requests and answers them until stop_ is set.
