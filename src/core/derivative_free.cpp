@@ -151,7 +151,10 @@ CmaEs::CmaEs(const Eigen::Ref<const Eigen::VectorXd>& initial_mean, const CmaEsS
   c_ = Eigen::MatrixXd::Identity(n_index, n_index);
   b_ = Eigen::MatrixXd::Identity(n_index, n_index);
   d_ = Eigen::VectorXd::Ones(n_index);
-  eigen_solver_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(n_index);
+  // Sizes the solver's buffers now. Not by assigning SelfAdjointEigenSolver(n): that
+  // constructor leaves its info field uninitialised and the assignment reads it (UB,
+  // found by the sanitized experiment_test).
+  eigen_solver_.compute(c_);
   z_.resize(n_index, lambda_);
   y_.resize(n_index, lambda_);
   candidates_.resize(n_index, lambda_);

@@ -207,7 +207,9 @@ TEST(CrashSafety, KillDuringWritesAlwaysLeavesLoadableFiles) {
     }
   }
   EXPECT_GT(last_version, 0u) << "the writer never finished a write";
-  EXPECT_GT(interrupted, kKills / 4) << "too few kills landed during a write";
+  // Enough kills must land inside a write for the test to mean something (about half do
+  // in the release build, a sixth under AddressSanitizer, whose encoding is slower).
+  EXPECT_GE(interrupted, kKills / 10) << "too few kills landed during a write";
   std::printf("%d kills, %d during a write (%.0f us per write pair), last policy version %u\n",
               kKills, interrupted, write_us, last_version);
   fs::remove_all(folder);

@@ -73,12 +73,27 @@ class AllocationCounter {
 }  // namespace testing
 }  // namespace trpo_ros
 
+#if defined(__SANITIZE_ADDRESS__)
+#define TRPO_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TRPO_TEST_ASAN 1
+#endif
+#endif
+
+#ifdef TRPO_TEST_ASAN
+// sanitizer/allocator_interface.h (clang's; gcc 12 does not install it).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+#else
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
 void* __libc_realloc(void* pointer, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
 }
+
+#endif
 
 namespace trpo_ros {
 namespace testing {
@@ -100,6 +115,19 @@ inline long AllocationCounter::count() const { return detail::allocations; }
 }  // namespace testing
 }  // namespace trpo_ros
 
+#ifdef TRPO_TEST_ASAN
+// Under AddressSanitizer its allocator owns malloc and free (interposing them as below
+// would hand it memory it did not allocate): count through its allocation hook.
+namespace trpo_ros {
+namespace testing {
+namespace detail {
+inline void onAsanMalloc(const volatile void*, std::size_t) { note(); }
+inline void onAsanFree(const volatile void*) {}
+inline const int asan_hooks = __sanitizer_install_malloc_and_free_hooks(&onAsanMalloc, &onAsanFree);
+}  // namespace detail
+}  // namespace testing
+}  // namespace trpo_ros
+#else
 extern "C" {
 void* malloc(std::size_t size) noexcept {
   trpo_ros::testing::detail::note();
@@ -123,3 +151,4 @@ void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
   return __libc_memalign(alignment, size);
 }
 }
+#endif

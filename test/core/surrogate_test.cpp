@@ -138,7 +138,10 @@ TEST(Surrogate, RejectsBatchesThatDoNotFit) {
   EXPECT_NO_THROW(Surrogate(categorical, batch));
   batch.actions(0, 4) = batch.actions(0, 3);
   EXPECT_THROW(Surrogate(categorical, batch), std::invalid_argument);
-  const Surrogate ok(categorical, makeBatch(categorical, SurrogateKind::kSinglePath, 5, 1, 43));
+  // Surrogate keeps a reference to its batch: a named one (a temporary would dangle,
+  // found by the sanitized build's stack-use-after-scope report).
+  const TrpoBatch single = makeBatch(categorical, SurrogateKind::kSinglePath, 5, 1, 43);
+  const Surrogate ok(categorical, single);
   EXPECT_THROW(ok.value(Eigen::MatrixXd::Zero(3, 4)), std::invalid_argument);
 }
 
