@@ -1,12 +1,10 @@
 # The hardened builds (not catkin) of trpo_core, trpo_sim and the message conversions,
 # under AddressSanitizer and UndefinedBehaviorSanitizer. Configured with clang-16 it
 # builds one libFuzzer target per reader and message conversion (test/fuzz/*_fuzz.cpp);
-# with g++ it builds the core and sim gtests (clang-16's ASan runtime aborts at start-up
-# in some of them on Debian 12's glibc: "CHECK failed: asan_posix.cpp:125
-# tsd_key_inited", inside dlsym while installing its interceptors). ./trpo test builds
-# both (.ws/fuzz, .ws/sanitize) and runs everything (scripts/hardened_tests.py);
+# with g++ it builds the core and sim gtests. ./trpo test builds
+# both (.ws/hardened, .ws/sanitize) and runs everything (scripts/hardened_tests.py);
 # ./trpo fuzz runs the targets longer.
-#   cmake -S test/fuzz -B .ws/fuzz -DCMAKE_CXX_COMPILER=clang++-16 -DTRPO_DEVEL=.ws/devel
+#   cmake -S test/fuzz -B .ws/hardened -DCMAKE_CXX_COMPILER=clang++-16 -DTRPO_DEVEL=.ws/devel
 #   cmake -S test/fuzz -B .ws/sanitize -DCMAKE_CXX_COMPILER=g++ -DTRPO_DEVEL=.ws/devel
 cmake_minimum_required(VERSION 3.10)
 project(trpo_hardened CXX)
