@@ -12,20 +12,23 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs urdf message_generation)
+  roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs urdf message_generation
+  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs nodelet pluginlib)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
 
-# Messages and services: every file in msg/ and srv/.
+# Messages, services and actions: every file in msg/, srv/ and action/.
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-generate_messages(DEPENDENCIES std_msgs sensor_msgs)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs sensor_msgs actionlib_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
   CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs message_runtime
+                 actionlib actionlib_msgs diagnostic_updater diagnostic_msgs nodelet
 )
 
 # Sources are found by folder, one folder per layer (DESIGN.md): adding a file needs
@@ -68,6 +71,15 @@ foreach(src ${NODE_SOURCES})
   target_link_libraries(${name} trpo_ros_nodes)
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+
+# Nodelets (src/nodelets/*.cpp): the same node classes as plugins of a nodelet manager,
+# exported by nodelet_plugins.xml (package.xml).
+file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
+add_library(trpo_ros_nodelets ${NODELET_SOURCES})
+target_link_libraries(trpo_ros_nodelets trpo_ros_nodes)
+install(TARGETS trpo_ros_nodelets
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # Benchmarks: bench/NAME.cpp becomes bench_NAME, run by `./trpo bench NAME`.
 foreach(src ${BENCH_SOURCES})
