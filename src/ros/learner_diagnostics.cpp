@@ -30,7 +30,7 @@ LearnerDiagnostics::LearnerDiagnostics(ros::NodeHandle node, ros::NodeHandle pri
   private_node.setCallbackQueue(&queue_);
   updater_ = std::make_unique<diagnostic_updater::Updater>(node, private_node);
   updater_->setHardwareID("none");
-  updater_->add(private_node.getNamespace() + ": training", this, &LearnerDiagnostics::fill);
+  updater_->add("training", this, &LearnerDiagnostics::fill);
   double period = 1.0;
   private_node.getParam("diagnostic_period", period);
   if (!(period > 0.0) || !std::isfinite(period)) period = 1.0;

@@ -127,7 +127,7 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
   policy_subscriber_ = node.subscribe("policy", 1, &PolicyRos::onPolicy, this);
 
   updater_.setHardwareID("none");
-  updater_.add(private_node.getNamespace() + ": controller", this, &PolicyRos::diagnose);
+  updater_.add("controller", this, &PolicyRos::diagnose);
   reported_at_ = ros::WallTime::now();
   diagnostics_timer_ = node.createWallTimer(
       ros::WallDuration(settings_.diagnostic_period),

@@ -98,7 +98,7 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   updater_ = std::make_unique<diagnostic_updater::Updater>(node, private_node,
                                                            private_node.getNamespace());
   updater_->setHardwareID("none");
-  updater_->add(private_node.getNamespace() + ": simulation", this, &SimulatorRos::diagnose);
+  updater_->add("simulation", this, &SimulatorRos::diagnose);
   reported_at_ = ros::WallTime::now();
   diagnostics_timer_ = node.createWallTimer(
       ros::WallDuration(settings_.diagnostic_period),

@@ -19,9 +19,9 @@ namespace {
 
 using diagnostic_msgs::DiagnosticStatus;
 
-constexpr char kSimulator[] = "/simulator: simulation";
-constexpr char kController[] = "/controller: controller";
-constexpr char kLearner[] = "/learner: training";
+constexpr char kSimulator[] = "simulator: simulation";
+constexpr char kController[] = "controller: controller";
+constexpr char kLearner[] = "learner: training";
 
 /// The latest status of each name on /diagnostics.
 class Diagnostics {
@@ -63,8 +63,11 @@ TEST(Diagnostics, EveryNodeReportsItsKeysAndTheWatchdogFollowsTheJointStates) {
   Diagnostics d(node);
   ASSERT_TRUE(test::spinUntil(
       [&] {
+        // Stepping in lockstep for a while (the first reports may precede the first step).
         return d.has(kSimulator) && d.has(kLearner) && d.has(kController) &&
-               d.latest(kController).level == DiagnosticStatus::OK;
+               d.latest(kController).level == DiagnosticStatus::OK &&
+               std::stoull(d.value(kSimulator, "steps")) > 100 &&
+               std::stod(d.value(kSimulator, "achieved real-time factor")) > 0.0;
       },
       60.0))
       << "simulator " << d.has(kSimulator) << ", learner " << d.has(kLearner)
@@ -95,7 +98,9 @@ TEST(Diagnostics, EveryNodeReportsItsKeysAndTheWatchdogFollowsTheJointStates) {
   // Controlling a real-time simulation: about 50 Hz each (cart-pole dt 0.02 s).
   EXPECT_GT(std::stod(d.value(kController, "achieved rate")), 5.0);
   EXPECT_GT(std::stod(d.value(kSimulator, "achieved real-time factor")), 0.1);
-  EXPECT_GT(std::stoull(d.value(kSimulator, "lockstep waits")), 0U);
+  // At real time the command comes before the next step is due: no step had to wait
+  // long enough to time out (~command_timeout 1 s).
+  EXPECT_EQ(d.value(kSimulator, "lockstep timeouts"), "0");
 
   // Rejected inputs are counted: a joint state naming an unknown joint, and a command
   // of the wrong size.

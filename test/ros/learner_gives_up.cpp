@@ -34,15 +34,15 @@ TEST(LearnerGivesUp, StopsAfterMaxFailedIterationsWithTheReason) {
   ros::Subscriber diagnostics = node.subscribe<diagnostic_msgs::DiagnosticArray>(
       "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
         for (const auto& status : msg->status) {
-          if (status.name == "/learner_gives_up: training") statuses.push_back(status);
+          if (status.name == "gives_up_learner: training") statuses.push_back(status);
         }
       });
 
   const std::vector<std::string> args = {
-      executableDirectory() + "/learner_node", "__name:=learner_gives_up", "_task:=cartpole",
+      executableDirectory() + "/learner_node", "__name:=gives_up_learner", "_task:=cartpole",
       "_model_directory:=" TRPO_SOURCE_DIR "/urdf", "_auto:=true", "_timeout:=2.0",
       "_max_failed_iterations:=2", "_output:=" + output,
-      "trajectories:=/learner_gives_up/trajectories"};
+      "trajectories:=/gives_up_learner/trajectories"};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);

@@ -1,7 +1,7 @@
 #pragma once
 /// @file learner_diagnostics.h
 /// LearnerDiagnostics: the learner's status on /diagnostics (diagnostic_updater), one
-/// diagnostic_msgs/DiagnosticStatus named "<node name>: training" every
+/// diagnostic_msgs/DiagnosticStatus named "learner: training" (the node name, without its leading slash) every
 /// ~diagnostic_period seconds (default 1, wall time), with the keys
 ///   iteration, policy version, environment steps, last mean return,
 ///   last iteration sampling seconds, last iteration update seconds,

@@ -38,7 +38,8 @@
 /// subscriber in the same process (a nodelet) receives the message object itself.
 ///
 /// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period s, default
-/// 1): status "<node name>: controller" (a nodelet: its own name) with the keys policy version, task, target rate
+/// 1): status "controller: controller" (the node or nodelet name, without its leading slash,
+/// then the task) with the keys policy version, task, target rate
 /// (Hz), achieved rate (Hz: commands answering joint states per second since the last
 /// report), watchdog (ok / waiting for joint states / tripped), seconds since good joint
 /// state, joint states received, rejected joint states, commands published, zero-effort

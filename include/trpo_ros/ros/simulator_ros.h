@@ -36,7 +36,7 @@
 /// a controller in the same process (a nodelet) receives the message object itself.
 ///
 /// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period wall s,
-/// default 1): status "<node name>: simulation" with the keys task, state (running /
+/// default 1): status "simulator: simulation" (node name) with the keys task, state (running /
 /// paused / episode over), target real-time factor (0: as fast as possible), achieved
 /// real-time factor (simulated seconds per wall second since the last report), steps per
 /// second, steps, episodes, commands received, rejected commands, lockstep, lockstep
