@@ -19,7 +19,8 @@
 /// policy nodes under names and topics of their own (so a running graph is not
 /// disturbed); it stops them and removes its policy file at the end. Round trips are one
 /// at a time, 1 ms apart (a controller's joint states come periodically, not back to
-/// back). A last TCP run with the node and this client at SCHED_FIFO (policy_node
+/// back). Inline and queued are measured interleaved, one round trip on each in turn,
+/// so both see the same machine load. A last TCP run with the node and this client at SCHED_FIFO (policy_node
 /// ~realtime_priority) shows how much of the tail is the machine's other work.
 
 #include <netdb.h>
@@ -248,91 +249,99 @@ int run(int argc, char** argv) {
   ros::NodeHandle node;
   const std::vector<std::string> joints = task.requiredJoints();
 
-  // The client's side of one path: publish joint states, time each answer on arrival.
+  // One path to a policy node: its topics and the answers' arrival times. The arrival
+  // is timed in the thread that delivers the command (inline queue).
   trpo_ros::InlineCallbackQueue arrival_queue;
-  struct Result {
-    std::vector<double> latencies;
-    int lost = 0;
-  };
-  auto roundTrips = [&](const std::string& ns, const std::function<bool()>& alive) {
-    ros::Publisher states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
+  struct Path {
+    std::string label;
+    ros::Publisher states;
+    ros::Subscriber commands;
     std::mutex mutex;
     std::condition_variable arrived;
     int answers = 0;
     Clock::time_point received;
+    std::vector<double> latencies;
+    int lost = 0;
+  };
+  auto connect = [&](Path* path, const std::string& ns, const std::function<bool()>& alive) {
+    path->states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
     ros::SubscribeOptions options;
     options.initByFullCallbackType<const std_msgs::Float64MultiArray::ConstPtr&>(
-        ns + "/command", 1, [&](const std_msgs::Float64MultiArray::ConstPtr&) {
+        ns + "/command", 1, [path](const std_msgs::Float64MultiArray::ConstPtr&) {
           const Clock::time_point now = Clock::now();
           {
-            std::lock_guard<std::mutex> lock(mutex);
-            received = now;
-            ++answers;
+            std::lock_guard<std::mutex> lock(path->mutex);
+            path->received = now;
+            ++path->answers;
           }
-          arrived.notify_one();
+          path->arrived.notify_one();
         });
     options.transport_hints = ros::TransportHints().tcpNoDelay();
     options.callback_queue = &arrival_queue;
     options.allow_concurrent_callbacks = true;
-    ros::Subscriber commands = node.subscribe(options);
+    path->commands = node.subscribe(options);
     const auto deadline = Clock::now() + std::chrono::seconds(30);
-    while ((states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) &&
+    while ((path->states.getNumSubscribers() == 0 || path->commands.getNumPublishers() == 0) &&
            Clock::now() < deadline) {
       if (!alive()) throw std::runtime_error("the policy node exited at start");
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
     }
-    if (states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) {
-      throw std::runtime_error("the policy node did not connect within 30 s");
+    if (path->states.getNumSubscribers() == 0 || path->commands.getNumPublishers() == 0) {
+      throw std::runtime_error("the policy node of " + path->label +
+                               " did not connect within 30 s");
     }
-    Result result;
-    result.latencies.reserve(kRoundTrips);
+  };
+  // Round trips on the paths in turn (one trip on each, then again), so that every path
+  // sees the same machine load over the same seconds: a side-by-side comparison.
+  auto roundTrips = [&](const std::vector<Path*>& paths) {
     double stamp = 1.0;
     for (int k = 0; k < kWarmup + kRoundTrips; ++k) {
-      auto msg = boost::make_shared<sensor_msgs::JointState>(jointState(joints, k));
       stamp += 1.0;  // past the next control instant: every state is answered
-      msg->header.stamp = ros::Time(stamp);
-      std::unique_lock<std::mutex> lock(mutex);
-      const int before = answers;
-      lock.unlock();
-      const Clock::time_point sent = Clock::now();
-      states.publish(msg);
-      lock.lock();
-      // The arrival time is taken where the command arrives; this wait's wake-up is not
-      // part of it.
-      if (!arrived.wait_for(lock, std::chrono::milliseconds(500),
-                            [&] { return answers != before; })) {
-        ++result.lost;
-        continue;
+      for (Path* path : paths) {
+        auto msg = boost::make_shared<sensor_msgs::JointState>(jointState(joints, k));
+        msg->header.stamp = ros::Time(stamp);
+        std::unique_lock<std::mutex> lock(path->mutex);
+        const int before = path->answers;
+        lock.unlock();
+        const Clock::time_point sent = Clock::now();
+        path->states.publish(msg);
+        lock.lock();
+        // The arrival time is taken where the command arrives; this wait's wake-up is
+        // not part of it.
+        if (!path->arrived.wait_for(lock, std::chrono::milliseconds(500),
+                                    [&] { return path->answers != before; })) {
+          ++path->lost;
+          continue;
+        }
+        if (k >= kWarmup) path->latencies.push_back(micros(path->received - sent));
+        lock.unlock();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
-      if (k >= kWarmup) result.latencies.push_back(micros(received - sent));
-      lock.unlock();
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    if (result.latencies.empty()) throw std::runtime_error("no command arrived");
-    return result;
-  };
-  auto report = [](const char* what, const Result& r) {
-    std::printf("%-44s %zu round trips after %d warm-up, %d unanswered: p50 %7.1f us, p90 %7.1f "
-                "us, p99 %7.1f us, max %8.1f us\n",
-                what, r.latencies.size(), kWarmup, r.lost, percentile(r.latencies, 0.5),
-                percentile(r.latencies, 0.9), percentile(r.latencies, 0.99),
-                percentile(r.latencies, 1.0));
+    for (Path* path : paths) {
+      if (path->latencies.empty()) throw std::runtime_error("no command arrived on " + path->label);
+      const std::vector<double>& l = path->latencies;
+      std::printf("%-40s %zu round trips after %d warm-up, %d unanswered: p50 %7.1f us, p90 "
+                  "%7.1f us, p99 %7.1f us, max %8.1f us\n",
+                  path->label.c_str(), l.size(), kWarmup, path->lost, percentile(l, 0.5),
+                  percentile(l, 0.9), percentile(l, 0.99), percentile(l, 1.0));
+    }
     std::fflush(stdout);
   };
   const std::string node_params[] = {"_model_directory:=" TRPO_SOURCE_DIR "/urdf",
                                      "_watchdog_timeout:=1000.0"};
   // TCP: a policy_node process under its own name and topics.
-  auto tcp = [&](const std::string& name, bool inline_states, int realtime_priority) {
+  auto startNode = [&](const std::string& name, bool inline_states, int realtime_priority) {
     const std::string ns = "/" + name;
-    Child controller(
+    return std::make_unique<Child>(
         "policy_node",
-        {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
-         node_params[0], node_params[1],
-         std::string("_inline_joint_states:=") + (inline_states ? "true" : "false"),
-         "_realtime_priority:=" + std::to_string(realtime_priority),
-         "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
-         "policy:=" + ns + "/policy"});
-    return roundTrips(ns, [&] { return controller.running(); });
+        std::vector<std::string>{
+            executableDirectory() + "/policy_node", "__name:=" + name,
+            "_policy:=" + policy_file.path, node_params[0], node_params[1],
+            std::string("_inline_joint_states:=") + (inline_states ? "true" : "false"),
+            "_realtime_priority:=" + std::to_string(realtime_priority),
+            "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
+            "policy:=" + ns + "/policy"});
   };
   // Nodelet: trpo_ros/PolicyNodelet in this process, as a nodelet manager loads it. Its
   // INFO lines would interleave with the results.
@@ -341,7 +350,7 @@ int run(int argc, char** argv) {
     ros::console::notifyLoggerLevelsChanged();
   }
   nodelet::Loader loader(false);
-  auto intraProcess = [&](const std::string& name, bool inline_states) {
+  auto loadNodelet = [&](const std::string& name, bool inline_states) {
     const std::string ns = "/" + name;
     ros::param::set(ns + "/policy", policy_file.path);
     ros::param::set(ns + "/model_directory", std::string(TRPO_SOURCE_DIR "/urdf"));
@@ -353,10 +362,6 @@ int run(int argc, char** argv) {
     if (!loader.load(ns, "trpo_ros/PolicyNodelet", remappings, nodelet::V_string())) {
       throw std::runtime_error("cannot load nodelet trpo_ros/PolicyNodelet");
     }
-    Result result = roundTrips(ns, [] { return true; });
-    loader.unload(ns);
-    ros::param::del(ns);
-    return result;
   };
 
   double load[3] = {0.0, 0.0, 0.0};
@@ -365,19 +370,41 @@ int run(int argc, char** argv) {
                 "a busy machine each thread wake-up of a round trip may wait)\n",
                 load[0], load[1], load[2], std::thread::hardware_concurrency());
   }
-  const Result nodelet_inline = intraProcess("bench_controller_nodelet_" + id, true);
-  report("nodelet, inline joint states (default):", nodelet_inline);
-  const Result nodelet_queued = intraProcess("bench_controller_nodelet_queued_" + id, false);
-  report("nodelet, queued joint states:", nodelet_queued);
-  const Result tcp_inline = tcp("bench_controller_" + id, true, 0);
-  report("TCP, inline joint states (default):", tcp_inline);
-  const Result tcp_queued = tcp("bench_controller_queued_" + id, false, 0);
-  report("TCP, queued joint states:", tcp_queued);
+  std::printf("each pair of lines below was measured interleaved (one trip on each in turn)\n");
+  Path nodelet_inline, nodelet_queued, tcp_inline, tcp_queued;
+  nodelet_inline.label = "nodelet, inline joint states (default):";
+  nodelet_queued.label = "nodelet, queued joint states:";
+  tcp_inline.label = "TCP, inline joint states (default):";
+  tcp_queued.label = "TCP, queued joint states:";
+  {
+    const std::string a = "/bench_controller_nodelet_" + id, b = a + "_queued";
+    loadNodelet(a.substr(1), true);
+    loadNodelet(b.substr(1), false);
+    connect(&nodelet_inline, a, [] { return true; });
+    connect(&nodelet_queued, b, [] { return true; });
+    roundTrips({&nodelet_inline, &nodelet_queued});
+    loader.clear();
+    ros::param::del(a);
+    ros::param::del(b);
+  }
+  {
+    const std::string a = "bench_controller_" + id, b = a + "_queued";
+    const auto node_a = startNode(a, true, 0);
+    const auto node_b = startNode(b, false, 0);
+    connect(&tcp_inline, "/" + a, [&] { return node_a->running(); });
+    connect(&tcp_queued, "/" + b, [&] { return node_b->running(); });
+    roundTrips({&tcp_inline, &tcp_queued});
+  }
   // The same with the node's and this client's threads at SCHED_FIFO 50, as a
   // controller is deployed next to other work (policy_node ~realtime_priority).
   const std::string realtime_error = trpo_ros::setRealtimePriority(50);
   if (realtime_error.empty()) {
-    report("TCP, inline, SCHED_FIFO 50:", tcp("bench_controller_rt_" + id, true, 50));
+    Path realtime;
+    realtime.label = "TCP, inline, SCHED_FIFO 50:";
+    const std::string name = "bench_controller_rt_" + id;
+    const auto node_rt = startNode(name, true, 50);
+    connect(&realtime, "/" + name, [&] { return node_rt->running(); });
+    roundTrips({&realtime});
   } else {
     std::printf("SCHED_FIFO: not measured (%s)\n", realtime_error.c_str());
   }
@@ -385,7 +412,7 @@ int run(int argc, char** argv) {
   if (getloadavg(load, 3) == 3) std::printf("machine load average now %.2f\n", load[0]);
   ros::shutdown();
 
-  const double p50 = percentile(tcp_inline.latencies, 0.5);
+  const double p50 = percentile(tcp_inline.latencies, 0.5);  // the default node
   const double p99 = percentile(tcp_inline.latencies, 0.99);
   const double nodelet_p50 = percentile(nodelet_inline.latencies, 0.5);
   const double nodelet_p99 = percentile(nodelet_inline.latencies, 0.99);
