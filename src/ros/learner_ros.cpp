@@ -717,6 +717,9 @@ void LearnerRos::autoTrain() {
     ROS_FATAL_STREAM_NAMED(kLog, "learner: giving up training: " << why.str());
     gave_up_ = true;
     diagnostics_->gaveUp(why.str());
+    // roscpp sends published messages from its network thread, which shutdown stops:
+    // leave it a moment to deliver the ERROR status and the log line above.
+    ros::WallDuration(1.0).sleep();
     ros::requestShutdown();
     return;
   }

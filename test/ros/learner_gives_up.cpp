@@ -90,7 +90,13 @@ TEST(LearnerGivesUp, StopsAfterMaxFailedIterationsWithTheReason) {
   EXPECT_NE(out.find("retrying (failed iteration 1 of at most 2 in a row"), std::string::npos)
       << out;
   // Its diagnostics went from OK (or WARN after the first failure) to ERROR at the end.
-  ros::spinOnce();
+  // The last status was sent before the learner exited; it may still be on its way here.
+  const auto waited = std::chrono::steady_clock::now();
+  while ((statuses.empty() || statuses.back().level != diagnostic_msgs::DiagnosticStatus::ERROR) &&
+         std::chrono::steady_clock::now() - waited < std::chrono::seconds(5)) {
+    ros::spinOnce();
+    ros::WallDuration(0.05).sleep();
+  }
   ASSERT_FALSE(statuses.empty());
   EXPECT_EQ(statuses.back().level, diagnostic_msgs::DiagnosticStatus::ERROR);
   EXPECT_NE(statuses.back().message.find("stopped: 2 consecutive iterations failed"),
