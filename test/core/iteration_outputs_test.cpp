@@ -166,9 +166,15 @@ TEST(CrashSafety, KillDuringWritesAlwaysLeavesLoadableFiles) {
   std::mt19937 random(11);
   std::uniform_int_distribution<int> delay_us(0, static_cast<int>(3 * write_us) + 1);
   std::uint32_t last_version = 0;
-  const int kKills = 100;
+  // At least 100 kills, and on until 10 of them landed inside a write (how many do
+  // depends on the build and the machine: about half in the release build, a sixth or
+  // fewer under AddressSanitizer, whose encoding before the write is slower).
+  const int kMinKills = 100, kMaxKills = 1000, kMinInterrupted = 10;
   int interrupted = 0;
-  for (int kill = 0; kill < kKills; ++kill) {
+  int kills = 0;
+  for (int kill = 0; kill < kMaxKills && (kill < kMinKills || interrupted < kMinInterrupted);
+       ++kill) {
+    kills = kill + 1;
     int ready[2];
     ASSERT_EQ(::pipe(ready), 0);
     const pid_t child = ::fork();
@@ -207,11 +213,10 @@ TEST(CrashSafety, KillDuringWritesAlwaysLeavesLoadableFiles) {
     }
   }
   EXPECT_GT(last_version, 0u) << "the writer never finished a write";
-  // Enough kills must land inside a write for the test to mean something (about half do
-  // in the release build, a sixth under AddressSanitizer, whose encoding is slower).
-  EXPECT_GE(interrupted, kKills / 10) << "too few kills landed during a write";
+  // Enough kills must land inside a write for the test to mean something.
+  EXPECT_GE(interrupted, kMinInterrupted) << "too few of " << kills << " kills landed during a write";
   std::printf("%d kills, %d during a write (%.0f us per write pair), last policy version %u\n",
-              kKills, interrupted, write_us, last_version);
+              kills, interrupted, write_us, last_version);
   fs::remove_all(folder);
 }
 

@@ -19,7 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   StochasticPolicy policy = makePolicy(contents);
   Eigen::VectorXd action(policy.actionSize());
   policy.meanAction(Eigen::VectorXd::Zero(policy.observationSize()), action);
-  // Re-encoding what was read gives the same bytes (nothing lost or invented).
-  if (encodePolicyFile(contents) != bytes) __builtin_trap();
+  // Re-encoding what was read, in the format version it was read in (1 or 2: both are
+  // read), gives the same bytes (nothing lost or invented).
+  if (encodePolicyFile(contents, 1) != bytes && encodePolicyFile(contents, 2) != bytes) {
+    __builtin_trap();
+  }
   return 0;
 }
