@@ -84,13 +84,17 @@ TEST(CommandUnits, NormalizedSimulatorAppliesControls) {
   ros::Publisher command = node.advertise<std_msgs::Float64MultiArray>("/command", 1, true);
   ASSERT_TRUE(ros::service::waitForService("/simulator/step", ros::Duration(20.0)));
   ros::ServiceClient step = node.serviceClient<Step>("/simulator/step");
+  ASSERT_TRUE(test::spinUntil([&] { return command.getNumSubscribers() > 0; }, 20.0));
   std_msgs::Float64MultiArray msg;
   msg.data = {0.5};
-  command.publish(msg);
   Step call;
   call.request.steps = 1;
+  // Sent again before every step: an episode that ends resets the held command to zero.
   ASSERT_TRUE(test::spinUntil(
-      [&] { return step.call(call) && call.response.state.ctrl == std::vector<double>{0.5}; },
+      [&] {
+        command.publish(msg);
+        return step.call(call) && call.response.state.ctrl == std::vector<double>{0.5};
+      },
       10.0))
       << "the paused simulator never applied the control 0.5";
 }
