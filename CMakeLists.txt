@@ -20,16 +20,17 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs rosgraph_msgs
-  message_generation)
+  message_generation actionlib actionlib_msgs diagnostic_updater diagnostic_msgs nodelet pluginlib)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 # Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev.
 find_package(yaml-cpp REQUIRED)
 
-# Messages and services: every file in msg/ and srv/.
+# Messages, services and actions: every file in msg/, srv/ and action/.
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-generate_messages(DEPENDENCIES std_msgs sensor_msgs)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs sensor_msgs actionlib_msgs)
 
 # trpo_core's public headers include Eigen (EIGEN3_INCLUDE_DIRS); MuJoCo stays inside
 # trpo_sim's sources, so users of the headers need no MuJoCo include path.
@@ -37,7 +38,8 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
   CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs
-                 rosgraph_msgs message_runtime
+                 rosgraph_msgs message_runtime actionlib actionlib_msgs diagnostic_updater
+                 diagnostic_msgs nodelet
   DEPENDS EIGEN3
 )
 
@@ -87,6 +89,15 @@ foreach(src ${NODE_SOURCES})
   target_link_libraries(${name} trpo_ros_nodes)
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+
+# Nodelets (src/nodelets/*.cpp): the same node classes as plugins of a nodelet manager,
+# exported by nodelet_plugins.xml (package.xml).
+file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
+add_library(trpo_ros_nodelets ${NODELET_SOURCES})
+target_link_libraries(trpo_ros_nodelets trpo_ros_nodes)
+install(TARGETS trpo_ros_nodelets
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # Benchmarks: bench/NAME.cpp becomes bench_NAME, run by `./trpo bench NAME`.
 foreach(src ${BENCH_SOURCES})

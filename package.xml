@@ -37,6 +37,13 @@
   <!-- Asked for by MuJoCo's CMake configuration. -->
   <build_depend>libqhull</build_depend>
   <build_depend>opengl</build_depend>
+  <!-- The learner's Train action, /diagnostics, the policy and simulator nodelets. -->
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
 
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>
@@ -70,4 +77,8 @@
   <test_depend>imagemagick</test_depend>
   <!-- test/ros/multihost.test: network namespaces. -->
   <test_depend>iproute2</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -1,16 +1,27 @@
 /// @file controller.cpp
-/// `./trpo bench controller`: latency of the policy node as a controller over loopback,
-/// from publishing a sensor_msgs/JointState to receiving the std_msgs/Float64MultiArray
-/// command it answers, against the policy's own inference time (observation + mean
-/// action) in-process, in one run. Hopper, 64-64 tanh Gaussian policy.
+/// `./trpo bench controller`: latency of the policy node as a controller, from publishing
+/// a sensor_msgs/JointState to receiving the std_msgs/Float64MultiArray command it
+/// answers, against the policy's own inference time (observation + mean action)
+/// in-process, in one run. Hopper, 64-64 tanh Gaussian policy. Two paths:
+///  - TCP: a policy_node process over loopback (TCP_NODELAY), as a driver in another
+///    process sees it;
+///  - nodelet: trpo_ros/PolicyNodelet loaded into this process by a nodelet loader (as
+///    a nodelet manager does), messages published and received as shared pointers:
+///    zero-copy, intra-process.
+/// Each path is measured with the node's joint states handled inline (the default,
+/// ~inline_joint_states true: in the delivering thread) and queued for the node's
+/// spinner (false, the old behaviour), to show what the node's own threading adds.
+/// This client takes the time of arrival in the thread that delivers the command
+/// (roscpp's network thread, or for the nodelet the node's publishing call), so its own
+/// callback queue is not measured.
 ///
-/// The bench starts what it needs: a rosmaster if none answers at ROS_MASTER_URI, and a
-/// policy_node under a name and topics of its own (so a running graph is not disturbed);
-/// it stops both and removes its policy file at the end. Round trips are one at a time,
-/// 1 ms apart (a controller's joint states come periodically, not back to back). The
-/// BENCH line is for default scheduling; a second run with the node and this client at
-/// SCHED_FIFO (policy_node ~realtime_priority) shows how much of the tail is the
-/// machine's other work.
+/// The bench starts what it needs: a rosmaster if none answers at ROS_MASTER_URI, and
+/// policy nodes under names and topics of their own (so a running graph is not
+/// disturbed); it stops them and removes its policy file at the end. Round trips are one
+/// at a time, 1 ms apart (a controller's joint states come periodically, not back to
+/// back). Inline and queued are measured interleaved, one round trip on each in turn,
+/// so both see the same machine load. A last TCP run with the node and this client at SCHED_FIFO (policy_node
+/// ~realtime_priority) shows how much of the tail is the machine's other work.
 
 #include <netdb.h>
 #include <signal.h>
@@ -21,6 +32,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -28,6 +42,8 @@
 #include <thread>
 #include <vector>
 
+#include <boost/make_shared.hpp>
+#include <nodelet/loader.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
@@ -233,90 +249,186 @@ int run(int argc, char** argv) {
   ros::NodeHandle node;
   const std::vector<std::string> joints = task.requiredJoints();
 
-  // One policy_node per scheduling setting, under its own name and topics.
-  auto measure = [&](const std::string& name, int realtime_priority) {
-    const std::string ns = "/" + name;
-    Child controller(
-        "policy_node",
-        {executableDirectory() + "/policy_node", "__name:=" + name, "_policy:=" + policy_file.path,
-         "_task_directory:=" TRPO_SOURCE_DIR "/config/tasks", "_watchdog_timeout:=1000.0",
-         "_realtime_priority:=" + std::to_string(realtime_priority),
-         "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
-         "policy:=" + ns + "/policy"});
-    ros::Publisher states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
-    Clock::time_point received;
+  // One path to a policy node: its topics and the answers' arrival times. The arrival
+  // is timed in the thread that delivers the command (inline queue).
+  trpo_ros::InlineCallbackQueue arrival_queue;
+  struct Path {
+    std::string label;
+    ros::Publisher states;
+    ros::Subscriber commands;
+    std::mutex mutex;
+    std::condition_variable arrived;
     int answers = 0;
-    ros::Subscriber commands = node.subscribe<std_msgs::Float64MultiArray>(
-        ns + "/command", 1,
-        [&](const std_msgs::Float64MultiArray::ConstPtr&) {
-          received = Clock::now();
-          ++answers;
-        },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    Clock::time_point received;
+    std::vector<double> latencies;
+    int lost = 0;
+  };
+  auto connect = [&](Path* path, const std::string& ns, const std::function<bool()>& alive) {
+    path->states = node.advertise<sensor_msgs::JointState>(ns + "/joint_states", 1);
+    ros::SubscribeOptions options;
+    options.initByFullCallbackType<const std_msgs::Float64MultiArray::ConstPtr&>(
+        ns + "/command", 1, [path](const std_msgs::Float64MultiArray::ConstPtr&) {
+          const Clock::time_point now = Clock::now();
+          {
+            std::lock_guard<std::mutex> lock(path->mutex);
+            path->received = now;
+            ++path->answers;
+          }
+          path->arrived.notify_one();
+        });
+    options.transport_hints = ros::TransportHints().tcpNoDelay();
+    options.callback_queue = &arrival_queue;
+    options.allow_concurrent_callbacks = true;
+    path->commands = node.subscribe(options);
     const auto deadline = Clock::now() + std::chrono::seconds(30);
-    while ((states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) &&
+    while ((path->states.getNumSubscribers() == 0 || path->commands.getNumPublishers() == 0) &&
            Clock::now() < deadline) {
-      if (!controller.running()) throw std::runtime_error("policy_node exited at start");
+      if (!alive()) throw std::runtime_error("the policy node exited at start");
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
     }
-    if (states.getNumSubscribers() == 0 || commands.getNumPublishers() == 0) {
-      throw std::runtime_error("policy_node did not connect within 30 s");
+    if (path->states.getNumSubscribers() == 0 || path->commands.getNumPublishers() == 0) {
+      throw std::runtime_error("the policy node of " + path->label +
+                               " did not connect within 30 s");
     }
-    std::vector<double> latencies;
-    latencies.reserve(kRoundTrips);
+  };
+  // Round trips on the paths in turn (one trip on each, then again), so that every path
+  // sees the same machine load over the same seconds: a side-by-side comparison.
+  auto roundTrips = [&](const std::vector<Path*>& paths) {
     double stamp = 1.0;
-    int lost = 0;
     for (int k = 0; k < kWarmup + kRoundTrips; ++k) {
-      sensor_msgs::JointState msg = jointState(joints, k);
       stamp += 1.0;  // past the next control instant: every state is answered
-      msg.header.stamp = ros::Time(stamp);
-      const int before = answers;
-      const Clock::time_point sent = Clock::now();
-      states.publish(msg);
-      const auto timeout = sent + std::chrono::milliseconds(500);
-      while (answers == before && Clock::now() < timeout) {
-        ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.1));
+      for (Path* path : paths) {
+        auto msg = boost::make_shared<sensor_msgs::JointState>(jointState(joints, k));
+        msg->header.stamp = ros::Time(stamp);
+        std::unique_lock<std::mutex> lock(path->mutex);
+        const int before = path->answers;
+        lock.unlock();
+        const Clock::time_point sent = Clock::now();
+        path->states.publish(msg);
+        lock.lock();
+        // The arrival time is taken where the command arrives; this wait's wake-up is
+        // not part of it.
+        if (!path->arrived.wait_for(lock, std::chrono::milliseconds(500),
+                                    [&] { return path->answers != before; })) {
+          ++path->lost;
+          continue;
+        }
+        if (k >= kWarmup) path->latencies.push_back(micros(path->received - sent));
+        lock.unlock();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
-      if (answers == before) {
-        ++lost;
-        continue;
-      }
-      if (k >= kWarmup) latencies.push_back(micros(received - sent));
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    if (latencies.empty()) throw std::runtime_error("no command arrived");
-    std::printf("%s: JointState -> command over loopback (TCP_NODELAY), %zu round trips after "
-                "%d warm-up, %d unanswered: p50 %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us\n",
-                realtime_priority > 0 ? "SCHED_FIFO" : "default scheduling", latencies.size(),
-                kWarmup, lost, percentile(latencies, 0.5), percentile(latencies, 0.9),
-                percentile(latencies, 0.99), percentile(latencies, 1.0));
-    return latencies;
+    for (Path* path : paths) {
+      if (path->latencies.empty()) throw std::runtime_error("no command arrived on " + path->label);
+      const std::vector<double>& l = path->latencies;
+      std::printf("%-40s %zu round trips after %d warm-up, %d unanswered: p50 %7.1f us, p90 "
+                  "%7.1f us, p99 %7.1f us, max %8.1f us\n",
+                  path->label.c_str(), l.size(), kWarmup, path->lost, percentile(l, 0.5),
+                  percentile(l, 0.9), percentile(l, 0.99), percentile(l, 1.0));
+    }
+    std::fflush(stdout);
+  };
+  const std::string node_params[] = {"_task_directory:=" TRPO_SOURCE_DIR "/config/tasks",
+                                     "_watchdog_timeout:=1000.0"};
+  // TCP: a policy_node process under its own name and topics.
+  auto startNode = [&](const std::string& name, bool inline_states, int realtime_priority) {
+    const std::string ns = "/" + name;
+    return std::make_unique<Child>(
+        "policy_node",
+        std::vector<std::string>{
+            executableDirectory() + "/policy_node", "__name:=" + name,
+            "_policy:=" + policy_file.path, node_params[0], node_params[1],
+            std::string("_inline_joint_states:=") + (inline_states ? "true" : "false"),
+            "_realtime_priority:=" + std::to_string(realtime_priority),
+            "joint_states:=" + ns + "/joint_states", "command:=" + ns + "/command",
+            "policy:=" + ns + "/policy"});
+  };
+  // Nodelet: trpo_ros/PolicyNodelet in this process, as a nodelet manager loads it. Its
+  // INFO lines would interleave with the results.
+  if (ros::console::set_logger_level(ROSCONSOLE_DEFAULT_NAME ".controller",
+                                     ros::console::levels::Warn)) {
+    ros::console::notifyLoggerLevelsChanged();
+  }
+  nodelet::Loader loader(false);
+  auto loadNodelet = [&](const std::string& name, bool inline_states) {
+    const std::string ns = "/" + name;
+    ros::param::set(ns + "/policy", policy_file.path);
+    ros::param::set(ns + "/task_directory", std::string(TRPO_SOURCE_DIR "/config/tasks"));
+    ros::param::set(ns + "/watchdog_timeout", 1000.0);
+    ros::param::set(ns + "/inline_joint_states", inline_states);
+    nodelet::M_string remappings = {{"/joint_states", ns + "/joint_states"},
+                                    {"/command", ns + "/command"},
+                                    {"/policy", ns + "/policy"}};
+    if (!loader.load(ns, "trpo_ros/PolicyNodelet", remappings, nodelet::V_string())) {
+      throw std::runtime_error("cannot load nodelet trpo_ros/PolicyNodelet");
+    }
   };
 
   double load[3] = {0.0, 0.0, 0.0};
   if (getloadavg(load, 3) == 3) {
     std::printf("machine load average %.2f %.2f %.2f on %u cores (the tail is scheduling: on "
-                "a busy machine each of the four thread wake-ups per round trip may wait)\n",
+                "a busy machine each thread wake-up of a round trip may wait)\n",
                 load[0], load[1], load[2], std::thread::hardware_concurrency());
   }
-  const std::vector<double> latencies = measure("bench_controller_" + id, 0);
+  std::printf("each pair of lines below was measured interleaved (one trip on each in turn)\n");
+  Path nodelet_inline, nodelet_queued, tcp_inline, tcp_queued;
+  nodelet_inline.label = "nodelet, inline joint states (default):";
+  nodelet_queued.label = "nodelet, queued joint states:";
+  tcp_inline.label = "TCP, inline joint states (default):";
+  tcp_queued.label = "TCP, queued joint states:";
+  {
+    const std::string a = "/bench_controller_nodelet_" + id, b = a + "_queued";
+    loadNodelet(a.substr(1), true);
+    loadNodelet(b.substr(1), false);
+    connect(&nodelet_inline, a, [] { return true; });
+    connect(&nodelet_queued, b, [] { return true; });
+    roundTrips({&nodelet_inline, &nodelet_queued});
+    loader.clear();
+    ros::param::del(a);
+    ros::param::del(b);
+  }
+  {
+    const std::string a = "bench_controller_" + id, b = a + "_queued";
+    const auto node_a = startNode(a, true, 0);
+    const auto node_b = startNode(b, false, 0);
+    connect(&tcp_inline, "/" + a, [&] { return node_a->running(); });
+    connect(&tcp_queued, "/" + b, [&] { return node_b->running(); });
+    roundTrips({&tcp_inline, &tcp_queued});
+  }
   // The same with the node's and this client's threads at SCHED_FIFO 50, as a
   // controller is deployed next to other work (policy_node ~realtime_priority).
   const std::string realtime_error = trpo_ros::setRealtimePriority(50);
   if (realtime_error.empty()) {
-    measure("bench_controller_rt_" + id, 50);
+    Path realtime;
+    realtime.label = "TCP, inline, SCHED_FIFO 50:";
+    const std::string name = "bench_controller_rt_" + id;
+    const auto node_rt = startNode(name, true, 50);
+    connect(&realtime, "/" + name, [&] { return node_rt->running(); });
+    roundTrips({&realtime});
   } else {
     std::printf("SCHED_FIFO: not measured (%s)\n", realtime_error.c_str());
   }
+  // Load again: the numbers above are only comparable on a machine that stayed as quiet.
+  if (getloadavg(load, 3) == 3) std::printf("machine load average now %.2f\n", load[0]);
   ros::shutdown();
 
-  const double p50 = percentile(latencies, 0.5);
-  const double p99 = percentile(latencies, 0.99);
-  std::printf("default scheduling: inference is %.1f%% of the median round trip; target p99 < "
-              "1000 us: %s\n",
-              100.0 * inference_us / p50, p99 < 1000.0 ? "met" : "NOT met");
-  std::printf("BENCH controller p50_us=%.1f p99_us=%.1f inference_us=%.2f\n", p50, p99,
-              inference_us);
+  const double p50 = percentile(tcp_inline.latencies, 0.5);  // the default node
+  const double p99 = percentile(tcp_inline.latencies, 0.99);
+  const double nodelet_p50 = percentile(nodelet_inline.latencies, 0.5);
+  const double nodelet_p99 = percentile(nodelet_inline.latencies, 0.99);
+  const double queued_p99 = percentile(tcp_queued.latencies, 0.99);
+  const double nodelet_queued_p99 = percentile(nodelet_queued.latencies, 0.99);
+  std::printf("inference is %.1f%% of the TCP median round trip, %.1f%% of the nodelet's\n",
+              100.0 * inference_us / p50, 100.0 * inference_us / nodelet_p50);
+  std::printf("side by side, p99: TCP / nodelet %.1fx; queued / inline: TCP %.2fx, nodelet %.2fx\n",
+              p99 / nodelet_p99, queued_p99 / p99, nodelet_queued_p99 / nodelet_p99);
+  std::printf("targets: nodelet p99 < 100 us: %s; TCP p99 < 1000 us: %s\n",
+              nodelet_p99 < 100.0 ? "met" : "NOT met", p99 < 1000.0 ? "met" : "NOT met");
+  std::printf("BENCH controller p50_us=%.1f p99_us=%.1f nodelet_p50_us=%.1f nodelet_p99_us=%.1f "
+              "queued_p99_us=%.1f nodelet_queued_p99_us=%.1f tcp_over_nodelet_p99=%.1f "
+              "inference_us=%.2f\n",
+              p50, p99, nodelet_p50, nodelet_p99, queued_p99, nodelet_queued_p99,
+              p99 / nodelet_p99, inference_us);
   return 0;
 }
 

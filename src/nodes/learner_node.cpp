@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
     // Two threads: ~save_policy is served while an ~update call runs.
     ros::MultiThreadedSpinner spinner(2);
     spinner.spin();
+    // Auto training that gave up after ~max_failed_iterations failures is a failed run.
+    if (learner.failed()) return 1;
   } catch (const std::exception& error) {
     ROS_FATAL_STREAM_NAMED("learner", "learner: " << error.what());
     return 1;

@@ -217,6 +217,8 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   require(s.workers >= 0, "~workers must be >= 0 (0: those registered)");
   require(s.batch_steps >= 1, "~batch_steps must be >= 1");
   require(s.max_request_steps >= 1, "~max_request_steps must be >= 1");
+  p.read("max_failed_iterations", &s.max_failed_iterations);
+  require(s.max_failed_iterations >= 1, "~max_failed_iterations must be >= 1");
   require(s.vine.num_trunks >= 1 && s.vine.trunk_length >= 1 && s.vine.rollout_length >= 1 &&
               s.vine.actions_per_state >= 1 &&
               s.vine.q_values_per_batch >= s.vine.actions_per_state,
@@ -334,6 +336,14 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   update_service_ = private_node.advertiseService("update", &LearnerRos::onUpdate, this);
   save_policy_service_ =
       private_node.advertiseService("save_policy", &LearnerRos::onSavePolicy, this);
+  diagnostics_ = std::make_unique<LearnerDiagnostics>(
+      node, private_node, [this] { return trajectory_subscriber_.getNumPublishers(); },
+      settings_.max_failed_iterations);
+  diagnostics_->start(trainer_->iteration(), trainer_->policyVersion(), trainer_->envSteps());
+  train_action_ = std::make_unique<TrainActionServer>(
+      private_node, "train",
+      [this](TrainingStats* stats, std::string* error) { return iterate(stats, error); },
+      policy_path_, checkpoint_path_);
   if (settings_.auto_train) auto_thread_ = std::thread(&LearnerRos::autoTrain, this);
 }
 
@@ -343,8 +353,10 @@ LearnerRos::~LearnerRos() {
     stopping_ = true;
   }
   data_arrived_.notify_all();
+  train_action_.reset();  // its running goal stops after the current iteration
   if (auto_thread_.joinable()) auto_thread_.join();
   trajectory_spinner_->stop();
+  diagnostics_.reset();
 }
 
 void LearnerRos::resumeOrStart() {
@@ -792,7 +804,7 @@ bool LearnerRos::update(const Update::Request& request, Update::Response& respon
   for (std::uint32_t i = 0; i < iterations; ++i) {
     TrainingStats stats;
     std::string error;
-    if (!runIteration(&stats, &error)) {
+    if (!iterate(&stats, &error)) {
       response.success = false;
       response.message = "iteration " + std::to_string(i + 1) + " of " +
                          std::to_string(iterations) + " failed: " + error;
@@ -852,14 +864,57 @@ void LearnerRos::autoTrain() {
     }
     TrainingStats stats;
     std::string error;
-    bool ok = false;
-    try {
-      ok = runIteration(&stats, &error);
-    } catch (const std::exception& e) {
-      error = e.what();
+    if (iterate(&stats, &error)) continue;
+    int failures = 0;
+    {
+      std::lock_guard<std::mutex> lock(failures_mutex_);
+      failures = consecutive_failures_;
     }
-    if (!ok) ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying");
+    if (failures < settings_.max_failed_iterations) {
+      ROS_ERROR_STREAM_NAMED(kLog, "learner: " << error << "; retrying (failed iteration "
+                                               << failures << " of at most "
+                                               << settings_.max_failed_iterations
+                                               << " in a row, ~max_failed_iterations)");
+      continue;
+    }
+    std::ostringstream why;
+    why << failures << " consecutive iterations failed (~max_failed_iterations "
+        << settings_.max_failed_iterations << "); the last: " << error;
+    ROS_FATAL_STREAM_NAMED(kLog, "learner: giving up training: " << why.str());
+    gave_up_ = true;
+    diagnostics_->gaveUp(why.str());
+    // roscpp sends published messages from its network thread, which shutdown stops:
+    // leave it a moment to deliver the ERROR status and the log line above.
+    ros::WallDuration(1.0).sleep();
+    ros::requestShutdown();
+    return;
   }
+}
+
+bool LearnerRos::iterate(TrainingStats* stats, std::string* error) {
+  bool ok = false;
+  try {
+    ok = runIteration(stats, error);
+  } catch (const std::exception& e) {  // nothing may escape the training thread
+    *error = e.what();
+  }
+  std::uint64_t workers = 0;
+  {
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    workers = last_workers_;
+  }
+  int failures = 0;
+  {
+    std::lock_guard<std::mutex> lock(failures_mutex_);
+    consecutive_failures_ = ok ? 0 : consecutive_failures_ + 1;
+    failures = consecutive_failures_;
+  }
+  if (ok) {
+    diagnostics_->iterationDone(*stats, workers);
+  } else {
+    diagnostics_->iterationFailed(*error, failures);
+  }
+  return ok;
 }
 
 }  // namespace trpo_ros

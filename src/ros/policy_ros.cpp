@@ -12,6 +12,9 @@
 #include <stdexcept>
 
 #include "trpo_ros/ros/control_conversions.h"
+#include <boost/make_shared.hpp>
+#include <diagnostic_msgs/DiagnosticStatus.h>
+
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/environment.h"
@@ -26,6 +29,10 @@ std::string joinNames(const std::vector<std::string>& names) {
 }
 
 }  // namespace
+
+void InlineCallbackQueue::addCallback(const ros::CallbackInterfacePtr& callback, uint64_t) {
+  callback->call();
+}
 
 std::string setRealtimePriority(int priority) {
   DIR* tasks = opendir("/proc/self/task");
@@ -56,6 +63,12 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
   p.read("watchdog_timeout", &s.watchdog_timeout);
   p.read("ignore_extra_joints", &s.ignore_extra_joints);
   p.read("realtime_priority", &s.realtime_priority);
+  p.read("inline_joint_states", &s.inline_joint_states);
+  p.read("diagnostic_period", &s.diagnostic_period);
+  if (!std::isfinite(s.diagnostic_period) || s.diagnostic_period <= 0.0) {
+    throw std::invalid_argument("~diagnostic_period must be > 0 s, got " +
+                                std::to_string(s.diagnostic_period));
+  }
   if (s.realtime_priority < 0 || s.realtime_priority > 99) {
     throw std::invalid_argument("~realtime_priority must be 0 (off) or 1..99, got " +
                                 std::to_string(s.realtime_priority));
@@ -73,14 +86,17 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
 }
 
 PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
-    : settings_(readSettings(private_node)), node_(node) {
+    : settings_(readSettings(private_node)),
+      node_(node),
+      updater_(node, private_node, private_node.getNamespace()) {
   ROS_INFO_STREAM_NAMED("controller",
                         "controller: policy file '" << settings_.policy << "', task_file '"
                             << settings_.task_file << "', control_rate "
                             << settings_.control_rate << " Hz (0: the task's), watchdog_timeout "
                             << settings_.watchdog_timeout << " s, ignore_extra_joints "
                             << settings_.ignore_extra_joints << ", realtime_priority "
-                            << settings_.realtime_priority);
+                            << settings_.realtime_priority << ", inline_joint_states "
+                            << settings_.inline_joint_states);
   if (settings_.realtime_priority > 0) {
     const std::string error = setRealtimePriority(settings_.realtime_priority);
     if (!error.empty()) {
@@ -99,12 +115,34 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
       throw std::invalid_argument(std::string("policy file rejected: ") + error.what());
     }
   }
-  joint_state_subscriber_ = node.subscribe("joint_states", 10, &PolicyRos::onJointState, this,
-                                           ros::TransportHints().tcpNoDelay());
+  ros::SubscribeOptions options;
+  options.initByFullCallbackType<const sensor_msgs::JointState::ConstPtr&>(
+      "joint_states", 10,
+      [this](const sensor_msgs::JointState::ConstPtr& msg) { onJointState(msg); });
+  options.transport_hints = ros::TransportHints().tcpNoDelay();
+  if (settings_.inline_joint_states) {
+    options.callback_queue = &inline_queue_;
+    // Two delivering threads (network, a local publisher) serialise on mutex_ instead of
+    // one of them being told to try again later.
+    options.allow_concurrent_callbacks = true;
+  }
+  joint_state_subscriber_ = node.subscribe(options);
   policy_subscriber_ = node.subscribe("policy", 1, &PolicyRos::onPolicy, this);
+
+  updater_.setHardwareID("none");
+  updater_.add("controller", this, &PolicyRos::diagnose);
+  reported_at_ = ros::WallTime::now();
+  diagnostics_timer_ = node.createWallTimer(
+      ros::WallDuration(settings_.diagnostic_period),
+      [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 }
 
 void PolicyRos::setPolicy(const PolicyFileContents& contents) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  setPolicyLocked(contents);
+}
+
+void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   auto controller = std::make_unique<Controller>();
   controller->contents = contents;
   // A version-2 policy file carries its task definition and control period: no task file
@@ -191,7 +229,7 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
 
   const bool new_period = !controller_ || controller_->period != controller->period;
   controller_ = std::move(controller);
-  command_.layout = commandLayout(task.actuators);
+  command_layout_ = commandLayout(task.actuators);
   next_command_ = 0.0;
   if (new_period) {
     watchdog_timer_ = node_.createTimer(ros::Duration(controller_->period), &PolicyRos::onWatchdog,
@@ -205,9 +243,12 @@ void PolicyRos::setPolicy(const PolicyFileContents& contents) {
 }
 
 void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
   try {
-    setPolicy(fromMsg(*msg));
+    setPolicyLocked(fromMsg(*msg));
   } catch (const std::exception& error) {
+    ++rejected_policies_;
+    last_rejection_ = std::string("policy message: ") + error.what();
     if (!controller_) policy_error_ = std::string("policy message rejected: ") + error.what();
     ROS_ERROR_STREAM_NAMED("controller", "controller: policy message version "
                                              << msg->version << " rejected: " << error.what()
@@ -231,6 +272,8 @@ bool PolicyRos::computeControl() {
 }
 
 void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++joint_states_;
   if (!controller_) {
     // Repeated (throttled) so that the reason reaches whoever starts listening later.
     if (policy_error_.empty()) {
@@ -247,6 +290,8 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
     observationFromJointState(*msg, c.task, c.contents.joint_names, settings_.ignore_extra_joints,
                               &c.joint_state_binding, &c.observation);
   } catch (const std::exception& error) {
+    ++rejected_joint_states_;
+    last_rejection_ = std::string("joint state: ") + error.what();
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
                                     "controller: joint state rejected: " << error.what());
     return;
@@ -273,14 +318,17 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
   }
   last_command_stamp_ = stamp;
   if (!computeControl()) {
+    ++non_finite_actions_;
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
                                     "controller: the policy's action is not finite; no command");
     return;
   }
+  ++commands_;
   publishControl(controller_->control);
 }
 
 void PolicyRos::onWatchdog(const ros::TimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (!controller_) return;
   const double age = (ros::Time::now() - last_good_state_).toSec();
   if (have_good_state_ && age <= settings_.watchdog_timeout) return;
@@ -293,15 +341,65 @@ void PolicyRos::onWatchdog(const ros::TimerEvent&) {
   }
   next_command_ = 0.0;
   controller_->control.setZero();
+  ++zero_commands_;
   publishControl(controller_->control);
 }
 
 void PolicyRos::publishControl(const Eigen::Ref<const Eigen::VectorXd>& control) {
-  command_.data.resize(static_cast<std::size_t>(control.size()));
+  // A new message each time, published by pointer: a subscriber in this process gets
+  // this object (no serialisation), and may keep it.
+  auto command = boost::make_shared<std_msgs::Float64MultiArray>();
+  command->layout = command_layout_;
+  command->data.resize(static_cast<std::size_t>(control.size()));
   for (Eigen::Index a = 0; a < control.size(); ++a) {
-    command_.data[static_cast<std::size_t>(a)] = controller_->command_scale(a) * control(a);
+    command->data[static_cast<std::size_t>(a)] = controller_->command_scale(a) * control(a);
   }
-  command_publisher_.publish(command_);
+  command_publisher_.publish(command);
+}
+
+void PolicyRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  using diagnostic_msgs::DiagnosticStatus;
+  const ros::WallTime now = ros::WallTime::now();
+  const double window = (now - reported_at_).toSec();
+  const double achieved =
+      window > 0.0 ? static_cast<double>(commands_ - reported_commands_) / window : 0.0;
+  reported_commands_ = commands_;
+  reported_at_ = now;
+  const double age = have_good_state_ ? (ros::Time::now() - last_good_state_).toSec() : -1.0;
+  std::string watchdog = "ok";
+  if (!have_good_state_) {
+    watchdog = "waiting for joint states";
+  } else if (stale_) {
+    watchdog = "tripped: zero effort";
+  }
+  if (!controller_) {
+    status.summary(DiagnosticStatus::ERROR, "no policy: " + (policy_error_.empty()
+                                                                 ? std::string("waiting for one")
+                                                                 : policy_error_));
+  } else if (!have_good_state_) {
+    status.summary(DiagnosticStatus::WARN, "waiting for joint states; commanding zero effort");
+  } else if (stale_) {
+    status.summaryf(DiagnosticStatus::ERROR,
+                    "watchdog: no good joint state for %.3f s (watchdog_timeout %.3f s); "
+                    "commanding zero effort",
+                    age, settings_.watchdog_timeout);
+  } else {
+    status.summaryf(DiagnosticStatus::OK, "controlling at %.1f Hz", achieved);
+  }
+  status.add("policy version", controller_ ? controller_->contents.policy_version : 0U);
+  status.add("task", controller_ ? controller_->contents.task : std::string());
+  status.add("target rate", controller_ ? 1.0 / controller_->period : 0.0);
+  status.add("achieved rate", achieved);
+  status.add("watchdog", watchdog);
+  status.add("seconds since good joint state", age);
+  status.add("joint states received", joint_states_);
+  status.add("rejected joint states", rejected_joint_states_);
+  status.add("commands published", commands_);
+  status.add("zero-effort commands", zero_commands_);
+  status.add("non-finite actions", non_finite_actions_);
+  status.add("rejected policies", rejected_policies_);
+  status.add("last rejection", last_rejection_);
 }
 
 }  // namespace trpo_ros

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <boost/make_shared.hpp>
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <mujoco/mujoco.h>
 #include <ros/callback_queue.h>
 #include <rosgraph_msgs/Clock.h>
@@ -31,6 +33,11 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   parseCommandUnits(s.command_units);
   p.read("visual_frame_prefix", &s.visual_frame_prefix);
   p.read("body_tf_rate", &s.body_tf_rate);
+  p.read("diagnostic_period", &s.diagnostic_period);
+  if (!std::isfinite(s.diagnostic_period) || s.diagnostic_period <= 0.0) {
+    throw std::invalid_argument("~diagnostic_period must be > 0 s, got " +
+                                std::to_string(s.diagnostic_period));
+  }
   if (!std::isfinite(s.realtime_factor) || s.realtime_factor < 0.0) {
     throw std::invalid_argument("~realtime_factor must be >= 0 (0: as fast as possible), got " +
                                 std::to_string(s.realtime_factor));
@@ -49,7 +56,11 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
 }
 
 SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
-    : settings_(readSettings(private_node)) {
+    : settings_(readSettings(private_node)),
+      queue_(dynamic_cast<ros::CallbackQueue*>(node.getCallbackQueue())) {
+  if (queue_ == nullptr) {
+    throw std::invalid_argument("SimulatorRos needs node handles with a ros::CallbackQueue");
+  }
   EnvironmentSettings environment;
   environment.task = settings_.task;
   environment.task_file = settings_.task_file;
@@ -100,30 +111,40 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
     visual_publisher_ = private_node.advertise<visualization_msgs::MarkerArray>("visual", 1, true);
     visual_publisher_.publish(geomMarkers(environment_->model(), settings_.visual_frame_prefix));
   }
+
+  updater_ = std::make_unique<diagnostic_updater::Updater>(node, private_node,
+                                                           private_node.getNamespace());
+  updater_->setHardwareID("none");
+  updater_->add("simulation", this, &SimulatorRos::diagnose);
+  reported_at_ = ros::WallTime::now();
+  diagnostics_timer_ = node.createWallTimer(
+      ros::WallDuration(settings_.diagnostic_period),
+      [this](const ros::WallTimerEvent&) { updater_->force_update(); });
   publishJointStates();
 }
 
+void SimulatorRos::serve(ros::WallDuration timeout) { queue_->callAvailable(timeout); }
+
 void SimulatorRos::spin() {
-  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   const bool as_fast_as_possible = settings_.realtime_factor == 0.0;
   const ros::WallDuration period(as_fast_as_possible
                                      ? 0.0
                                      : environment_->dt() / settings_.realtime_factor);
-  if (settings_.wait_for_command) waitForController(queue);
+  if (settings_.wait_for_command) waitForController();
   ros::WallTime next = ros::WallTime::now();
-  while (ros::ok()) {
+  while (running()) {
     if (paused_ || episode_over_) {
-      queue->callAvailable(ros::WallDuration(0.05));
+      serve(ros::WallDuration(0.05));
       next = ros::WallTime::now();
       continue;
     }
     if (as_fast_as_possible) {
-      queue->callAvailable();
+      serve(ros::WallDuration(0.0));
     } else {
       // Serve callbacks (commands, services) until this step is due.
-      for (ros::WallTime now = ros::WallTime::now(); now < next && ros::ok();
+      for (ros::WallTime now = ros::WallTime::now(); now < next && running();
            now = ros::WallTime::now()) {
-        queue->callAvailable(next - now);
+        serve(next - now);
       }
       next += period;
       // After a stall (a long service call, a loaded machine) continue from now rather
@@ -131,34 +152,38 @@ void SimulatorRos::spin() {
       const ros::WallTime now = ros::WallTime::now();
       if (now - next > period * 5.0) next = now + period;
     }
-    if (awaiting_command_) waitForCommand(queue);
-    if (!paused_ && !episode_over_ && ros::ok()) step();
+    if (awaiting_command_) waitForCommand();
+    if (!paused_ && !episode_over_ && running()) step();
   }
 }
 
-void SimulatorRos::waitForController(ros::CallbackQueue* queue) {
+void SimulatorRos::waitForController() {
   ROS_INFO_STREAM_NAMED("simulator", "simulator: lockstep: waiting for a first command on "
                                          << command_subscriber_.getTopic());
-  while (ros::ok() && commands_ == 0) {
+  while (running() && commands_ == 0) {
     // The state published at construction found no controller yet: offer it again.
     publishJointStates();
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(0.1);
-    for (ros::WallTime now = ros::WallTime::now(); now < until && commands_ == 0 && ros::ok();
+    for (ros::WallTime now = ros::WallTime::now(); now < until && commands_ == 0 && running();
          now = ros::WallTime::now()) {
-      queue->callAvailable(until - now);
+      serve(until - now);
     }
   }
   awaiting_command_ = false;
   ROS_INFO_STREAM_NAMED("simulator", "simulator: controller connected, stepping");
 }
 
-void SimulatorRos::waitForCommand(ros::CallbackQueue* queue) {
+void SimulatorRos::waitForCommand() {
+  const ros::WallTime start = ros::WallTime::now();
   const ros::WallTime deadline = published_at_ + ros::WallDuration(settings_.command_timeout);
-  for (ros::WallTime now = ros::WallTime::now(); awaiting_command_ && now < deadline && ros::ok();
+  for (ros::WallTime now = start; awaiting_command_ && now < deadline && running();
        now = ros::WallTime::now()) {
-    queue->callAvailable(deadline - now);
+    serve(deadline - now);
   }
+  ++lockstep_waits_;
+  lockstep_wait_seconds_ += (ros::WallTime::now() - start).toSec();
   if (awaiting_command_) {
+    ++lockstep_timeouts_;
     ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "simulator",
                                    "simulator: no command " << settings_.command_timeout
                                        << " s after the joint state; stepping with the held one");
@@ -168,6 +193,7 @@ void SimulatorRos::waitForCommand(ros::CallbackQueue* queue) {
 
 void SimulatorRos::step() {
   const StepResult result = environment_->stepControl(command_);
+  ++steps_;
   clock_ += environment_->dt();
   episode_return_ += result.reward;
   if (settings_.publish_clock) {
@@ -216,7 +242,9 @@ void SimulatorRos::publishJointStates() {
   }
   joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
   ++joint_state_.header.seq;
-  joint_state_publisher_.publish(joint_state_);
+  // A new message each time, published by pointer: a subscriber in this process gets
+  // this object (no serialisation), and may keep it.
+  joint_state_publisher_.publish(boost::make_shared<sensor_msgs::JointState>(joint_state_));
   publishBodyTransforms(joint_state_.header.stamp);
   // Lockstep: the next step waits for the command that answers this state, if anyone
   // listens and commands.
@@ -242,6 +270,7 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
   try {
     commandFromMsg(*msg, environment_->actuatorNames(), &command_);
   } catch (const std::exception& error) {
+    ++rejected_commands_;
     // One throttle per kind of problem: a second kind is reported at once.
     if (msg->data.size() != environment_->actuatorNames().size()) {
       ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator", "command rejected: "
@@ -292,7 +321,7 @@ bool SimulatorRos::onStep(Step::Request& request, Step::Response& response) {
     return false;
   }
   try {
-    for (std::uint32_t i = 0; i < request.steps && ros::ok(); ++i) step();
+    for (std::uint32_t i = 0; i < request.steps && running(); ++i) step();
     response.state = toMsg(environment_->snapshot());
   } catch (const std::exception& error) {
     ROS_ERROR_STREAM_NAMED("simulator", "simulator: ~step failed: " << error.what());
@@ -327,6 +356,53 @@ bool SimulatorRos::onSetState(SetState::Request& request, SetState::Response& re
   response.success = true;
   response.message = "state set";
   return true;
+}
+
+void SimulatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  using diagnostic_msgs::DiagnosticStatus;
+  const ros::WallTime now = ros::WallTime::now();
+  const double wall = (now - reported_at_).toSec();
+  const double achieved = wall > 0.0 ? (clock_ - reported_clock_) / wall : 0.0;
+  const double steps_per_second =
+      wall > 0.0 ? static_cast<double>(steps_ - reported_steps_) / wall : 0.0;
+  const std::uint64_t waits = lockstep_waits_ - reported_waits_;
+  const std::uint64_t timeouts = lockstep_timeouts_ - reported_timeouts_;
+  const double mean_wait =
+      waits > 0 ? (lockstep_wait_seconds_ - reported_wait_seconds_) / waits : 0.0;
+  reported_at_ = now;
+  reported_clock_ = clock_;
+  reported_steps_ = steps_;
+  reported_waits_ = lockstep_waits_;
+  reported_timeouts_ = lockstep_timeouts_;
+  reported_wait_seconds_ = lockstep_wait_seconds_;
+
+  const char* state = paused_ ? "paused" : episode_over_ ? "episode over" : "running";
+  const double target = settings_.realtime_factor;
+  if (timeouts > 0) {
+    status.summaryf(DiagnosticStatus::WARN,
+                    "lockstep: %lu of %lu steps stepped without a command after %.3f s "
+                    "(~command_timeout)",
+                    static_cast<unsigned long>(timeouts), static_cast<unsigned long>(waits),
+                    settings_.command_timeout);
+  } else if (!paused_ && !episode_over_ && target > 0.0 && achieved < 0.9 * target) {
+    status.summaryf(DiagnosticStatus::WARN, "real-time factor %.3f, below the target %.3f",
+                    achieved, target);
+  } else {
+    status.summaryf(DiagnosticStatus::OK, "%s at real-time factor %.3f", state, achieved);
+  }
+  status.add("task", settings_.task);
+  status.add("state", std::string(state));
+  status.add("target real-time factor", target);
+  status.add("achieved real-time factor", achieved);
+  status.add("steps per second", steps_per_second);
+  status.add("steps", steps_);
+  status.add("episodes", episodes_);
+  status.add("commands received", commands_);
+  status.add("rejected commands", rejected_commands_);
+  status.add("lockstep", settings_.wait_for_command);
+  status.add("lockstep waits", lockstep_waits_);
+  status.add("lockstep timeouts", lockstep_timeouts_);
+  status.add("lockstep wait seconds", mean_wait);
 }
 
 }  // namespace trpo_ros

@@ -48,9 +48,14 @@
 /// mean_return of an iteration without a completed episode is "nan".
 ///
 /// Services: `~update` (trpo_ros/Update: run N iterations now), `~save_policy`
-/// (trpo_ros/SavePolicy: write the current policy file anywhere). With ~auto the node
-/// trains until ~iterations are done, then shuts down (train.launch marks it required,
-/// so the launch ends with it).
+/// (trpo_ros/SavePolicy: write the current policy file anywhere). Action: `~train`
+/// (trpo_ros/Train, train_action_server.h: N iterations with per-iteration feedback,
+/// cancellable between iterations). Diagnostics on /diagnostics (learner_diagnostics.h).
+/// With ~auto the node trains until ~iterations are done, then shuts down (train.launch
+/// marks it required, so the launch ends with it). An auto training whose iterations
+/// keep failing (no workers: each attempt waits ~timeout; rejected batches) stops after
+/// ~max_failed_iterations consecutive failures with an error naming the last cause, and
+/// the node exits with status 1.
 ///
 /// Resume: when <output>/checkpoint.bin exists at start, the trainer is restored from it
 /// (bit-identical policy, value function, normaliser and counters), progress.csv is cut
@@ -65,6 +70,7 @@
 /// Threads: services and the auto-training thread never block the trajectory
 /// subscriber, which has its own callback queue and spinner.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -88,6 +94,8 @@
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/ros/batch_conversions.h"
+#include "trpo_ros/ros/learner_diagnostics.h"
+#include "trpo_ros/ros/train_action_server.h"
 #include "trpo_ros/sim/training_parameters.h"
 
 namespace trpo_ros {
@@ -114,6 +122,10 @@ struct LearnerSettings : TrainingParameters {
   int workers = 0;
   bool resume = false;               ///< ~resume: resume a checkpoint made with other settings
   int max_request_steps = 50000;     ///< ~max_request_steps: most steps asked of one worker at once
+  /// ~max_failed_iterations: with ~auto, consecutive failed iterations after which the
+  /// learner stops (error, exit status 1) instead of trying again; with the default
+  /// ~timeout of 60 s a graph without workers gives up after about 3 minutes.
+  int max_failed_iterations = 3;
 };
 
 /// The learner node.
@@ -135,6 +147,10 @@ class LearnerRos {
   /// nothing (commitIteration). Serialised with other calls.
   /// @return false with *error set if it failed; nothing changed then.
   bool runIteration(TrainingStats* stats, std::string* error);
+
+  /// True once auto training gave up after ~max_failed_iterations failures (the node
+  /// should exit with a failure status).
+  bool failed() const { return gave_up_; }
 
  private:
   static LearnerSettings readSettings(const ros::NodeHandle& private_node);
@@ -178,6 +194,8 @@ class LearnerRos {
   bool update(const Update::Request& request, Update::Response& response);
   bool onSavePolicy(SavePolicy::Request& request, SavePolicy::Response& response);
   void autoTrain();
+  /// runIteration, counted for diagnostics and ~max_failed_iterations.
+  bool iterate(TrainingStats* stats, std::string* error);
 
   LearnerSettings settings_;
   BatchShape shape_;
@@ -227,6 +245,9 @@ class LearnerRos {
 
   std::thread auto_thread_;
   bool stopping_ = false;
+  std::mutex failures_mutex_;
+  int consecutive_failures_ = 0;  ///< failed iterations since the last success (failures_mutex_)
+  std::atomic<bool> gave_up_{false};
 
   ros::CallbackQueue trajectory_queue_;
   std::unique_ptr<ros::AsyncSpinner> trajectory_spinner_;
@@ -236,6 +257,8 @@ class LearnerRos {
   ros::Subscriber trajectory_subscriber_;
   ros::ServiceServer update_service_;
   ros::ServiceServer save_policy_service_;
+  std::unique_ptr<LearnerDiagnostics> diagnostics_;
+  std::unique_ptr<TrainActionServer> train_action_;
 };
 
 }  // namespace trpo_ros

@@ -30,11 +30,34 @@
 /// position/velocity arrays not matching the names, a non-finite position or velocity.
 /// Watchdog: while no good joint state arrived for `~watchdog_timeout` seconds (or none
 /// yet), zero effort is commanded at the control rate.
+///
+/// Threads: with `~inline_joint_states` (default) each joint state is handled in the
+/// thread that delivers it (roscpp's network thread for a TCP publisher; in a nodelet
+/// manager, the publishing driver's own thread, zero-copy), not queued for the spinner:
+/// the queue costs a thread wake-up per state, which is most of the latency tail on a
+/// loaded machine (`./trpo bench controller` measures both). Policy messages, the
+/// watchdog timer and diagnostics run on the node's callback queue; a mutex serialises
+/// them with the joint-state handler. Commands are published as shared pointers, so a
+/// subscriber in the same process (a nodelet) receives the message object itself.
+///
+/// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period s, default
+/// 1): status "controller: controller" (the node or nodelet name, without its leading slash,
+/// then the task) with the keys policy version, task, target rate
+/// (Hz), achieved rate (Hz: commands answering joint states per second since the last
+/// report), watchdog (ok / waiting for joint states / tripped), seconds since good joint
+/// state, joint states received, rejected joint states, commands published, zero-effort
+/// commands, non-finite actions, rejected policies, last rejection. Level: ERROR without
+/// a policy or once the watchdog tripped after joint states had arrived (zero effort),
+/// WARN while waiting for a first joint state, OK while controlling.
 
+#include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/callback_queue_interface.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
@@ -62,13 +85,26 @@ struct PolicyNodeSettings {
   /// every thread of the node (needs CAP_SYS_NICE; a failure is logged, not fatal), so
   /// joint-state handling is not queued behind other work on a loaded machine.
   int realtime_priority = 0;
+  /// ~inline_joint_states: handle a joint state in the thread that delivers it (no
+  /// queue, no thread wake-up); false: queue it for the node's spinner.
+  bool inline_joint_states = true;
+  double diagnostic_period = 1.0;  ///< ~diagnostic_period (wall s): /diagnostics interval
+};
+
+/// A callback queue that runs each callback at once in the thread that adds it. Given
+/// to a subscriber, its callback runs in the thread delivering the message: roscpp's
+/// network thread, or the publisher's thread for a publisher in the same process.
+class InlineCallbackQueue : public ros::CallbackQueueInterface {
+ public:
+  void addCallback(const ros::CallbackInterfacePtr& callback, uint64_t owner_id) override;
+  void removeByID(uint64_t owner_id) override {}
 };
 
 /// Sets SCHED_FIFO `priority` (1..99) on every thread of this process (threads created
 /// later inherit it). @return an empty string, or what failed.
 std::string setRealtimePriority(int priority);
 
-/// The policy node. Single-threaded (ros::spin).
+/// The policy node (policy_node, or the trpo_ros/PolicyNodelet nodelet).
 class PolicyRos {
  public:
   /// Reads the settings and loads ~policy.
@@ -81,9 +117,15 @@ class PolicyRos {
   /// running policy is kept then.
   void setPolicy(const PolicyFileContents& contents);
 
-  bool hasPolicy() const { return static_cast<bool>(controller_); }
+  bool hasPolicy() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<bool>(controller_);
+  }
   /// Control period of the running policy (s); 0 without a policy.
-  double controlPeriod() const { return controller_ ? controller_->period : 0.0; }
+  double controlPeriod() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return controller_ ? controller_->period : 0.0;
+  }
 
  private:
   /// Everything derived from one policy.
@@ -105,6 +147,9 @@ class PolicyRos {
   void onJointState(const sensor_msgs::JointState::ConstPtr& msg);
   void onPolicy(const PolicyParams::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  /// setPolicy with mutex_ held.
+  void setPolicyLocked(const PolicyFileContents& contents);
 
   /// controller_->control: the clamped control of the mean action at the observation.
   /// @return false if it is not finite.
@@ -120,8 +165,25 @@ class PolicyRos {
   bool stale_ = true;          ///< watchdog state, for logging transitions once
   std::string policy_error_;   ///< why there is no policy (repeated while joint states arrive)
 
-  std_msgs::Float64MultiArray command_;  ///< reused message
+  // Counters for diagnostics, since start.
+  std::uint64_t joint_states_ = 0;
+  std::uint64_t rejected_joint_states_ = 0;
+  std::uint64_t commands_ = 0;          ///< commands answering a joint state
+  std::uint64_t zero_commands_ = 0;     ///< watchdog zero-effort commands
+  std::uint64_t non_finite_actions_ = 0;
+  std::uint64_t rejected_policies_ = 0;
+  std::string last_rejection_;
+  std::uint64_t reported_commands_ = 0;  ///< commands_ at the last diagnostics report
+  ros::WallTime reported_at_;
+
+  /// Guards everything above and controller_: joint states may be handled in another
+  /// thread than the node's queue (~inline_joint_states).
+  mutable std::mutex mutex_;
+  InlineCallbackQueue inline_queue_;
   ros::NodeHandle node_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diagnostics_timer_;
+  std_msgs::MultiArrayLayout command_layout_;  ///< names the running policy's actuators
   ros::Publisher command_publisher_;
   ros::Subscriber joint_state_subscriber_;
   ros::Subscriber policy_subscriber_;

@@ -35,13 +35,30 @@
 /// the node publishes /clock: the simulated seconds since the node started, summed over
 /// episodes, so it never jumps back on a reset or set_state; joint states are stamped
 /// with it. Without it they are stamped with the wall clock.
+///
+/// Threads: spin() serves the callback queue of the node handles it was given (the
+/// global queue in simulator_node; a queue of its own in the trpo_ros/SimulatorNodelet
+/// nodelet, whose thread runs spin()). Joint states are published as shared pointers, so
+/// a controller in the same process (a nodelet) receives the message object itself.
+///
+/// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period wall s,
+/// default 1): status "simulator: simulation" (node name) with the keys task, state (running /
+/// paused / episode over), target real-time factor (0: as fast as possible), achieved
+/// real-time factor (simulated seconds per wall second since the last report), steps per
+/// second, steps, episodes, commands received, rejected commands, lockstep, lockstep
+/// waits (steps that waited for a command), lockstep timeouts (waits that gave up after
+/// ~command_timeout), lockstep wait seconds (mean wait since the last report).
+/// Level: WARN when the achieved factor was below 90% of a non-zero target over a
+/// report interval while running, or a lockstep wait timed out in it; else OK.
 
+#include <atomic>
 #include <memory>
 #include <string>
 
 #include <vector>
 
 #include <geometry_msgs/TransformStamped.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -85,18 +102,22 @@ struct SimulatorSettings {
   /// ~body_tf_rate (wall Hz): body poses on TF at most this often; 0 = never (and no
   /// markers). Limited because an as-fast-as-possible run steps thousands of times a second.
   double body_tf_rate = 30.0;
+  double diagnostic_period = 1.0;  ///< ~diagnostic_period (wall s): /diagnostics interval
 };
 
 /// The simulator node. Single-threaded: spin() serves callbacks between steps.
 class SimulatorRos {
  public:
-  /// Reads the settings, loads the task's model and resets it.
+  /// Reads the settings, loads the task's model and resets it. `node`'s callback queue
+  /// (the global one unless set) must be a ros::CallbackQueue: spin() serves it.
   /// @throws std::invalid_argument or ModelError (environment.h) on bad settings.
   SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node);
 
-  /// Steps at the real-time factor until ros::ok() is false, serving callbacks in
-  /// between (the command is read before every step).
+  /// Steps at the real-time factor until ros::ok() is false or stop() was called,
+  /// serving the node's callback queue in between (the command is read before every step).
   void spin();
+  /// Makes spin() return (from another thread) after its current step.
+  void stop() { stop_requested_ = true; }
 
   const SimulatorSettings& settings() const { return settings_; }
 
@@ -110,9 +131,15 @@ class SimulatorRos {
   /// Body poses on TF, unless one was sent less than 1 / body_tf_rate wall seconds ago.
   void publishBodyTransforms(const ros::Time& stamp);
   /// Serves callbacks until a command arrives or command_timeout after the last publish.
-  void waitForCommand(ros::CallbackQueue* queue);
+  void waitForCommand();
   /// Serves callbacks, re-publishing the joint states, until a first command arrives.
-  void waitForController(ros::CallbackQueue* queue);
+  void waitForController();
+  /// Serves callbacks of the node's queue for up to `timeout`.
+  void serve(ros::WallDuration timeout);
+
+  /// ros::ok() and no stop() yet.
+  bool running() const { return ros::ok() && !stop_requested_; }
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   void onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg);
   bool onReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
@@ -133,12 +160,27 @@ class SimulatorRos {
   std::uint64_t commands_ = 0;     ///< good commands received
   bool awaiting_command_ = false;  ///< wait_for_command: no command since the last publish
   ros::WallTime published_at_;     ///< wall time of the last joint-state publish
+  std::atomic<bool> stop_requested_{false};
 
-  sensor_msgs::JointState joint_state_;  ///< reused message
+  sensor_msgs::JointState joint_state_;  ///< the state to publish (copied into each message)
   std::vector<geometry_msgs::TransformStamped> body_transforms_;  ///< reused, one per body
   ros::WallTime body_tf_sent_;           ///< wall time of the last body TF
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Publisher visual_publisher_;
+  // Counters for diagnostics, since start, and their values at the last report.
+  std::uint64_t steps_ = 0;
+  std::uint64_t rejected_commands_ = 0;
+  std::uint64_t lockstep_waits_ = 0;
+  std::uint64_t lockstep_timeouts_ = 0;
+  double lockstep_wait_seconds_ = 0.0;
+  std::uint64_t reported_steps_ = 0;
+  std::uint64_t reported_waits_ = 0;
+  std::uint64_t reported_timeouts_ = 0;
+  double reported_wait_seconds_ = 0.0;
+  double reported_clock_ = 0.0;
+  ros::WallTime reported_at_;
+
+  ros::CallbackQueue* queue_;            ///< the node handles' callback queue
   ros::Publisher joint_state_publisher_;
   ros::Publisher episode_return_publisher_;
   ros::Publisher clock_publisher_;
@@ -148,6 +190,8 @@ class SimulatorRos {
   ros::ServiceServer step_service_;
   ros::ServiceServer get_state_service_;
   ros::ServiceServer set_state_service_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::WallTimer diagnostics_timer_;
 };
 
 }  // namespace trpo_ros
