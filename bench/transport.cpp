@@ -44,6 +44,7 @@
 #include <trpo_ros/SampleRequest.h>
 #include <trpo_ros/TrajectoryBatch.h>
 
+#include "ros_harness.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/ros/batch_conversions.h"
 #include "trpo_ros/ros/policy_conversions.h"
@@ -51,12 +52,13 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr int kWorkers = 2;
+using bench::besideMe;
+using bench::Clock;
+using bench::fail;
+using bench::loadAverage;
+using bench::secondsSince;
 
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+constexpr int kWorkers = 2;
 
 // CPU seconds (user + system) of this process, all threads.
 double ownCpuSeconds() {
@@ -81,14 +83,6 @@ double processCpuSeconds(pid_t pid) {
   return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
 }
 
-// The 1-minute load average, to read the wall-clock rates against.
-std::string loadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string first;
-  in >> first;
-  return first.empty() ? "unknown" : first;
-}
-
 // Environment steps, wall seconds and CPU seconds of one measurement.
 struct Rate {
   double steps = 0.0, wall = 0.0, cpu = 0.0;
@@ -96,74 +90,12 @@ struct Rate {
   double perCpuSecond() const { return steps / cpu; }
 };
 
-[[noreturn]] void fail(const std::string& problem) {
-  std::fprintf(stderr, "bench transport: %s\n", problem.c_str());
-  std::exit(1);
-}
-
 [[noreturn]] void usage(const std::string& problem) {
   std::fprintf(stderr,
                "bench transport: %s\nusage: ./trpo bench transport [--task T] [--steps N] "
                "[--rounds R] [--repeats K]\n",
                problem.c_str());
   std::exit(2);
-}
-
-int freeLoopbackPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t length = sizeof(address);
-  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
-    fail("no free loopback port");
-  }
-  const int port = ntohs(address.sin_port);
-  ::close(fd);
-  return port;
-}
-
-// Child processes the bench started, stopped (SIGINT, then SIGKILL) when it ends.
-class Children {
- public:
-  ~Children() {
-    for (pid_t pid : pids_) ::kill(pid, SIGINT);
-    for (pid_t pid : pids_) {
-      for (int i = 0; i < 50 && ::waitpid(pid, nullptr, WNOHANG) == 0; ++i) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-      if (::kill(pid, 0) == 0) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, nullptr, 0);
-      }
-    }
-  }
-  void start(const std::vector<std::string>& command) {
-    const pid_t pid = ::fork();
-    if (pid < 0) fail("fork failed");
-    if (pid == 0) {
-      std::vector<char*> argv;
-      for (const std::string& arg : command) argv.push_back(const_cast<char*>(arg.c_str()));
-      argv.push_back(nullptr);
-      if (std::freopen("/dev/null", "w", stdout) == nullptr) ::_exit(126);
-      ::execvp(argv[0], argv.data());
-      ::_exit(127);
-    }
-    pids_.push_back(pid);
-  }
-  const std::vector<pid_t>& pids() const { return pids_; }
-
- private:
-  std::vector<pid_t> pids_;
-};
-
-std::string besideMe(const std::string& name) {
-  char path[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
-  if (n <= 0) fail("cannot find my own executable");
-  const std::string self(path, static_cast<std::size_t>(n));
-  return self.substr(0, self.rfind('/')) + "/" + name;
 }
 
 // The learner's side of the protocol: policy, requests, batches.
@@ -329,23 +261,15 @@ int main(int argc, char** argv) {
   }
 
   // Our own master on a free loopback port, and the two rollout nodes.
-  const std::string port = std::to_string(freeLoopbackPort());
-  ::setenv("ROS_MASTER_URI", ("http://localhost:" + port).c_str(), 1);
-  if (std::getenv("ROS_IP") == nullptr) ::setenv("ROS_HOSTNAME", "localhost", 1);
-  Children children;
-  children.start({"rosmaster", "--core", "-p", port});
-  ros::init(argc, argv, "bench_transport", ros::init_options::NoSigintHandler);
-  const Clock::time_point waiting = Clock::now();
-  while (!ros::master::check()) {
-    if (secondsSince(waiting) > 30.0) fail("the ROS master did not start");
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  bench::Children children;
+  bench::startMaster(&children, bench::usePrivateMasterPort(), argc, argv, "bench_transport");
+  std::vector<pid_t> workers;
   for (int w = 0; w < kWorkers; ++w) {
-    children.start({besideMe("rollout_node"), "__name:=rollout_" + std::to_string(w),
-                    "_task:=" + task, std::string("_task_directory:=") + TRPO_SOURCE_DIR "/config/tasks",
-                    "_worker_id:=" + std::to_string(w), "_seed:=1"});
+    workers.push_back(children.start(
+        {besideMe("rollout_node"), "__name:=rollout_" + std::to_string(w), "_task:=" + task,
+         std::string("_task_directory:=") + TRPO_SOURCE_DIR "/config/tasks",
+         "_worker_id:=" + std::to_string(w), "_seed:=1"}));
   }
-  const std::vector<pid_t> workers(children.pids().begin() + 1, children.pids().end());
   Learner learner(policy, steps);
   learner.waitForWorkers(30.0);
   learner.run(1, 120.0, workers);  // warm-up: connections, first-touch of the batch buffers
