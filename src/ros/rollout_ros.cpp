@@ -24,6 +24,16 @@ std::unique_ptr<Environment> makeEnvironment(const RolloutSettings& s, std::uint
   return std::make_unique<Environment>(environment);
 }
 
+// Environment steps a request costs to sample: a single-path batch, or the vine's trunks
+// plus one branch of rollout_length steps per Q-value. 64-bit: the fields are 32-bit.
+std::uint64_t requestedSteps(const SampleRequest& request) {
+  if (request.mode == "vine") {
+    return std::uint64_t{request.vine_trunks} * request.vine_trunk_length +
+           std::uint64_t{request.vine_q_values} * request.vine_rollout_length;
+  }
+  return request.steps;
+}
+
 }  // namespace
 
 RolloutSettings RolloutRos::readSettings(const ros::NodeHandle& private_node) {
@@ -210,6 +220,16 @@ void RolloutRos::samplingLoop() {
 
 void RolloutRos::sampleBatch(const SampleRequest& request, StochasticPolicy* policy,
                              TrajectoryBatch* msg) {
+  // A rogue or mistyped request (4e9 steps) would hold the worker for hours or exhaust
+  // its memory; the same bound as ~rollout_from_state refuses it up front.
+  const std::uint64_t steps = requestedSteps(request);
+  if (steps > static_cast<std::uint64_t>(settings_.max_rollout_steps)) {
+    throw std::invalid_argument(
+        request.mode + " request of " + std::to_string(steps) +
+        (request.mode == "vine" ? " steps (trunks x trunk_length + q_values x rollout_length)"
+                                : " steps") +
+        " exceeds ~max_rollout_steps " + std::to_string(settings_.max_rollout_steps));
+  }
   ExperienceBatch batch;
   batch.policy_version = request.policy_version;
   // One sampler for the node's life: its environment, its noise streams and the episode

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 
 #include <trpo_ros/PolicyParams.h>
 #include <trpo_ros/SampleRequest.h>
@@ -84,6 +85,66 @@ TEST(RolloutRequests, ACopyGetsTheSameBatchAndANewPolicyANewOne) {
       [&] { return !batches.empty() && batches.back().request_id == 2U; }, 10.0));
   EXPECT_NE(batches.back().observations, first.observations);
   for (const TrajectoryBatch& batch : batches) EXPECT_EQ(batch.policy_version, 7U);
+}
+
+TEST(RolloutRequests, ARequestTooLargeIsRefusedByNameAndTheNextIsAnswered) {
+  ros::NodeHandle node;
+  std::vector<TrajectoryBatch> batches;
+  std::vector<std::string> errors;  // the rollout node's ERROR lines on /rosout
+  ros::Subscriber trajectories = node.subscribe<TrajectoryBatch>(
+      "/trajectories", 100, [&](const TrajectoryBatch::ConstPtr& msg) { batches.push_back(*msg); });
+  ros::Subscriber log = node.subscribe<rosgraph_msgs::Log>(
+      "/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& msg) {
+        if (msg->level == rosgraph_msgs::Log::ERROR && msg->name == "/rollout_0") {
+          errors.push_back(msg->msg);
+        }
+      });
+  ros::Publisher policies = node.advertise<PolicyParams>("/policy", 1, true);
+  ros::Publisher requests = node.advertise<SampleRequest>("/learner/sample_request", 1, true);
+  PolicyFileContents policy = test::balancingCartpolePolicy();
+  policy.policy_version = 8;  // not the version the other test's answers were cached under
+  policies.publish(toMsg(policy));
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return policies.getNumSubscribers() > 0 && requests.getNumSubscribers() > 0 &&
+               trajectories.getNumPublishers() > 0 && log.getNumPublishers() >= 2;
+      },
+      20.0));
+
+  // 50M single-path steps: cart-pole would sample for a minute and hold gigabytes.
+  SampleRequest huge = singlePath(8, 1);
+  huge.steps = 50000000;
+  requests.publish(huge);
+  ASSERT_TRUE(test::spinUntil([&] { return !errors.empty(); }, 10.0));
+  EXPECT_NE(errors.back().find("single_path request of 50000000 steps exceeds ~max_rollout_steps "
+                               "10000000"),
+            std::string::npos)
+      << errors.back();
+
+  // A vine request whose trunks and branches add up past the bound.
+  SampleRequest vine;
+  vine.policy_version = 8;
+  vine.request_id = 2;
+  vine.mode = "vine";
+  vine.vine_trunks = 16;
+  vine.vine_trunk_length = 1000;
+  vine.vine_q_values = 4000000;
+  vine.vine_actions_per_state = 4;
+  vine.vine_rollout_length = 50;
+  vine.vine_gamma = 0.99;
+  requests.publish(vine);
+  ASSERT_TRUE(test::spinUntil([&] { return errors.size() >= 2; }, 10.0));
+  EXPECT_NE(errors.back().find("vine request of 200016000 steps"), std::string::npos)
+      << errors.back();
+
+  // The node is free at once for the next request.
+  requests.publish(singlePath(8, 3));
+  ASSERT_TRUE(test::spinUntil([&] { return !batches.empty(); }, 10.0));
+  for (const TrajectoryBatch& batch : batches) {
+    EXPECT_EQ(batch.policy_version, 8U);
+    EXPECT_EQ(batch.request_id, 3U);
+    EXPECT_EQ(batch.num_steps, 300U);
+  }
 }
 
 }  // namespace

@@ -56,7 +56,8 @@ struct RolloutSettings {
   int seed = 0;                   ///< ~seed: base seed of every noise stream
   int worker_id = 0;              ///< ~worker_id: noise stream of this worker (>= 0, unique per worker)
   double gamma = 0.99;            ///< ~gamma: discount of ~rollout_from_state's branch returns
-  /// ~max_rollout_steps: bound on K x horizon of one ~rollout_from_state call.
+  /// ~max_rollout_steps: most environment steps one request may cost: K x horizon of a
+  /// ~rollout_from_state call, or a SampleRequest's batch (vine: trunks and branches).
   int max_rollout_steps = 10000000;
 };
 
