@@ -20,7 +20,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs rosgraph_msgs
-  message_generation actionlib actionlib_msgs diagnostic_updater diagnostic_msgs nodelet pluginlib)
+  nav_msgs message_generation actionlib actionlib_msgs diagnostic_updater diagnostic_msgs nodelet pluginlib)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 # Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev.
@@ -38,7 +38,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES trpo_core trpo_sim trpo_ros_nodes
   CATKIN_DEPENDS roscpp tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs visualization_msgs
-                 rosgraph_msgs message_runtime actionlib actionlib_msgs diagnostic_updater
+                 rosgraph_msgs nav_msgs message_runtime actionlib actionlib_msgs diagnostic_updater
                  diagnostic_msgs nodelet
   DEPENDS EIGEN3
 )

@@ -28,6 +28,8 @@
   <depend>tf2_ros</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
+  <!-- A floating base's state: simulator_node publishes it, policy_node reads it. -->
+  <depend>nav_msgs</depend>
   <!-- trpo_core's public headers include Eigen. -->
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>

@@ -373,6 +373,14 @@ void validatePolicyFileContents(const PolicyFileContents& c, const std::string& 
                   "actuator gear (one per actuator name)");
   checkFinite(d.actuator_gear, context, "actuator gear");
   checkFinite(d.control_period, context, "control period");
+  if (!d.actuator_joints.empty()) {
+    checkSizeEquals(static_cast<long long>(d.actuator_joints.size()),
+                    static_cast<long long>(d.actuator_names.size()), context,
+                    "actuator joints (one per actuator name, or none)");
+  }
+  for (std::size_t i = 0; i < d.actuator_joints.size(); ++i) {
+    checkString(d.actuator_joints[i], context, "actuator joint " + std::to_string(i));
+  }
   if (d.control_period < 0.0) fail(context, "control period is negative");
   checkFinite(c.action_low, context, "action_low");
   checkFinite(c.action_high, context, "action_high");
@@ -387,7 +395,7 @@ void validatePolicyFileContents(const PolicyFileContents& c, const std::string& 
 
 std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c, std::uint32_t version) {
   validatePolicyFileContents(c, "policy file contents");
-  if (version != 1 && version != 2) {
+  if (version < 1 || version > 3) {
     fail("policy file contents", "cannot write format version " + std::to_string(version));
   }
   BinaryWriter w;
@@ -420,6 +428,10 @@ std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c, std::uin
     w.f64Array(d.actuator_gear);
     w.f64(d.control_period);
   }
+  if (version >= 3) {
+    w.u32(static_cast<std::uint32_t>(c.recipe.actuator_joints.size()));
+    for (const std::string& name : c.recipe.actuator_joints) w.string(name);
+  }
   w.crc();
   return w.bytes();
 }
@@ -431,9 +443,9 @@ PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
   r.raw("magic", magic.data(), magic.size());
   if (magic != kMagic) fail(context, "not a trpo_ros policy file (wrong magic bytes)");
   const std::uint32_t version = r.u32("format version");
-  if (version != 1 && version != 2) {
+  if (version < 1 || version > 3) {
     fail(context, "unsupported format version " + std::to_string(version) +
-                      " (this build reads versions 1 and 2)");
+                      " (this build reads versions 1 to 3)");
   }
   PolicyFileContents c;
   c.policy_version = r.u32("policy version");
@@ -488,6 +500,16 @@ PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
     }
     d.actuator_gear = r.f64Array("actuator gear", PolicyFileLimits::kMaxNames);
     d.control_period = r.f64("control period");
+  }
+  if (version >= 3) {
+    const std::uint32_t joints = r.u32("actuator joint count");
+    if (joints > PolicyFileLimits::kMaxNames) {
+      fail(context, std::to_string(joints) + " actuator joints, at most " +
+                        std::to_string(PolicyFileLimits::kMaxNames) + " allowed");
+    }
+    for (std::uint32_t i = 0; i < joints; ++i) {
+      c.recipe.actuator_joints.push_back(r.string("actuator joint", PolicyFileLimits::kMaxString));
+    }
   }
   r.checkCrc();
   r.expectEnd();

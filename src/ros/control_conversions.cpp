@@ -36,6 +36,14 @@ void observationFromJointState(const sensor_msgs::JointState& msg, const Task& t
                                const std::vector<std::string>& known_joints,
                                bool ignore_extra_joints, JointStateBinding* cache,
                                Eigen::VectorXd* observation) {
+  observationFromJointState(msg, task, known_joints, ignore_extra_joints, TaskInputs(), cache,
+                            observation);
+}
+
+void observationFromJointState(const sensor_msgs::JointState& msg, const Task& task,
+                               const std::vector<std::string>& known_joints,
+                               bool ignore_extra_joints, const TaskInputs& base,
+                               JointStateBinding* cache, Eigen::VectorXd* observation) {
   const std::size_t joints = msg.name.size();
   if (msg.position.size() != joints || msg.velocity.size() != joints) {
     throw std::invalid_argument(std::to_string(joints) + " joint names but " +
@@ -54,18 +62,30 @@ void observationFromJointState(const sensor_msgs::JointState& msg, const Task& t
         }
       }
     }
+    for (const ObservationEntry& entry : task.observation) {
+      if (entry.quantity == Quantity::kContactForce) {
+        throw std::invalid_argument("task '" + task.name + "' observes contact forces (" +
+                                    entry.key + "), which a joint state lacks");
+      }
+    }
     JointBinding binding = task.bind(msg.name);
     cache->binding = std::move(binding);
     cache->names = msg.name;
     cache->bound = true;
   }
-  const auto n = static_cast<Eigen::Index>(joints);
   observation->resize(task.observationSize());
-  task.observe(cache->binding, Eigen::Map<const Eigen::VectorXd>(msg.position.data(), n),
-               Eigen::Map<const Eigen::VectorXd>(msg.velocity.data(), n), *observation);
+  TaskInputs inputs = base;
+  inputs.joint_positions = msg.position.data();
+  inputs.joint_velocities = msg.velocity.data();
+  inputs.contact_forces = nullptr;
+  inputs.observation = nullptr;
+  task.observe(cache->binding, inputs, *observation);
   for (Eigen::Index i = 0; i < observation->size(); ++i) {
     if (!std::isfinite((*observation)(i))) {
       const ObservationEntry& entry = task.observation[static_cast<std::size_t>(i)];
+      if (isBaseQuantity(entry.quantity)) {
+        throw std::invalid_argument("base state entry " + entry.key + " is not finite");
+      }
       throw std::invalid_argument(
           std::string(entry.quantity == Quantity::kJointPosition ? "position" : "velocity") +
           " of joint '" + entry.name + "' is not finite");

@@ -246,6 +246,7 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   recipe_.actuator_names = task.actuators;
   recipe_.actuator_gear = environment.actuatorGear();
   recipe_.control_period = environment.dt();
+  recipe_.actuator_joints = environment.actuatorJoints();
   joint_names_ = task.observationJoints();
   action_low_ = environment.controlLow();
   action_high_ = environment.controlHigh();

@@ -15,6 +15,7 @@
 #include <boost/make_shared.hpp>
 #include <diagnostic_msgs/DiagnosticStatus.h>
 
+#include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/environment.h"
@@ -65,6 +66,18 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
   p.read("realtime_priority", &s.realtime_priority);
   p.read("inline_joint_states", &s.inline_joint_states);
   p.read("diagnostic_period", &s.diagnostic_period);
+  p.read("odometry_topic", &s.odometry_topic);
+  p.read("imu_topic", &s.imu_topic);
+  p.read("base_orientation_source", &s.base_orientation_source);
+  parseBaseOrientationSource(s.base_orientation_source);
+  p.read("base_state_max_lag", &s.base_state_max_lag);
+  if (!std::isfinite(s.base_state_max_lag) || s.base_state_max_lag < 0.0) {
+    throw std::invalid_argument("~base_state_max_lag must be >= 0 s (0: half the control period), got " +
+                                std::to_string(s.base_state_max_lag));
+  }
+  if (s.odometry_topic.empty() || s.imu_topic.empty()) {
+    throw std::invalid_argument("~odometry_topic and ~imu_topic must not be empty");
+  }
   if (!std::isfinite(s.diagnostic_period) || s.diagnostic_period <= 0.0) {
     throw std::invalid_argument("~diagnostic_period must be > 0 s, got " +
                                 std::to_string(s.diagnostic_period));
@@ -160,10 +173,10 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
     throw std::invalid_argument("policy is for task '" + contents.task + "', ~task_file '" +
                                 settings_.task_file + "' defines task '" + task.name + "'");
   }
-  if (!task.readsOnlyJoints()) {
-    throw std::invalid_argument("task '" + task.name + "' observes base or contact quantities; "
-                                "this controller reads only sensor_msgs/JointState");
-  }
+  // Which base-state messages the observation reads (none for a fixed-base task);
+  // contact forces are refused here.
+  controller->base_needs =
+      baseStateNeeds(task, parseBaseOrientationSource(settings_.base_orientation_source));
   const PolicyArchitecture& a = contents.architecture;
   const int actions = task.isDiscrete() ? task.numActions() : task.controlSize();
   const std::string expected_distribution = task.isDiscrete() ? "categorical" : "gaussian";
@@ -191,15 +204,40 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   }
   controller->policy = std::make_unique<StochasticPolicy>(makePolicy(contents));
 
-  // The control period (unless ~control_rate is set) and, for efforts, the gears: from a
-  // version-2 file's recipe, else from the task's model.
+  // The control period (unless ~control_rate is set) and, in physical units, the gears
+  // (efforts) or the actuators' joints (position targets): from a policy file's recipe or
+  // the task file, else from the task's model.
   const CommandUnits units = parseCommandUnits(settings_.command_units);
+  const bool position = task.action_mode == ActionMode::kPosition;
+  const bool physical = units == CommandUnits::kEffort;
   controller->command_scale = Eigen::VectorXd::Ones(task.controlSize());
-  const bool recipe_complete = self_contained && recipe.control_period > 0.0 &&
-                               recipe.actuator_gear.size() == task.controlSize();
-  if (recipe_complete) {
-    controller->period = recipe.control_period;
-    if (units == CommandUnits::kEffort) {
+  controller->command_offset = Eigen::VectorXd::Zero(task.controlSize());
+  std::vector<std::string> joints;
+  if (self_contained && recipe.actuator_joints.size() == task.actuators.size()) {
+    joints = recipe.actuator_joints;
+  } else if (task.declared_actuators.size() == task.actuators.size()) {
+    for (const ActuatorDeclaration& a : task.declared_actuators) joints.push_back(a.joint);
+  }
+  const bool have_period =
+      settings_.control_rate > 0.0 || (self_contained && recipe.control_period > 0.0);
+  const bool have_gear = self_contained && recipe.actuator_gear.size() == task.controlSize();
+  if (!have_period || (physical && !position && !have_gear) ||
+      (physical && position && joints.empty())) {
+    EnvironmentSettings environment;
+    environment.task = task.name;
+    environment.task_file = settings_.task_file;
+    environment.task_directory = settings_.task_directory;
+    try {
+      const Environment model(environment);
+      controller->period = model.dt();
+      if (physical && !position) controller->command_scale = commandScale(model.model(), units);
+      joints = model.actuatorJoints();
+    } catch (const ModelError& error) {
+      throw std::invalid_argument(error.what());
+    }
+  } else {
+    if (self_contained && recipe.control_period > 0.0) controller->period = recipe.control_period;
+    if (physical && !position) {
       for (Eigen::Index a = 0; a < recipe.actuator_gear.size(); ++a) {
         if (!std::isfinite(recipe.actuator_gear[a]) || recipe.actuator_gear[a] == 0.0) {
           throw std::invalid_argument("policy file: actuator '" + task.actuators[a] +
@@ -209,17 +247,12 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
       }
       controller->command_scale = recipe.actuator_gear;
     }
-  } else if (settings_.control_rate == 0.0 || units == CommandUnits::kEffort) {
-    EnvironmentSettings environment;
-    environment.task = task.name;
-    environment.task_file = settings_.task_file;
-    environment.task_directory = settings_.task_directory;
-    try {
-      const Environment model(environment);
-      controller->period = model.dt();
-      controller->command_scale = commandScale(model.model(), units);
-    } catch (const ModelError& error) {
-      throw std::invalid_argument(error.what());
+  }
+  if (physical && position) {
+    // JointGroupPositionController: target q* = default + scale x action (m or rad).
+    for (int a = 0; a < task.controlSize(); ++a) {
+      controller->command_offset[a] = task.pd[static_cast<std::size_t>(a)].default_position;
+      controller->command_scale[a] = task.pd[static_cast<std::size_t>(a)].scale;
     }
   }
   if (settings_.control_rate > 0.0) controller->period = 1.0 / settings_.control_rate;
@@ -229,7 +262,10 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
 
   const bool new_period = !controller_ || controller_->period != controller->period;
   controller_ = std::move(controller);
-  command_layout_ = commandLayout(task.actuators);
+  subscribeBaseState();
+  // Position targets are named by joint (JointGroupPositionController), efforts and
+  // normalised controls by actuator.
+  command_layout_ = commandLayout(physical && position ? joints : task.actuators);
   next_command_ = 0.0;
   if (new_period) {
     watchdog_timer_ = node_.createTimer(ros::Duration(controller_->period), &PolicyRos::onWatchdog,
@@ -239,7 +275,47 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
                                           << contents.policy_version << " of task '" << task.name
                                           << "' at " << 1.0 / controller_->period
                                           << " Hz; joints " << joinNames(contents.joint_names)
-                                          << "; actuators " << joinNames(task.actuators));
+                                          << "; actuators " << joinNames(task.actuators)
+                                          << baseStateSummary());
+}
+
+std::string PolicyRos::baseStateSummary() const {
+  const BaseStateNeeds& needs = controller_->base_needs;
+  if (!needs.odometry && !needs.imu) return "";
+  std::string topics;
+  if (needs.odometry) topics += " " + odometry_subscriber_.getTopic() + " (nav_msgs/Odometry)";
+  if (needs.imu) topics += " " + imu_subscriber_.getTopic() + " (sensor_msgs/Imu)";
+  return "; base state from" + topics + ": " + needs.description;
+}
+
+void PolicyRos::subscribeBaseState() {
+  // A policy's observation fixes which base messages count; a new policy starts afresh.
+  odometry_ = BaseSourceStatus();
+  imu_ = BaseSourceStatus();
+  pending_joint_state_.reset();
+  // Handled like joint states (~inline_joint_states): either may complete a state.
+  const auto configure = [this](ros::SubscribeOptions* options) {
+    options->transport_hints = ros::TransportHints().tcpNoDelay();
+    if (settings_.inline_joint_states) {
+      options->callback_queue = &inline_queue_;
+      options->allow_concurrent_callbacks = true;
+    }
+  };
+  if (controller_->base_needs.odometry && !odometry_subscriber_) {
+    ros::SubscribeOptions options;
+    options.initByFullCallbackType<const nav_msgs::Odometry::ConstPtr&>(
+        settings_.odometry_topic, 10,
+        [this](const nav_msgs::Odometry::ConstPtr& msg) { onOdometry(msg); });
+    configure(&options);
+    odometry_subscriber_ = node_.subscribe(options);
+  }
+  if (controller_->base_needs.imu && !imu_subscriber_) {
+    ros::SubscribeOptions options;
+    options.initByFullCallbackType<const sensor_msgs::Imu::ConstPtr&>(
+        settings_.imu_topic, 10, [this](const sensor_msgs::Imu::ConstPtr& msg) { onImu(msg); });
+    configure(&options);
+    imu_subscriber_ = node_.subscribe(options);
+  }
 }
 
 void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
@@ -268,6 +344,8 @@ bool PolicyRos::computeControl() {
   if (c.contents.action_low.size() == c.control.size()) {
     c.control = c.control.cwiseMax(c.contents.action_low).cwiseMin(c.contents.action_high);
   }
+  // Position mode: the Environment clamps the action to [-1, 1] before q* = q0 + s a.
+  if (c.task.action_mode == ActionMode::kPosition) c.control = c.control.cwiseMax(-1.0).cwiseMin(1.0);
   return c.control.allFinite();
 }
 
@@ -285,10 +363,131 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
     }
     return;
   }
+  if (!readsBase()) {
+    answer(*msg);
+    return;
+  }
+  // Kept until the base state of its instant arrives (on its own connection, it may come
+  // just after), for at most watchdog_timeout.
+  pending_joint_state_ = msg;
+  const ros::Time now = ros::Time::now();
+  pending_received_ = now.isZero() ? ros::Time(stampOf(msg->header)) : now;
+  answerPending();
+  if (!pending_joint_state_) return;
+  const std::string stale = staleBaseState();
+  if (stale.empty()) return;
+  const bool never = (controller_->base_needs.odometry && !odometry_.have) ||
+                     (controller_->base_needs.imu && !imu_.have);
+  if (never) {
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "controller", "controller: joint state waits: " << stale);
+    return;
+  }
+  ++rejected_joint_states_;
+  last_rejection_ = "joint state: " + stale;
+  ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
+                                  "controller: joint state not used: " << stale
+                                      << "; no command from it (the watchdog commands zero effort)");
+}
+
+bool PolicyRos::readsBase() const {
+  return controller_->base_needs.odometry || controller_->base_needs.imu;
+}
+
+double PolicyRos::stampOf(const std_msgs::Header& header) {
+  return header.stamp.isZero() ? ros::Time::now().toSec() : header.stamp.toSec();
+}
+
+std::string PolicyRos::staleBaseState() const {
+  const auto check = [this](bool needed, const BaseSourceStatus& source, const std::string& what,
+                            const ros::Subscriber& subscriber) -> std::string {
+    if (!needed) return "";
+    const std::string name = what + " on " + subscriber.getTopic();
+    if (!source.have) return "no good " + name + " yet (the policy observes the base)";
+    const double age = (ros::Time::now() - source.received).toSec();
+    if (age > settings_.watchdog_timeout) {
+      std::ostringstream message;
+      message << "base state stale: the last good " << name << " is " << age
+              << " s old (watchdog_timeout " << settings_.watchdog_timeout << " s)";
+      return message.str();
+    }
+    return "";
+  };
+  const BaseStateNeeds& needs = controller_->base_needs;
+  const std::string odometry = check(needs.odometry, odometry_, "nav_msgs/Odometry", odometry_subscriber_);
+  return odometry.empty() ? check(needs.imu, imu_, "sensor_msgs/Imu", imu_subscriber_) : odometry;
+}
+
+void PolicyRos::answerPending() {
+  if (!pending_joint_state_) return;
+  const ros::Time now = ros::Time::now();
+  if (!now.isZero() && (now - pending_received_).toSec() > settings_.watchdog_timeout) {
+    pending_joint_state_.reset();  // too old to answer
+    return;
+  }
+  // The command answers a joint state with the base state of the same instant: a base
+  // message stamped up to ~base_state_max_lag before the joint state (default half a
+  // period), else it waits for the next one (joint states and odometry travel on separate
+  // connections, so either may arrive first).
+  const double stamp = stampOf(pending_joint_state_->header);
+  const double lag = settings_.base_state_max_lag > 0.0 ? settings_.base_state_max_lag
+                                                         : 0.5 * controller_->period;
+  const BaseStateNeeds& needs = controller_->base_needs;
+  if (needs.odometry && !(odometry_.have && odometry_.stamp >= stamp - lag)) return;
+  if (needs.imu && !(imu_.have && imu_.stamp >= stamp - lag)) return;
+  const sensor_msgs::JointState::ConstPtr msg = std::move(pending_joint_state_);
+  pending_joint_state_.reset();
+  answer(*msg);
+}
+
+void PolicyRos::onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!controller_ || !controller_->base_needs.odometry) return;
+  const bool orientation = parseBaseOrientationSource(settings_.base_orientation_source) ==
+                           BaseOrientationSource::kOdometry;
+  try {
+    baseStateFromOdometry(*msg, orientation, &base_inputs_);
+  } catch (const std::exception& error) {
+    onBadBaseState("nav_msgs/Odometry on " + odometry_subscriber_.getTopic(), error.what());
+    return;
+  }
+  markReceived(msg->header, &odometry_);
+  answerPending();
+}
+
+void PolicyRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!controller_ || !controller_->base_needs.imu) return;
+  try {
+    baseStateFromImu(*msg, &base_inputs_);
+  } catch (const std::exception& error) {
+    onBadBaseState("sensor_msgs/Imu on " + imu_subscriber_.getTopic(), error.what());
+    return;
+  }
+  markReceived(msg->header, &imu_);
+  answerPending();
+}
+
+void PolicyRos::markReceived(const std_msgs::Header& header, BaseSourceStatus* source) {
+  const ros::Time now = ros::Time::now();
+  source->have = true;
+  source->stamp = stampOf(header);
+  source->received = now.isZero() ? ros::Time(source->stamp) : now;
+}
+
+void PolicyRos::onBadBaseState(const std::string& what, const std::string& problem) {
+  ++rejected_base_states_;
+  last_rejection_ = what + ": " + problem;
+  ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
+                                  "controller: " << what << " rejected: " << problem
+                                      << "; keeping the last good base state (stale after "
+                                      << settings_.watchdog_timeout << " s: watchdog_timeout)");
+}
+
+void PolicyRos::answer(const sensor_msgs::JointState& msg) {
   try {
     Controller& c = *controller_;
-    observationFromJointState(*msg, c.task, c.contents.joint_names, settings_.ignore_extra_joints,
-                              &c.joint_state_binding, &c.observation);
+    observationFromJointState(msg, c.task, c.contents.joint_names, settings_.ignore_extra_joints,
+                              base_inputs_, &c.joint_state_binding, &c.observation);
   } catch (const std::exception& error) {
     ++rejected_joint_states_;
     last_rejection_ = std::string("joint state: ") + error.what();
@@ -297,7 +496,7 @@ void PolicyRos::onJointState(const sensor_msgs::JointState::ConstPtr& msg) {
     return;
   }
   const ros::Time now = ros::Time::now();
-  const ros::Time stamp_time = msg->header.stamp.isZero() ? now : msg->header.stamp;
+  const ros::Time stamp_time = msg.header.stamp.isZero() ? now : msg.header.stamp;
   // Under /use_sim_time the clock reads 0 until the first /clock message: age from the stamp.
   last_good_state_ = now.isZero() ? stamp_time : now;
   have_good_state_ = true;
@@ -336,7 +535,10 @@ void PolicyRos::onWatchdog(const ros::TimerEvent&) {
     ROS_WARN_STREAM_NAMED("controller", "controller: no good joint state for "
                                             << age << " s (watchdog_timeout "
                                             << settings_.watchdog_timeout
-                                            << " s): commanding zero effort");
+                                            << " s): commanding zero effort"
+                                            << (controller_->task.action_mode == ActionMode::kPosition
+                                                    ? " (position mode: action 0, the default pose)"
+                                                    : ""));
     stale_ = true;
   }
   next_command_ = 0.0;
@@ -352,7 +554,8 @@ void PolicyRos::publishControl(const Eigen::Ref<const Eigen::VectorXd>& control)
   command->layout = command_layout_;
   command->data.resize(static_cast<std::size_t>(control.size()));
   for (Eigen::Index a = 0; a < control.size(); ++a) {
-    command->data[static_cast<std::size_t>(a)] = controller_->command_scale(a) * control(a);
+    command->data[static_cast<std::size_t>(a)] =
+        controller_->command_offset(a) + controller_->command_scale(a) * control(a);
   }
   command_publisher_.publish(command);
 }
@@ -395,6 +598,7 @@ void PolicyRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("seconds since good joint state", age);
   status.add("joint states received", joint_states_);
   status.add("rejected joint states", rejected_joint_states_);
+  status.add("rejected base states", rejected_base_states_);
   status.add("commands published", commands_);
   status.add("zero-effort commands", zero_commands_);
   status.add("non-finite actions", non_finite_actions_);

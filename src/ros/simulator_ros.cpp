@@ -34,6 +34,8 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("visual_frame_prefix", &s.visual_frame_prefix);
   p.read("body_tf_rate", &s.body_tf_rate);
   p.read("diagnostic_period", &s.diagnostic_period);
+  p.read("odometry_frame", &s.odometry_frame);
+  p.read("base_frame", &s.base_frame);
   if (!std::isfinite(s.diagnostic_period) || s.diagnostic_period <= 0.0) {
     throw std::invalid_argument("~diagnostic_period must be > 0 s, got " +
                                 std::to_string(s.diagnostic_period));
@@ -70,7 +72,19 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   settings_.task = environment_->task().name;  // a task file names its own task
   environment_->reset();
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
-  command_scale_ = commandScale(environment_->model(), parseCommandUnits(settings_.command_units));
+  const CommandUnits units = parseCommandUnits(settings_.command_units);
+  command_offset_ = Eigen::VectorXd::Zero(environment_->controlSize());
+  if (environment_->task().action_mode == ActionMode::kPosition && units == CommandUnits::kEffort) {
+    // Position targets (m, rad): action = (q* - default) / scale, then the Environment's PD.
+    command_scale_.resize(environment_->controlSize());
+    for (int a = 0; a < environment_->controlSize(); ++a) {
+      const PdGains& gains = environment_->task().pd[static_cast<std::size_t>(a)];
+      command_offset_[a] = gains.default_position;
+      command_scale_[a] = gains.scale;
+    }
+  } else {
+    command_scale_ = commandScale(environment_->model(), units);
+  }
   paused_ = settings_.start_paused;
 
   joint_state_.name = environment_->jointNames();
@@ -96,6 +110,18 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
 
   joint_state_publisher_ = node.advertise<sensor_msgs::JointState>("joint_states", 10);
   episode_return_publisher_ = private_node.advertise<std_msgs::Float64>("episode_return", 10);
+  if (environment_->baseJoint() >= 0) {
+    const mjModel* model = environment_->model();
+    const char* body = mj_id2name(model, mjOBJ_BODY, model->jnt_bodyid[environment_->baseJoint()]);
+    base_frames_.odometry = settings_.odometry_frame;
+    base_frames_.base = !settings_.base_frame.empty() ? settings_.base_frame : (body ? body : "base");
+    odometry_publisher_ = node.advertise<nav_msgs::Odometry>("odom", 10);
+    imu_publisher_ = node.advertise<sensor_msgs::Imu>("imu", 10);
+    ROS_INFO_STREAM_NAMED("simulator", "simulator: floating base: " << odometry_publisher_.getTopic()
+                                           << " (nav_msgs/Odometry, " << base_frames_.odometry
+                                           << " -> " << base_frames_.base << ") and "
+                                           << imu_publisher_.getTopic() << " (sensor_msgs/Imu)");
+  }
   if (settings_.publish_clock) {
     clock_publisher_ = node.advertise<rosgraph_msgs::Clock>("/clock", 10);
   }
@@ -191,8 +217,17 @@ void SimulatorRos::waitForCommand() {
   }
 }
 
+Eigen::Vector3d SimulatorRos::baseWorldVelocity() const {
+  const mjtNum* velocity =
+      environment_->data()->qvel + environment_->model()->jnt_dofadr[environment_->baseJoint()];
+  return Eigen::Vector3d(velocity[0], velocity[1], velocity[2]);
+}
+
 void SimulatorRos::step() {
+  const bool base = environment_->baseJoint() >= 0;
+  const Eigen::Vector3d velocity_before = base ? baseWorldVelocity() : Eigen::Vector3d::Zero();
   const StepResult result = environment_->stepControl(command_);
+  if (base) base_acceleration_ = (baseWorldVelocity() - velocity_before) / environment_->dt();
   ++steps_;
   clock_ += environment_->dt();
   episode_return_ += result.reward;
@@ -226,6 +261,7 @@ void SimulatorRos::step() {
 void SimulatorRos::resetEpisode() {
   environment_->reset();
   command_.setZero();
+  base_acceleration_.setZero();
   episode_return_ = 0.0;
   episode_over_ = false;
 }
@@ -242,6 +278,8 @@ void SimulatorRos::publishJointStates() {
   }
   joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
   ++joint_state_.header.seq;
+  // Before the joint state that a controller answers (it waits for both anyway).
+  publishBaseState(joint_state_.header.stamp);
   // A new message each time, published by pointer: a subscriber in this process gets
   // this object (no serialisation), and may keep it.
   joint_state_publisher_.publish(boost::make_shared<sensor_msgs::JointState>(joint_state_));
@@ -251,6 +289,22 @@ void SimulatorRos::publishJointStates() {
   awaiting_command_ = settings_.wait_for_command && joint_state_publisher_.getNumSubscribers() > 0 &&
                       command_subscriber_.getNumPublishers() > 0;
   published_at_ = ros::WallTime::now();
+}
+
+void SimulatorRos::publishBaseState(const ros::Time& stamp) {
+  if (environment_->baseJoint() < 0) return;
+  auto odometry = boost::make_shared<nav_msgs::Odometry>();
+  odometryFromSimulation(environment_->model(), environment_->data(), environment_->baseJoint(),
+                         base_frames_, odometry.get());
+  odometry->header.stamp = stamp;
+  odometry->header.seq = joint_state_.header.seq;
+  odometry_publisher_.publish(odometry);
+  auto imu = boost::make_shared<sensor_msgs::Imu>();
+  imuFromSimulation(environment_->model(), environment_->data(), environment_->baseJoint(),
+                    base_acceleration_, base_frames_, imu.get());
+  imu->header.stamp = stamp;
+  imu->header.seq = joint_state_.header.seq;
+  imu_publisher_.publish(imu);
 }
 
 void SimulatorRos::publishBodyTransforms(const ros::Time& stamp) {
@@ -283,8 +337,9 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
     }
     return;
   }
-  // Efforts (N, N m) to controls: command_ holds what MuJoCo's ctrl will be.
-  command_ = command_.cwiseQuotient(command_scale_);
+  // Efforts (N, N m) to controls, or position targets to actions: command_ holds what
+  // Environment::stepControl takes.
+  command_ = (command_ - command_offset_).cwiseQuotient(command_scale_);
   ++commands_;
   awaiting_command_ = false;
 }
@@ -351,6 +406,7 @@ bool SimulatorRos::onSetState(SetState::Request& request, SetState::Response& re
   }
   // The restored episode's return so far is not part of the state: count from here.
   episode_return_ = 0.0;
+  base_acceleration_.setZero();
   episode_over_ = false;
   publishJointStates();
   response.success = true;

@@ -276,6 +276,7 @@ void Environment::bindModel() {
       fail("base_joint", "'" + base + "' is not a free joint of model '" + task_.model_file +
                              "'; its free joints: " + join(free_joints));
     }
+    base_joint_ = id;
     base_qpos_ = model_->jnt_qposadr[id];
     base_dof_ = model_->jnt_dofadr[id];
   }
@@ -358,6 +359,8 @@ void Environment::bindModel() {
       fail("action.actuators[" + std::to_string(a) + "]",
            "actuator '" + task_.actuators[static_cast<std::size_t>(a)] + "' does not drive a joint");
     }
+    const char* joint = mj_id2name(model_, mjOBJ_JOINT, model_->actuator_trnid[2 * a]);
+    actuator_joints_.emplace_back(joint ? joint : "");
     const bool limited = model_->actuator_ctrllimited[a];
     actuator_low_[a] = limited ? model_->actuator_ctrlrange[2 * a] : -INFINITY;
     actuator_high_[a] = limited ? model_->actuator_ctrlrange[2 * a + 1] : INFINITY;

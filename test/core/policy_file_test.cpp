@@ -57,7 +57,7 @@ void putU32(std::vector<std::uint8_t>* bytes, std::size_t offset, std::uint32_t 
   for (int i = 0; i < 4; ++i) (*bytes)[offset + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 
-DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 2) {
+DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 3) {
   DocEncoder e;
   for (char ch : std::string("TRPOPOLY")) e.bytes.push_back(static_cast<std::uint8_t>(ch));
   e.mark("version");
@@ -93,6 +93,11 @@ DocEncoder docEncode(const PolicyFileContents& c, std::uint32_t version = 2) {
     e.array(c.recipe.actuator_gear);
     e.f64(c.recipe.control_period);
   }
+  if (version >= 3) {
+    e.mark("actuator_joints");
+    e.u32(static_cast<std::uint32_t>(c.recipe.actuator_joints.size()));
+    for (const auto& n : c.recipe.actuator_joints) e.str(n);
+  }
   e.mark("crc");
   e.u32(referenceCrc(e.bytes, e.bytes.size()));
   return e;
@@ -123,6 +128,7 @@ PolicyFileContents sampleContents() {
   c.recipe.actuator_names = {"thigh_motor", "leg_motor"};
   c.recipe.actuator_gear = Eigen::Vector2d(200.0, 150.0);
   c.recipe.control_period = 0.008;
+  c.recipe.actuator_joints = {"thigh_joint", "leg_joint"};
   return c;
 }
 
@@ -233,6 +239,29 @@ TEST_F(PolicyFileTest, VersionTwoCarriesTheDeploymentRecipe) {
   expectRejected(e.bytes, "task definition is 1048577 bytes long, at most 1048576");
 }
 
+TEST_F(PolicyFileTest, VersionThreeCarriesTheActuatorJoints) {
+  const PolicyFileContents c = sampleContents();
+  const PolicyFileContents d = decodePolicyFile(encodePolicyFile(c), "v3");
+  EXPECT_EQ(d.recipe.actuator_joints, c.recipe.actuator_joints);
+  PolicyFileContents bad = c;
+  bad.recipe.actuator_joints = {"thigh_joint"};
+  try {
+    encodePolicyFile(bad);
+    FAIL() << "accepted 1 actuator joint for 2 actuators";
+  } catch (const PolicyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("actuator joints"), std::string::npos) << e.what();
+  }
+  PolicyFileContents none = c;  // unknown joints are allowed: an effort task needs none
+  none.recipe.actuator_joints.clear();
+  EXPECT_TRUE(decodePolicyFile(encodePolicyFile(none), "v3").recipe.actuator_joints.empty());
+  // A version-2 file (no joints) still loads, and this build can still write one.
+  const std::vector<std::uint8_t> v2 = docEncode(c, 2).bytes;
+  EXPECT_EQ(encodePolicyFile(c, 2), v2);
+  const PolicyFileContents old = decodePolicyFile(v2, "v2");
+  EXPECT_EQ(old.recipe.actuator_names, c.recipe.actuator_names);
+  EXPECT_TRUE(old.recipe.actuator_joints.empty());
+}
+
 TEST_F(PolicyFileTest, VersionOneFilesStillLoad) {
   // A version-1 file (written by the previous build, layout of docs/policy_file.md
   // without fields 21-25) loads with an empty recipe; this build can still write one.
@@ -307,7 +336,7 @@ TEST_F(PolicyFileTest, RejectsStructuralDamage) {
   b[0] = 'X';
   expectRejected(b, "wrong magic");
 
-  expectRejected(docEncode(sampleContents(), 3).bytes, "unsupported format version 3");
+  expectRejected(docEncode(sampleContents(), 4).bytes, "unsupported format version 4");
 
   expectRejected(std::vector<std::uint8_t>(good.begin(), good.begin() + 5), "truncated: magic");
   const std::size_t theta_at = docEncode(sampleContents()).offsets.at("theta");

@@ -19,9 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   StochasticPolicy policy = makePolicy(contents);
   Eigen::VectorXd action(policy.actionSize());
   policy.meanAction(Eigen::VectorXd::Zero(policy.observationSize()), action);
-  // Re-encoding what was read, in the format version it was read in (1 or 2: both are
+  // Re-encoding what was read, in the format version it was read in (1, 2 or 3: all are
   // read), gives the same bytes (nothing lost or invented).
-  if (encodePolicyFile(contents, 1) != bytes && encodePolicyFile(contents, 2) != bytes) {
+  if (encodePolicyFile(contents, 1) != bytes && encodePolicyFile(contents, 2) != bytes &&
+      encodePolicyFile(contents, 3) != bytes) {
     __builtin_trap();
   }
   return 0;

@@ -41,12 +41,16 @@ struct PolicyFileLimits {
 };
 
 /// What a controller needs besides the network to run on a robot without the simulator's
-/// model (format version 2; empty, period 0, when read from a version-1 file).
+/// model (format version 2; empty, period 0, when read from a version-1 file; no
+/// actuator joints from a version-2 file).
 struct DeploymentRecipe {
   std::string task_definition;              ///< the task file's text (YAML, config/tasks.md)
   std::vector<std::string> actuator_names;  ///< actuators in action order
   Eigen::VectorXd actuator_gear;            ///< effort (N m or N) per unit of control, per actuator
   double control_period = 0.0;              ///< s per control step (frame skip x timestep); 0: unknown
+  /// Version 3: the joint each actuator drives, in action order (position targets name
+  /// them, JointGroupPositionController's contract); empty: unknown.
+  std::vector<std::string> actuator_joints;
 };
 
 /// Everything a policy file holds.
@@ -61,11 +65,11 @@ struct PolicyFileContents {
   /// any equal number (the actuators the discrete actions drive), possibly none.
   Eigen::VectorXd action_low, action_high;
   std::uint32_t policy_version = 0;  ///< learner's version counter (0: initial policy)
-  DeploymentRecipe recipe;           ///< version 2
+  DeploymentRecipe recipe;           ///< version 2 (actuator joints: version 3)
 };
 
 /// Current format version written by savePolicyFile; loadPolicyFile reads it and 1.
-constexpr std::uint32_t kPolicyFileVersion = 2;
+constexpr std::uint32_t kPolicyFileVersion = 3;
 
 /// Number of theta entries a policy of this architecture has:
 /// sum_l out_l (in_l + 1) over the MLP layers, plus action_size log-stds (Gaussian).

@@ -40,4 +40,11 @@ void observationFromJointState(const sensor_msgs::JointState& msg, const Task& t
                                bool ignore_extra_joints, JointStateBinding* cache,
                                Eigen::VectorXd* observation);
 
+/// Same for a floating-base task: the base quantities come from `base` (its joint and
+/// contact pointers are ignored; base_state.h fills the base fields from Odometry / Imu).
+void observationFromJointState(const sensor_msgs::JointState& msg, const Task& task,
+                               const std::vector<std::string>& known_joints,
+                               bool ignore_extra_joints, const TaskInputs& base,
+                               JointStateBinding* cache, Eigen::VectorXd* observation);
+
 }  // namespace trpo_ros

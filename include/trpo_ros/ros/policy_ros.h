@@ -7,6 +7,12 @@
 /// JointGroupEffortController) from the policy's mean action, clamped to the policy's
 /// control range: by default in N or N m (gear x control), or the control itself with
 /// ~command_units normalized; the layout names the actuators (command_units.h).
+/// A task in position mode (task.h PdGains) commands instead, by default, joint-position
+/// targets q* = default + scale x clamp(action, -1, 1) (m or rad, one per actuator's
+/// joint in actuator order, the layout naming the joints): the contract of ros_control's
+/// JointGroupPositionController, the robot's own PD doing the rest; with ~command_units
+/// normalized, the action itself. The watchdog's "zero effort" is then action 0: the
+/// default pose.
 ///
 /// Policy: the file `~policy` if given, and every valid trpo_ros/PolicyParams on the
 /// `policy` topic (the learner's latched /policy) replaces the running one. A file that
@@ -31,6 +37,22 @@
 /// Watchdog: while no good joint state arrived for `~watchdog_timeout` seconds (or none
 /// yet), zero effort is commanded at the control rate.
 ///
+/// Floating base: a policy whose observation reads base quantities (height, orientation,
+/// base-frame velocities) also subscribes `~odometry_topic` (default `odom`,
+/// nav_msgs/Odometry) and, with `~base_orientation_source imu`, `~imu_topic` (default
+/// `imu`, sensor_msgs/Imu) for the orientation and angular velocity; which field feeds
+/// which quantity is in base_state.h (the values are used as the Environment computes
+/// them, so a simulated state gives the simulated observation). A joint state is answered
+/// once each base message it needs is stamped no more than `~base_state_max_lag` (default
+/// half a control period) before it: either may arrive first. A base message with a
+/// non-finite field or a non-unit quaternion is rejected with a throttled error naming the
+/// field (the last good one is kept). A joint state waits (at most ~watchdog_timeout) for
+/// its base state; while the last good base message is older (receipt) than
+/// ~watchdog_timeout, a joint state that cannot be answered is refused with an error saying
+/// so (before any base message: a warning that it waits), and, no state being good, the
+/// watchdog commands zero effort. A task observing contact forces
+/// is refused (no standard message carries them).
+///
 /// Threads: with `~inline_joint_states` (default) each joint state is handled in the
 /// thread that delivers it (roscpp's network thread for a TCP publisher; in a nodelet
 /// manager, the publishing driver's own thread, zero-copy), not queued for the spinner:
@@ -45,7 +67,8 @@
 /// then the task) with the keys policy version, task, target rate
 /// (Hz), achieved rate (Hz: commands answering joint states per second since the last
 /// report), watchdog (ok / waiting for joint states / tripped), seconds since good joint
-/// state, joint states received, rejected joint states, commands published, zero-effort
+/// state, joint states received, rejected joint states, rejected base states (Odometry,
+/// Imu), commands published, zero-effort
 /// commands, non-finite actions, rejected policies, last rejection. Level: ERROR without
 /// a policy or once the watchdog tripped after joint states had arrived (zero effort),
 /// WARN while waiting for a first joint state, OK while controlling.
@@ -65,6 +88,7 @@
 
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/control_conversions.h"
 #include "trpo_ros/sim/task.h"
@@ -89,6 +113,13 @@ struct PolicyNodeSettings {
   /// queue, no thread wake-up); false: queue it for the node's spinner.
   bool inline_joint_states = true;
   double diagnostic_period = 1.0;  ///< ~diagnostic_period (wall s): /diagnostics interval
+  std::string odometry_topic = "odom";  ///< ~odometry_topic: base state (nav_msgs/Odometry)
+  std::string imu_topic = "imu";        ///< ~imu_topic: base orientation (sensor_msgs/Imu)
+  /// ~base_orientation_source: "odometry" or "imu" (orientation and angular velocity).
+  std::string base_orientation_source = "odometry";
+  /// ~base_state_max_lag (s): a base message may be stamped this much before the joint
+  /// state it completes; 0 = half the control period.
+  double base_state_max_lag = 0.0;
 };
 
 /// A callback queue that runs each callback at once in the thread that adds it. Given
@@ -138,8 +169,18 @@ class PolicyRos {
     Eigen::VectorXd action;
     Eigen::VectorXd control;   ///< controlSize()
     Eigen::VectorXd command_scale;  ///< command units per control unit, controlSize()
+    /// command = offset + scale x control: the PD default pose for position targets, else 0
+    Eigen::VectorXd command_offset;
     /// The task's binding to the last joint-state layout.
     JointStateBinding joint_state_binding;
+    BaseStateNeeds base_needs;  ///< base-state messages the observation reads
+  };
+
+  /// One base-state message stream.
+  struct BaseSourceStatus {
+    bool have = false;    ///< a good message arrived since the policy was set
+    double stamp = 0.0;   ///< its stamp (s; receipt time if unstamped)
+    ros::Time received;   ///< its receipt time (ROS time)
   };
 
   static PolicyNodeSettings readSettings(const ros::NodeHandle& private_node);
@@ -147,6 +188,22 @@ class PolicyRos {
   void onJointState(const sensor_msgs::JointState::ConstPtr& msg);
   void onPolicy(const PolicyParams::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg);
+  /// The rest with mutex_ held. answer(): observation (with base_inputs_), schedule,
+  /// control, command.
+  void answer(const sensor_msgs::JointState& msg);
+  /// Answers pending_joint_state_ once the base messages it needs are there.
+  void answerPending();
+  bool readsBase() const;
+  /// Empty, or why the base state cannot be used (missing, older than watchdog_timeout).
+  std::string staleBaseState() const;
+  void markReceived(const std_msgs::Header& header, BaseSourceStatus* source);
+  void onBadBaseState(const std::string& what, const std::string& problem);
+  /// Subscribes the base topics the running policy needs (once), resets their status.
+  void subscribeBaseState();
+  std::string baseStateSummary() const;
+  static double stampOf(const std_msgs::Header& header);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   /// setPolicy with mutex_ held.
   void setPolicyLocked(const PolicyFileContents& contents);
@@ -164,10 +221,17 @@ class PolicyRos {
   bool have_good_state_ = false;
   bool stale_ = true;          ///< watchdog state, for logging transitions once
   std::string policy_error_;   ///< why there is no policy (repeated while joint states arrive)
+  TaskInputs base_inputs_;     ///< the last good base state (base fields only)
+  BaseSourceStatus odometry_;
+  BaseSourceStatus imu_;
+  /// A joint state waiting for the base state of its instant.
+  sensor_msgs::JointState::ConstPtr pending_joint_state_;
+  ros::Time pending_received_;  ///< its receipt time (ROS time)
 
   // Counters for diagnostics, since start.
   std::uint64_t joint_states_ = 0;
   std::uint64_t rejected_joint_states_ = 0;
+  std::uint64_t rejected_base_states_ = 0;  ///< Odometry / Imu messages rejected
   std::uint64_t commands_ = 0;          ///< commands answering a joint state
   std::uint64_t zero_commands_ = 0;     ///< watchdog zero-effort commands
   std::uint64_t non_finite_actions_ = 0;
@@ -187,6 +251,8 @@ class PolicyRos {
   ros::Publisher command_publisher_;
   ros::Subscriber joint_state_subscriber_;
   ros::Subscriber policy_subscriber_;
+  ros::Subscriber odometry_subscriber_;
+  ros::Subscriber imu_subscriber_;
   ros::Timer watchdog_timer_;
 };
 

@@ -9,9 +9,20 @@
 /// (std_msgs/Float64, when an episode terminates or is truncated) and `/clock` when
 /// /use_sim_time is set; subscribes `command` (std_msgs/Float64MultiArray, one effort
 /// per actuator in actuator order, in ~command_units: N or N m by default, so control =
-/// effort / gear; command_units.h). A command of the wrong size or with a non-finite
+/// effort / gear; command_units.h); for a task in position mode, joint-position targets
+/// (m, rad, in actuator order: JointGroupPositionController's contract), action =
+/// (target - default) / scale, clamped to [-1, 1] and tracked by the task's PD at every
+/// physics step (normalized: the action itself). A command of the wrong size or with a non-finite
 /// entry is rejected with a throttled error and the last good one is held; it starts
 /// at zero and its control is clamped to the control range when applied.
+/// Floating base (a task whose base is a free joint: it reads a base quantity or names
+/// base_joint): also publishes, just before each joint state and with its stamp, `odom`
+/// (nav_msgs/Odometry: the base's pose in frame ~odometry_frame, default `odom` = the
+/// MuJoCo world, and its twist in the base frame ~base_frame, default the base body's
+/// name) and `imu` (sensor_msgs/Imu in the base frame: orientation, angular velocity, and
+/// as linear acceleration the specific force R^T (a - g), a the base's mean world
+/// acceleration over the last step, taken as 0 right after a reset or ~set_state), as a
+/// state estimator would (base_state.h).
 /// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
 /// (trpo_ros/Step, only while paused; the call fails while running; it steps with the
 /// held command, without lockstep), `~get_state` and `~set_state` (a rejected state
@@ -67,6 +78,7 @@
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 
+#include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
 #include <trpo_ros/GetState.h>
@@ -103,6 +115,10 @@ struct SimulatorSettings {
   /// markers). Limited because an as-fast-as-possible run steps thousands of times a second.
   double body_tf_rate = 30.0;
   double diagnostic_period = 1.0;  ///< ~diagnostic_period (wall s): /diagnostics interval
+  /// ~odometry_frame: header.frame_id of `odom` (the world frame of the simulation).
+  std::string odometry_frame = "odom";
+  /// ~base_frame: child_frame_id of `odom` and frame_id of `imu`; empty: the base body's name.
+  std::string base_frame;
 };
 
 /// The simulator node. Single-threaded: spin() serves callbacks between steps.
@@ -128,6 +144,10 @@ class SimulatorRos {
   void step();
   void resetEpisode();
   void publishJointStates();
+  /// `odom` and `imu` of a floating base, stamped `stamp`.
+  void publishBaseState(const ros::Time& stamp);
+  /// World linear velocity of the base's frame origin (free joint qvel, m/s).
+  Eigen::Vector3d baseWorldVelocity() const;
   /// Body poses on TF, unless one was sent less than 1 / body_tf_rate wall seconds ago.
   void publishBodyTransforms(const ros::Time& stamp);
   /// Serves callbacks until a command arrives or command_timeout after the last publish.
@@ -152,6 +172,8 @@ class SimulatorRos {
   std::unique_ptr<Environment> environment_;
   Eigen::VectorXd command_;  ///< held command as a control (ctrl units), controlSize()
   Eigen::VectorXd command_scale_;  ///< command units per control unit (commandScale)
+  /// command = offset + scale x control: the PD default pose for position targets, else 0
+  Eigen::VectorXd command_offset_;
   bool paused_ = false;
   bool episode_over_ = false;  ///< ended without auto_reset: hold until ~reset or ~set_state
   double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)
@@ -163,6 +185,11 @@ class SimulatorRos {
   std::atomic<bool> stop_requested_{false};
 
   sensor_msgs::JointState joint_state_;  ///< the state to publish (copied into each message)
+  BaseStateFrames base_frames_;
+  /// Mean world acceleration of the base over the last step (m/s^2; 0 after a reset).
+  Eigen::Vector3d base_acceleration_ = Eigen::Vector3d::Zero();
+  ros::Publisher odometry_publisher_;
+  ros::Publisher imu_publisher_;
   std::vector<geometry_msgs::TransformStamped> body_transforms_;  ///< reused, one per body
   ros::WallTime body_tf_sent_;           ///< wall time of the last body TF
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;

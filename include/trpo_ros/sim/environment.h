@@ -114,6 +114,9 @@ class Environment {
   const std::vector<int>& jointDofs() const { return joint_dofs_; }
   /// Everything the task reads of the current state (joints, base, contact forces).
   const TaskInputs& inputs() const { return inputs_; }
+  /// The free joint of the floating base (its model id), or -1 when the task reads no
+  /// base quantity and names no base_joint (inputs() then holds no base state).
+  int baseJoint() const { return base_joint_; }
   /// Actuators in control order (= task().actuators).
   const std::vector<std::string>& actuatorNames() const { return task_.actuators; }
   /// Bounds of the command vector: the control range per actuator (+-infinity where the
@@ -122,6 +125,8 @@ class Environment {
   const Eigen::VectorXd& controlHigh() const { return control_high_; }
   /// Effort (N m or N) per unit of actuator control, per actuator (MuJoCo's gear).
   const Eigen::VectorXd& actuatorGear() const { return actuator_gear_; }
+  /// The joint each actuator drives, in actuator order.
+  const std::vector<std::string>& actuatorJoints() const { return actuator_joints_; }
   /// The actuator controls last applied (clamped), controlSize().
   Eigen::Map<const Eigen::VectorXd> control() const;
   /// Position mode: the PD targets of the last step (m or rad, actuator order).
@@ -162,6 +167,7 @@ class Environment {
   std::vector<int> joint_qpos_;           ///< their qpos addresses
   std::vector<int> joint_dofs_;           ///< their dof addresses
   std::vector<int> quaternion_qpos_;      ///< qpos address of each free or ball quaternion
+  int base_joint_ = -1;                   ///< free joint of the base: model id
   int base_qpos_ = -1;                    ///< free joint of the base: qpos / dof address
   int base_dof_ = -1;
   Eigen::VectorXd joint_positions_;
@@ -184,6 +190,7 @@ class Environment {
   std::vector<double> pd_gear_;
   Eigen::VectorXd targets_;
   Eigen::VectorXd actuator_gear_;
+  std::vector<std::string> actuator_joints_;
   Eigen::VectorXd actuator_low_;   ///< actuator control range
   Eigen::VectorXd actuator_high_;
   Eigen::VectorXd control_low_;    ///< command bounds (see controlLow())

@@ -1,0 +1,88 @@
+#pragma once
+/// @file base_state.h
+/// The floating base's state in standard messages, both ways: the simulator publishes
+/// nav_msgs/Odometry and sensor_msgs/Imu for a free-joint base as a robot's state
+/// estimator would, and a deployed controller reads them back into a task's base
+/// quantities (TaskInputs), computed as Environment::updateInputs computes them.
+///
+/// Which message carries what (the controller's ~base_orientation_source picks the
+/// source of the orientation and angular velocity):
+///   base_height            Odometry pose.pose.position.z (m, in the odometry frame, whose
+///                          z = 0 is the ground the task was trained on)
+///   base_orientation       Odometry pose.pose.orientation, or Imu orientation: base to
+///                          odometry frame, used as given (w, x, y, z; no sign flip)
+///   base_orientation gravity form, base_tilt: from that quaternion R:
+///                          gravity = R^T (0, 0, -1), tilt = acos(R_zz)
+///   base_linear_velocity   Odometry twist.twist.linear (m/s, in the child frame: the
+///                          base, as REP 105 / nav_msgs/Odometry define it)
+///   base_angular_velocity  Odometry twist.twist.angular, or Imu angular_velocity
+///                          (rad/s, base frame)
+/// Contact forces have no standard message: a task observing them is not deployable.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/Imu.h>
+
+#include "trpo_ros/sim/task.h"
+
+struct mjModel_;
+struct mjData_;
+
+namespace trpo_ros {
+
+/// Where a controller takes the base orientation and angular velocity from.
+enum class BaseOrientationSource { kOdometry, kImu };
+
+/// "odometry" or "imu". @throws std::invalid_argument naming the accepted values.
+BaseOrientationSource parseBaseOrientationSource(const std::string& source);
+
+/// The messages a task's observation needs (file comment), and a line saying which
+/// quantity comes from which one.
+struct BaseStateNeeds {
+  bool odometry = false;  ///< nav_msgs/Odometry
+  bool imu = false;       ///< sensor_msgs/Imu
+  std::string description;  ///< e.g. "base_height from nav_msgs/Odometry pose.pose.position.z, ..."
+};
+
+/// What `task`'s observation reads of the base. Healthy bounds are not read (a deployed
+/// controller does not terminate episodes).
+/// @throws std::invalid_argument if the observation reads contact forces.
+BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source);
+
+/// Sets inputs->base_quaternion (w, x, y, z), base_gravity and base_tilt from a unit
+/// quaternion, exactly as the Environment derives them from its free joint.
+void setBaseOrientation(const Eigen::Vector4d& quaternion, TaskInputs* inputs);
+
+/// Reads height and linear velocity, and (with `orientation`) the orientation and angular
+/// velocity, of an Odometry message into *inputs.
+/// @throws std::invalid_argument naming the field that is not finite, or an orientation
+/// that is not a unit quaternion (|q| off 1 by more than 0.01); *inputs is unchanged then.
+void baseStateFromOdometry(const nav_msgs::Odometry& msg, bool orientation, TaskInputs* inputs);
+
+/// Reads the orientation and angular velocity of an Imu message into *inputs.
+/// @throws std::invalid_argument as baseStateFromOdometry; *inputs is unchanged then.
+void baseStateFromImu(const sensor_msgs::Imu& msg, TaskInputs* inputs);
+
+/// Frames of the simulator's base-state messages.
+struct BaseStateFrames {
+  std::string odometry = "odom";  ///< header.frame_id of Odometry (the world)
+  std::string base;               ///< Odometry child_frame_id and Imu frame_id
+};
+
+/// Odometry of the free joint `base_joint` of (model, data): pose in the world
+/// (odometry) frame, twist in the base frame. The stamp is left to the caller.
+void odometryFromSimulation(const mjModel_* model, const mjData_* data, int base_joint,
+                            const BaseStateFrames& frames, nav_msgs::Odometry* msg);
+
+/// Imu of the same base: orientation, angular velocity (base frame) and linear
+/// acceleration: the specific force R^T (a - g) in the base frame (m/s^2; at rest
+/// (0, 0, 9.81) for an upright base), a = `world_acceleration` (m/s^2, world frame, of
+/// the base frame's origin). Covariances are zero (unknown).
+void imuFromSimulation(const mjModel_* model, const mjData_* data, int base_joint,
+                       const Eigen::Vector3d& world_acceleration, const BaseStateFrames& frames,
+                       sensor_msgs::Imu* msg);
+
+}  // namespace trpo_ros

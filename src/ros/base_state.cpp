@@ -1,0 +1,186 @@
+#include "trpo_ros/ros/base_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <mujoco/mujoco.h>
+
+namespace trpo_ros {
+namespace {
+
+void checkFinite(double value, const std::string& field) {
+  if (!std::isfinite(value)) throw std::invalid_argument(field + " is not finite");
+}
+
+void checkVector(const geometry_msgs::Vector3& v, const std::string& field) {
+  checkFinite(v.x, field + ".x");
+  checkFinite(v.y, field + ".y");
+  checkFinite(v.z, field + ".z");
+}
+
+// (w, x, y, z), checked finite and of unit length.
+Eigen::Vector4d unitQuaternion(const geometry_msgs::Quaternion& q, const std::string& field) {
+  checkFinite(q.x, field + ".x");
+  checkFinite(q.y, field + ".y");
+  checkFinite(q.z, field + ".z");
+  checkFinite(q.w, field + ".w");
+  const Eigen::Vector4d quaternion(q.w, q.x, q.y, q.z);
+  // An estimator's quaternions are unit to rounding; anything else is a wrong field
+  // (an all-zero "no orientation" message, say), not a rotation.
+  if (std::abs(quaternion.norm() - 1.0) > 0.01) {
+    throw std::invalid_argument(field + " is not a unit quaternion (norm " +
+                                std::to_string(quaternion.norm()) + ")");
+  }
+  return quaternion;
+}
+
+Eigen::Vector3d vectorOf(const geometry_msgs::Vector3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
+
+bool readsOrientation(Quantity q) {
+  return q == Quantity::kBaseQuaternion || q == Quantity::kBaseGravity ||
+         q == Quantity::kBaseTilt || q == Quantity::kBaseAngularVelocity;
+}
+
+}  // namespace
+
+BaseOrientationSource parseBaseOrientationSource(const std::string& source) {
+  if (source == "odometry") return BaseOrientationSource::kOdometry;
+  if (source == "imu") return BaseOrientationSource::kImu;
+  throw std::invalid_argument("~base_orientation_source must be 'odometry' (nav_msgs/Odometry) "
+                              "or 'imu' (sensor_msgs/Imu), got '" + source + "'");
+}
+
+BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source) {
+  BaseStateNeeds needs;
+  std::vector<std::string> parts;
+  const auto add = [&](const std::string& part) {
+    if (std::find(parts.begin(), parts.end(), part) == parts.end()) parts.push_back(part);
+  };
+  const bool imu = source == BaseOrientationSource::kImu;
+  for (const ObservationEntry& entry : task.observation) {
+    switch (entry.quantity) {
+      case Quantity::kContactForce:
+        throw std::invalid_argument("task '" + task.name + "' observes contact forces (" +
+                                    entry.key + "), which no standard message carries");
+      case Quantity::kBaseHeight:
+        needs.odometry = true;
+        add("base_height from nav_msgs/Odometry pose.pose.position.z");
+        break;
+      case Quantity::kBaseLinearVelocity:
+        needs.odometry = true;
+        add("base_linear_velocity from nav_msgs/Odometry twist.twist.linear");
+        break;
+      case Quantity::kBaseAngularVelocity:
+        (imu ? needs.imu : needs.odometry) = true;
+        add(imu ? "base_angular_velocity from sensor_msgs/Imu angular_velocity"
+                : "base_angular_velocity from nav_msgs/Odometry twist.twist.angular");
+        break;
+      default:
+        if (readsOrientation(entry.quantity)) {
+          (imu ? needs.imu : needs.odometry) = true;
+          add(imu ? "base_orientation from sensor_msgs/Imu orientation"
+                  : "base_orientation from nav_msgs/Odometry pose.pose.orientation");
+        }
+        break;
+    }
+  }
+  for (std::size_t i = 0; i < parts.size(); ++i) needs.description += (i ? "; " : "") + parts[i];
+  return needs;
+}
+
+void setBaseOrientation(const Eigen::Vector4d& quaternion, TaskInputs* inputs) {
+  // The Environment's own formulas (updateInputs), through the same MuJoCo routine, so
+  // that a deployed observation equals the simulated one to the last bit.
+  mjtNum q[4] = {quaternion[0], quaternion[1], quaternion[2], quaternion[3]};
+  mjtNum rotation[9];  // base to world, row-major
+  mju_quat2Mat(rotation, q);
+  for (int i = 0; i < 4; ++i) inputs->base_quaternion[i] = quaternion[i];
+  for (int i = 0; i < 3; ++i) inputs->base_gravity[i] = -rotation[6 + i];
+  inputs->base_tilt = std::acos(std::clamp(rotation[8], -1.0, 1.0));
+}
+
+void baseStateFromOdometry(const nav_msgs::Odometry& msg, bool orientation, TaskInputs* inputs) {
+  checkFinite(msg.pose.pose.position.z, "nav_msgs/Odometry pose.pose.position.z");
+  checkVector(msg.twist.twist.linear, "nav_msgs/Odometry twist.twist.linear");
+  Eigen::Vector4d quaternion;
+  if (orientation) {
+    quaternion = unitQuaternion(msg.pose.pose.orientation, "nav_msgs/Odometry pose.pose.orientation");
+    checkVector(msg.twist.twist.angular, "nav_msgs/Odometry twist.twist.angular");
+  }
+  inputs->base_height = msg.pose.pose.position.z;
+  inputs->base_linear_velocity = vectorOf(msg.twist.twist.linear);
+  if (orientation) {
+    setBaseOrientation(quaternion, inputs);
+    inputs->base_angular_velocity = vectorOf(msg.twist.twist.angular);
+  }
+}
+
+void baseStateFromImu(const sensor_msgs::Imu& msg, TaskInputs* inputs) {
+  const Eigen::Vector4d quaternion = unitQuaternion(msg.orientation, "sensor_msgs/Imu orientation");
+  checkVector(msg.angular_velocity, "sensor_msgs/Imu angular_velocity");
+  setBaseOrientation(quaternion, inputs);
+  inputs->base_angular_velocity = vectorOf(msg.angular_velocity);
+}
+
+void odometryFromSimulation(const mjModel_* model, const mjData_* data, int base_joint,
+                            const BaseStateFrames& frames, nav_msgs::Odometry* msg) {
+  const mjtNum* position = data->qpos + model->jnt_qposadr[base_joint];
+  const mjtNum* quaternion = position + 3;
+  const mjtNum* velocity = data->qvel + model->jnt_dofadr[base_joint];
+  mjtNum rotation[9];
+  mju_quat2Mat(rotation, quaternion);
+  msg->header.frame_id = frames.odometry;
+  msg->child_frame_id = frames.base;
+  msg->pose.pose.position.x = position[0];
+  msg->pose.pose.position.y = position[1];
+  msg->pose.pose.position.z = position[2];
+  msg->pose.pose.orientation.w = quaternion[0];
+  msg->pose.pose.orientation.x = quaternion[1];
+  msg->pose.pose.orientation.y = quaternion[2];
+  msg->pose.pose.orientation.z = quaternion[3];
+  // A free joint's linear velocity is in the world frame, its angular velocity in the
+  // body frame; Odometry's twist is in the child (base) frame. Same expression as
+  // Environment::updateInputs.
+  double linear[3];
+  for (int i = 0; i < 3; ++i) {
+    linear[i] = rotation[i] * velocity[0] + rotation[3 + i] * velocity[1] + rotation[6 + i] * velocity[2];
+  }
+  msg->twist.twist.linear.x = linear[0];
+  msg->twist.twist.linear.y = linear[1];
+  msg->twist.twist.linear.z = linear[2];
+  msg->twist.twist.angular.x = velocity[3];
+  msg->twist.twist.angular.y = velocity[4];
+  msg->twist.twist.angular.z = velocity[5];
+}
+
+void imuFromSimulation(const mjModel_* model, const mjData_* data, int base_joint,
+                       const Eigen::Vector3d& world_acceleration, const BaseStateFrames& frames,
+                       sensor_msgs::Imu* msg) {
+  const mjtNum* quaternion = data->qpos + model->jnt_qposadr[base_joint] + 3;
+  const mjtNum* velocity = data->qvel + model->jnt_dofadr[base_joint];
+  mjtNum rotation[9];
+  mju_quat2Mat(rotation, quaternion);
+  msg->header.frame_id = frames.base;
+  msg->orientation.w = quaternion[0];
+  msg->orientation.x = quaternion[1];
+  msg->orientation.y = quaternion[2];
+  msg->orientation.z = quaternion[3];
+  msg->angular_velocity.x = velocity[3];
+  msg->angular_velocity.y = velocity[4];
+  msg->angular_velocity.z = velocity[5];
+  const Eigen::Vector3d specific =
+      world_acceleration - Eigen::Vector3d(model->opt.gravity[0], model->opt.gravity[1], model->opt.gravity[2]);
+  double body[3];
+  for (int i = 0; i < 3; ++i) {
+    body[i] = rotation[i] * specific[0] + rotation[3 + i] * specific[1] + rotation[6 + i] * specific[2];
+  }
+  msg->linear_acceleration.x = body[0];
+  msg->linear_acceleration.y = body[1];
+  msg->linear_acceleration.z = body[2];
+  msg->orientation_covariance.fill(0.0);
+  msg->angular_velocity_covariance.fill(0.0);
+  msg->linear_acceleration_covariance.fill(0.0);
+}
+
+}  // namespace trpo_ros

@@ -1,0 +1,383 @@
+// Deploying from the policy file alone, and a floating base's state from standard
+// messages. Every policy_node here is given only ~policy (no task file, task directory
+// or model; the recipe's model path does not exist):
+//  - deploy_file_only.test (DeployFromFileAlone): a cart-pole controller balances its
+//    simulator through whole episodes;
+//  - base_state_deploy.test (FloatingBaseDeploy): /controller, an ant (free-joint base)
+//    controller, reads /joint_states and the simulator's /odom; its command equals the
+//    in-process policy's at the simulator's own observation, and the simulator applies
+//    it; /odom and /imu follow the Environment's conventions. /guarded_controller, fed by
+//    this test: a NaN Odometry is rejected naming the field, a stale one makes joint
+//    states refused (then zero effort), and the node recovers.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+#include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <trpo_ros/Step.h>
+
+#include "deploy_helpers.h"
+#include "trpo_ros/ros/base_state.h"
+#include "trpo_ros/ros/sim_state_conversions.h"
+#include "trpo_ros/sim/environment.h"
+
+namespace trpo_ros {
+namespace {
+
+const std::string kAntTask = std::string(TRPO_SOURCE_DIR) + "/robots/ant/ant.yaml";
+const std::string kCartpoleTask = std::string(TRPO_SOURCE_DIR) + "/config/tasks/cartpole.yaml";
+/// What the recipes name as their model: no such file exists, so a controller that
+/// loaded its model would fail at start.
+constexpr char kAbsentModel[] = "/nonexistent/robot_computer_has_no_model.xml";
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// The task file's text with its `model:` line naming kAbsentModel.
+std::string withoutModel(const std::string& path) {
+  std::istringstream in(readText(path));
+  std::string line, out;
+  bool replaced = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("model:", 0) == 0) {
+      line = std::string("model: ") + kAbsentModel;
+      replaced = true;
+    }
+    out += line + "\n";
+  }
+  if (!replaced) throw std::runtime_error(path + " has no model: line");
+  return out;
+}
+
+/// The recipe the learner writes (learner_ros.cpp), with the model line replaced.
+void fillRecipe(const std::string& task_file, PolicyFileContents* c) {
+  EnvironmentSettings settings;
+  settings.task_file = task_file;
+  const Environment environment(settings);
+  c->recipe.task_definition = withoutModel(task_file);
+  c->recipe.actuator_names = environment.task().actuators;
+  c->recipe.actuator_gear = environment.actuatorGear();
+  c->recipe.control_period = environment.dt();
+  c->recipe.actuator_joints = environment.actuatorJoints();
+}
+
+/// A freshly initialised ant policy (27 -> 16 tanh -> 8, seed 3, output scale 1 so that
+/// actions are far from zero) with a non-trivial normaliser.
+PolicyFileContents antPolicy() {
+  EnvironmentSettings settings;
+  settings.task_file = kAntTask;
+  const Environment environment(settings);
+  const Task& task = environment.task();
+  PolicyArchitecture a;
+  a.distribution = "gaussian";
+  a.observation_size = task.observationSize();
+  a.action_size = task.controlSize();
+  a.hidden_sizes = {16};
+  a.initial_log_std = -1.0;
+  a.output_scale = 1.0;
+  a.observation_clip = 5.0;
+  StochasticPolicy policy(a, 3);
+  PolicyFileContents c = policyFileContents(policy);
+  c.normalizer.mean = Eigen::VectorXd::LinSpaced(a.observation_size, -0.2, 0.3);
+  c.normalizer.std = Eigen::VectorXd::LinSpaced(a.observation_size, 0.5, 2.0);
+  c.normalizer.count = 100.0;
+  c.task = task.name;
+  c.joint_names = task.observationJoints();
+  c.action_low = environment.controlLow();
+  c.action_high = environment.controlHigh();
+  c.policy_version = 1;
+  fillRecipe(kAntTask, &c);
+  return c;
+}
+
+PolicyFileContents cartpolePolicy() {
+  PolicyFileContents c = test::balancingCartpolePolicy();
+  fillRecipe(kCartpoleTask, &c);
+  return c;
+}
+
+Environment makeAnt() {
+  EnvironmentSettings settings;
+  settings.task_file = kAntTask;
+  return Environment(settings);
+}
+
+/// gear x clamp(mean action) at `observation`: the effort command the node must send.
+std::vector<double> expectedCommand(StochasticPolicy& policy, const PolicyFileContents& c,
+                                    const Eigen::VectorXd& observation) {
+  Eigen::VectorXd action(policy.actionSize());
+  policy.meanAction(observation, action);
+  std::vector<double> command;
+  for (Eigen::Index a = 0; a < action.size(); ++a) {
+    const double control = std::min(c.action_high[a], std::max(c.action_low[a], action[a]));
+    command.push_back(c.recipe.actuator_gear[a] * control);
+  }
+  return command;
+}
+
+bool isZero(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return x == 0.0; });
+}
+
+void expectNear(const std::vector<double>& got, const std::vector<double>& expected,
+                const std::string& what) {
+  ASSERT_EQ(got.size(), expected.size()) << what;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_NEAR(got[i], expected[i], 1e-9 * (1.0 + std::abs(expected[i]))) << what << " [" << i << "]";
+  }
+}
+
+TEST(DeployFromFileAlone, CartpoleControllerBalancesWithoutAModel) {
+  ros::NodeHandle node;
+  std::vector<double> returns;
+  auto subscriber = node.subscribe<std_msgs::Float64>(
+      "/simulator/episode_return", 10,
+      [&](const std_msgs::Float64::ConstPtr& msg) { returns.push_back(msg->data); });
+  // Zero force drops the pole after about 30 steps; the policy balances through the
+  // 500-step limit.
+  ASSERT_TRUE(test::spinUntil([&] { return returns.size() >= 2; }, 90.0))
+      << "no two cart-pole episodes ended";
+  EXPECT_DOUBLE_EQ(returns[0], 500.0);
+  EXPECT_DOUBLE_EQ(returns[1], 500.0);
+}
+
+TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
+  ros::NodeHandle node;
+  std::string policy_file;
+  ASSERT_TRUE(node.getParam("/base_state_test/policy", policy_file));
+  const PolicyFileContents contents = loadPolicyFile(policy_file);
+  StochasticPolicy policy = makePolicy(contents);
+  Environment environment = makeAnt();
+
+  std::vector<std::vector<double>> commands;
+  std::vector<nav_msgs::Odometry> odometry;
+  std::vector<sensor_msgs::Imu> imu;
+  std::vector<std::string> labels;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/command", 100, [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
+        if (isZero(msg->data)) return;  // the watchdog's, before the first state
+        commands.push_back(msg->data);
+        labels.push_back(msg->layout.dim.empty() ? "" : msg->layout.dim[0].label);
+      });
+  auto odometry_subscriber = node.subscribe<nav_msgs::Odometry>(
+      "/odom", 100, [&](const nav_msgs::Odometry::ConstPtr& msg) { odometry.push_back(*msg); });
+  auto imu_subscriber = node.subscribe<sensor_msgs::Imu>(
+      "/imu", 100, [&](const sensor_msgs::Imu::ConstPtr& msg) { imu.push_back(*msg); });
+  ASSERT_TRUE(ros::service::waitForService("/simulator/step", ros::Duration(30.0)));
+  ros::ServiceClient step = node.serviceClient<Step>("/simulator/step");
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return command_subscriber.getNumPublishers() >= 1 && odometry_subscriber.getNumPublishers() >= 1 &&
+               imu_subscriber.getNumPublishers() >= 1;
+      },
+      30.0));
+  // The controller's own connections to /joint_states and /odom.
+  test::spinFor(1.0);
+
+  std::vector<SimSnapshot> states;
+  const int steps = 12;
+  for (int k = 0; k < steps; ++k) {
+    const std::size_t before = commands.size();
+    Step call;
+    call.request.steps = 1;
+    ASSERT_TRUE(step.call(call)) << "step " << k;
+    states.push_back(fromMsg(call.response.state));
+    ASSERT_TRUE(test::spinUntil([&] { return commands.size() > before; }, 10.0))
+        << "no command answered the state of step " << k;
+    ASSERT_EQ(commands.size(), before + 1) << "step " << k;
+    // The state stepping k + 1 applies this command: the next control instant is one
+    // control period (0.05 s) later.
+    test::spinFor(0.08);
+
+    environment.restore(states.back());
+    expectNear(commands.back(), expectedCommand(policy, contents, environment.observation()),
+               "command after step " + std::to_string(k));
+    EXPECT_EQ(labels.back(), "hip_4_motor,ankle_4_motor,hip_1_motor,ankle_1_motor,hip_2_motor,"
+                             "ankle_2_motor,hip_3_motor,ankle_3_motor");
+    if (k > 0) {
+      // The simulator applied the previous command (efforts / gear 150, clamped).
+      const std::vector<double>& previous = commands[commands.size() - 2];
+      ASSERT_EQ(states.back().ctrl.size(), previous.size());
+      for (std::size_t a = 0; a < previous.size(); ++a) {
+        EXPECT_NEAR(states.back().ctrl[a], previous[a] / 150.0, 1e-12) << "step " << k << " ctrl " << a;
+      }
+    }
+    // The base-state messages of this state, checked against the Environment's inputs.
+    ASSERT_TRUE(test::spinUntil([&] { return !odometry.empty() && !imu.empty(); }, 5.0));
+    const nav_msgs::Odometry& o = odometry.back();
+    const TaskInputs& in = environment.inputs();
+    EXPECT_EQ(o.header.frame_id, "odom");
+    EXPECT_EQ(o.child_frame_id, "torso");
+    EXPECT_EQ(o.pose.pose.position.z, in.base_height);
+    EXPECT_EQ(o.pose.pose.orientation.w, in.base_quaternion[0]);
+    EXPECT_EQ(o.pose.pose.orientation.x, in.base_quaternion[1]);
+    EXPECT_EQ(o.pose.pose.orientation.y, in.base_quaternion[2]);
+    EXPECT_EQ(o.pose.pose.orientation.z, in.base_quaternion[3]);
+    EXPECT_EQ(o.twist.twist.linear.x, in.base_linear_velocity[0]);
+    EXPECT_EQ(o.twist.twist.linear.y, in.base_linear_velocity[1]);
+    EXPECT_EQ(o.twist.twist.linear.z, in.base_linear_velocity[2]);
+    EXPECT_EQ(o.twist.twist.angular.x, in.base_angular_velocity[0]);
+    EXPECT_EQ(o.twist.twist.angular.y, in.base_angular_velocity[1]);
+    EXPECT_EQ(o.twist.twist.angular.z, in.base_angular_velocity[2]);
+    const sensor_msgs::Imu& u = imu.back();
+    EXPECT_EQ(u.header.frame_id, "torso");
+    EXPECT_EQ(u.orientation.w, in.base_quaternion[0]);
+    EXPECT_EQ(u.angular_velocity.z, in.base_angular_velocity[2]);
+    // Specific force: R^T (a - g), a = the world velocity change over the step / dt.
+    if (k > 0 && states.back().episode_step == states[states.size() - 2].episode_step + 1) {
+      const std::vector<double>& v0 = states[states.size() - 2].qvel;
+      const std::vector<double>& v1 = states.back().qvel;
+      mjtNum rotation[9];
+      const mjtNum q[4] = {in.base_quaternion[0], in.base_quaternion[1], in.base_quaternion[2],
+                           in.base_quaternion[3]};
+      mju_quat2Mat(rotation, q);
+      const double* g = environment.model()->opt.gravity;
+      const double a[3] = {(v1[0] - v0[0]) / environment.dt() - g[0],
+                           (v1[1] - v0[1]) / environment.dt() - g[1],
+                           (v1[2] - v0[2]) / environment.dt() - environment.model()->opt.gravity[2]};
+      const double expected_z = rotation[2] * a[0] + rotation[5] * a[1] + rotation[8] * a[2];
+      EXPECT_NEAR(u.linear_acceleration.z, expected_z, 1e-9 * (1.0 + std::abs(expected_z)));
+    }
+  }
+  std::printf("ant: %d steps, every command equals the in-process policy at the simulator's "
+              "observation; odometry frames %s -> %s\n",
+              steps, odometry.back().header.frame_id.c_str(), odometry.back().child_frame_id.c_str());
+}
+
+/// The ant's Odometry and JointState at the environment's state, stamped `stamp`.
+void antMessages(const Environment& environment, const ros::Time& stamp, nav_msgs::Odometry* odometry,
+                 sensor_msgs::JointState* joints) {
+  BaseStateFrames frames;
+  frames.base = "torso";
+  odometryFromSimulation(environment.model(), environment.data(), environment.baseJoint(), frames,
+                         odometry);
+  odometry->header.stamp = stamp;
+  joints->header.stamp = stamp;
+  joints->name = environment.jointNames();
+  const auto& p = environment.jointPositions();
+  const auto& v = environment.jointVelocities();
+  joints->position.assign(p.data(), p.data() + p.size());
+  joints->velocity.assign(v.data(), v.data() + v.size());
+}
+
+TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
+  ros::NodeHandle node;
+  test::LogCollector logs(node);
+  std::string policy_file;
+  ASSERT_TRUE(node.getParam("/base_state_test/policy", policy_file));
+  const PolicyFileContents contents = loadPolicyFile(policy_file);
+  StochasticPolicy policy = makePolicy(contents);
+  Environment environment = makeAnt();
+  environment.reset();
+  environment.step(Eigen::VectorXd::Constant(8, 0.3));  // a moving state
+
+  std::vector<std::vector<double>> commands;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/guarded/command", 100,
+      [&](const std_msgs::Float64MultiArray::ConstPtr& msg) { commands.push_back(msg->data); });
+  ros::Publisher odometry_publisher = node.advertise<nav_msgs::Odometry>("/guarded/odom", 10);
+  ros::Publisher joint_publisher = node.advertise<sensor_msgs::JointState>("/guarded/joint_states", 10);
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return odometry_publisher.getNumSubscribers() > 0 && joint_publisher.getNumSubscribers() > 0 &&
+               command_subscriber.getNumPublishers() > 0 && logs.subscriber().getNumPublishers() > 0;
+      },
+      30.0));
+  const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
+  const auto answered = [&] {
+    return std::find_if(commands.begin(), commands.end(), [&](const std::vector<double>& c) {
+             if (c.size() != expected.size()) return false;
+             for (std::size_t i = 0; i < c.size(); ++i) {
+               if (std::abs(c[i] - expected[i]) > 1e-9 * (1.0 + std::abs(expected[i]))) return false;
+             }
+             return true;
+           }) != commands.end();
+  };
+  nav_msgs::Odometry odometry;
+  sensor_msgs::JointState joints;
+  const auto sendGood = [&] {
+    antMessages(environment, ros::Time::now(), &odometry, &joints);
+    odometry_publisher.publish(odometry);
+    joint_publisher.publish(joints);
+  };
+
+  // 1. A good pair is answered with the policy's command at the Environment's observation.
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        if (!answered()) sendGood();
+        test::spinFor(0.1);
+        return answered();
+      },
+      20.0))
+      << "the guarded controller never answered a good joint state + odometry";
+
+  // 2. A NaN in the odometry: rejected, naming the field.
+  antMessages(environment, ros::Time::now(), &odometry, &joints);
+  odometry.twist.twist.linear.y = std::nan("");
+  odometry_publisher.publish(odometry);
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        return logs.has("/guarded_controller", rosgraph_msgs::Log::ERROR,
+                        {"nav_msgs/Odometry on /guarded/odom rejected", "twist.twist.linear.y is not finite"});
+      },
+      10.0))
+      << "no error naming the non-finite odometry field";
+
+  // 3. No good odometry for longer than watchdog_timeout (0.5 s): joint states are refused
+  // with the reason, and the watchdog commands zero effort.
+  test::spinFor(1.0);
+  commands.clear();
+  antMessages(environment, ros::Time::now(), &odometry, &joints);
+  joint_publisher.publish(joints);
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        return logs.has("/guarded_controller", rosgraph_msgs::Log::ERROR,
+                        {"joint state not used", "base state stale", "nav_msgs/Odometry on /guarded/odom"});
+      },
+      10.0))
+      << "no error saying the odometry is stale";
+  ASSERT_TRUE(test::spinUntil([&] { return !commands.empty(); }, 10.0));
+  for (const std::vector<double>& c : commands) EXPECT_TRUE(isZero(c)) << "a command from stale state";
+
+  // 4. The node kept running: good odometry again, commands again.
+  commands.clear();
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        if (!answered()) sendGood();
+        test::spinFor(0.1);
+        return answered();
+      },
+      20.0))
+      << "the guarded controller did not recover";
+}
+
+}  // namespace
+}  // namespace trpo_ros
+
+int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--write-ant-policy") {
+    trpo_ros::savePolicyFile(argv[2], trpo_ros::antPolicy());
+    std::cout << argv[2];
+    return 0;
+  }
+  if (argc == 3 && std::string(argv[1]) == "--write-cartpole-policy") {
+    trpo_ros::savePolicyFile(argv[2], trpo_ros::cartpolePolicy());
+    std::cout << argv[2];
+    return 0;
+  }
+  return trpo_ros::test::testMain(argc, argv, "base_state_test");
+}
