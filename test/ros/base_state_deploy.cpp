@@ -173,6 +173,11 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
         commands.push_back(msg->data);
         labels.push_back(msg->layout.dim.empty() ? "" : msg->layout.dim[0].label);
       });
+  std::vector<std::vector<double>> imu_commands;  // /imu_controller: orientation from /imu
+  auto imu_command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/imu_controller/command", 100, [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
+        if (!isZero(msg->data)) imu_commands.push_back(msg->data);
+      });
   auto odometry_subscriber = node.subscribe<nav_msgs::Odometry>(
       "/odom", 100, [&](const nav_msgs::Odometry::ConstPtr& msg) { odometry.push_back(*msg); });
   auto imu_subscriber = node.subscribe<sensor_msgs::Imu>(
@@ -181,7 +186,9 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
   ros::ServiceClient step = node.serviceClient<Step>("/simulator/step");
   ASSERT_TRUE(test::spinUntil(
       [&] {
-        return command_subscriber.getNumPublishers() >= 1 && odometry_subscriber.getNumPublishers() >= 1 &&
+        return command_subscriber.getNumPublishers() >= 1 &&
+               imu_command_subscriber.getNumPublishers() >= 1 &&
+               odometry_subscriber.getNumPublishers() >= 1 &&
                imu_subscriber.getNumPublishers() >= 1;
       },
       30.0));
@@ -192,6 +199,7 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
   const int steps = 12;
   for (int k = 0; k < steps; ++k) {
     const std::size_t before = commands.size();
+    const std::size_t imu_before = imu_commands.size();
     Step call;
     call.request.steps = 1;
     ASSERT_TRUE(step.call(call)) << "step " << k;
@@ -199,6 +207,8 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     ASSERT_TRUE(test::spinUntil([&] { return commands.size() > before; }, 10.0))
         << "no command answered the state of step " << k;
     ASSERT_EQ(commands.size(), before + 1) << "step " << k;
+    ASSERT_TRUE(test::spinUntil([&] { return imu_commands.size() > imu_before; }, 10.0))
+        << "/imu_controller answered no state of step " << k;
     // The state stepping k + 1 applies this command: the next control instant is one
     // control period (0.05 s) later.
     test::spinFor(0.08);
@@ -206,6 +216,8 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     environment.restore(states.back());
     expectNear(commands.back(), expectedCommand(policy, contents, environment.observation()),
                "command after step " + std::to_string(k));
+    expectNear(imu_commands.back(), expectedCommand(policy, contents, environment.observation()),
+               "/imu_controller's command after step " + std::to_string(k));
     EXPECT_EQ(labels.back(), "hip_4_motor,ankle_4_motor,hip_1_motor,ankle_1_motor,hip_2_motor,"
                              "ankle_2_motor,hip_3_motor,ankle_3_motor");
     if (k > 0) {
