@@ -100,6 +100,7 @@ PolicyNodeSettings PolicyRos::readSettings(const ros::NodeHandle& private_node) 
 
 PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
     : settings_(readSettings(private_node)),
+      orientation_source_(parseBaseOrientationSource(settings_.base_orientation_source)),
       node_(node),
       updater_(node, private_node, private_node.getNamespace()) {
   ROS_INFO_STREAM_NAMED("controller",
@@ -176,7 +177,7 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   // Which base-state messages the observation reads (none for a fixed-base task);
   // contact forces are refused here.
   controller->base_needs =
-      baseStateNeeds(task, parseBaseOrientationSource(settings_.base_orientation_source));
+      baseStateNeeds(task, orientation_source_);
   const PolicyArchitecture& a = contents.architecture;
   const int actions = task.isDiscrete() ? task.numActions() : task.controlSize();
   const std::string expected_distribution = task.isDiscrete() ? "categorical" : "gaussian";
@@ -442,8 +443,7 @@ void PolicyRos::answerPending() {
 void PolicyRos::onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!controller_ || !controller_->base_needs.odometry) return;
-  const bool orientation = parseBaseOrientationSource(settings_.base_orientation_source) ==
-                           BaseOrientationSource::kOdometry;
+  const bool orientation = orientation_source_ == BaseOrientationSource::kOdometry;
   try {
     baseStateFromOdometry(*msg, orientation, &base_inputs_);
   } catch (const std::exception& error) {
@@ -581,7 +581,10 @@ void PolicyRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
                                                                  ? std::string("waiting for one")
                                                                  : policy_error_));
   } else if (!have_good_state_) {
-    status.summary(DiagnosticStatus::WARN, "waiting for joint states; commanding zero effort");
+    const std::string base = joint_states_ > 0 && readsBase() ? staleBaseState() : "";
+    status.summary(DiagnosticStatus::WARN,
+                   base.empty() ? "waiting for joint states; commanding zero effort"
+                                : "waiting for the base state (" + base + "); commanding zero effort");
   } else if (stale_) {
     status.summaryf(DiagnosticStatus::ERROR,
                     "watchdog: no good joint state for %.3f s (watchdog_timeout %.3f s); "
@@ -595,6 +598,12 @@ void PolicyRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("target rate", controller_ ? 1.0 / controller_->period : 0.0);
   status.add("achieved rate", achieved);
   status.add("watchdog", watchdog);
+  std::string base = "not observed";
+  if (controller_ && readsBase()) {
+    base = staleBaseState();
+    if (base.empty()) base = "ok";
+  }
+  status.add("base state", base);
   status.add("seconds since good joint state", age);
   status.add("joint states received", joint_states_);
   status.add("rejected joint states", rejected_joint_states_);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <mujoco/mujoco.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Log.h>
@@ -297,6 +298,16 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
   environment.reset();
   environment.step(Eigen::VectorXd::Constant(8, 0.3));  // a moving state
 
+  std::string base_diagnostic;  // the guarded controller's "base state" on /diagnostics
+  auto diagnostics = node.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+        for (const auto& status : msg->status) {
+          if (status.name.rfind("guarded_controller", 0) != 0) continue;
+          for (const auto& entry : status.values) {
+            if (entry.key == "base state") base_diagnostic = entry.value;
+          }
+        }
+      });
   std::vector<std::vector<double>> commands;
   auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
       "/guarded/command", 100,
@@ -364,6 +375,9 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
       << "no error saying the odometry is stale";
   ASSERT_TRUE(test::spinUntil([&] { return !commands.empty(); }, 10.0));
   for (const std::vector<double>& c : commands) EXPECT_TRUE(isZero(c)) << "a command from stale state";
+  EXPECT_TRUE(test::spinUntil(
+      [&] { return base_diagnostic.find("base state stale") != std::string::npos; }, 10.0))
+      << "/diagnostics 'base state': '" << base_diagnostic << "'";
 
   // 4. The node kept running: good odometry again, commands again.
   commands.clear();
@@ -375,6 +389,14 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
       },
       20.0))
       << "the guarded controller did not recover";
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        sendGood();  // fresh base state while /diagnostics reports
+        test::spinFor(0.1);
+        return base_diagnostic == "ok";
+      },
+      10.0))
+      << "/diagnostics 'base state': '" << base_diagnostic << "'";
 }
 
 }  // namespace

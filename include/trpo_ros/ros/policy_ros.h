@@ -66,7 +66,8 @@
 /// 1): status "controller: controller" (the node or nodelet name, without its leading slash,
 /// then the task) with the keys policy version, task, target rate
 /// (Hz), achieved rate (Hz: commands answering joint states per second since the last
-/// report), watchdog (ok / waiting for joint states / tripped), seconds since good joint
+/// report), watchdog (ok / waiting for joint states / tripped), base state (not observed /
+/// ok / why it cannot be used: missing or older than watchdog_timeout), seconds since good joint
 /// state, joint states received, rejected joint states, rejected base states (Odometry,
 /// Imu), commands published, zero-effort
 /// commands, non-finite actions, rejected policies, last rejection. Level: ERROR without
@@ -214,6 +215,7 @@ class PolicyRos {
   void publishControl(const Eigen::Ref<const Eigen::VectorXd>& control);
 
   PolicyNodeSettings settings_;
+  BaseOrientationSource orientation_source_;  ///< settings_.base_orientation_source, parsed
   std::unique_ptr<Controller> controller_;
   double next_command_ = 0.0;  ///< next control instant (s, joint-state stamp time); 0: none
   double last_command_stamp_ = -1.0;  ///< stamp (s) of the state the last command answered
