@@ -1,4 +1,6 @@
-// ./trpo bench learner [--task T] [--sizes 2048,25000,100000] [--iterations 40,8,4]
+// ./trpo bench learner [--task T] [--sizes 2048,25000,100000] [--iterations 40,8,4] [--overlap 0|1]
+//
+// --overlap 0: the learner's ~overlap_value_fit off (default on), for a side-by-side run.
 //
 // How fast one learner node consumes experience, i.e. how many rollout hosts it can
 // serve: a real learner_node (config/<task>.yaml, ~auto, an output folder it writes
@@ -6,7 +8,9 @@
 // this process sends back the moment a request comes: no simulation while it runs. One
 // recorded worker (as many hosts would, it answers at once) sends a batch of the size
 // asked (sampled once, before the clock starts, with the learner's first policy, then
-// sent again with each request's version and id), so the learner's whole loop is measured:
+// sent again with each request's version, id and run id, its distributions recomputed
+// with that version's policy, as the learner's screening checks), so the learner's whole
+// loop is measured:
 // request, transport, conversion, update, value fit, outputs, policy publication.
 // absorb_steps_per_s = environment steps of iterations 2..K / (stats of iteration K -
 // stats of iteration 1), per batch size (first and last stats received). The machine may be shared: the load average is
@@ -121,17 +125,17 @@ class RecordedWorkers {
   }
 
   void onPolicy(const trpo_ros::PolicyParams::ConstPtr& msg) {
+    auto policy =
+        std::make_shared<trpo_ros::StochasticPolicy>(trpo_ros::makePolicy(trpo_ros::fromMsg(*msg)));
     std::lock_guard<std::mutex> lock(mutex_);
     version_ = msg->version;
-    if (!first_policy_) {
-      first_policy_ = std::make_shared<trpo_ros::StochasticPolicy>(
-          trpo_ros::makePolicy(trpo_ros::fromMsg(*msg)));
-    }
+    policy_ = policy;
+    if (!first_policy_) first_policy_ = policy;
   }
 
   void onRequest(const trpo_ros::SampleRequest::ConstPtr& request) {
     std::shared_ptr<trpo_ros::TrajectoryBatch> recorded;
-    std::shared_ptr<trpo_ros::StochasticPolicy> policy;
+    std::shared_ptr<trpo_ros::StochasticPolicy> policy, current;
     const int steps = static_cast<int>(request->steps);
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -145,18 +149,33 @@ class RecordedWorkers {
       const auto found = recorded_.find(steps);
       if (found != recorded_.end()) recorded = found->second;
       policy = first_policy_;
+      current = policy_;
     }
     if (!recorded) {
       recorded = sample(policy.get(), steps);
       std::lock_guard<std::mutex> lock(mutex_);
       recorded_[steps] = recorded;
     }
+    // The learner screens a batch's distributions against the version it claims: the
+    // recorded states and actions go with the asked version's distributions.
+    restamp(*current, recorded.get());
     for (int w = 0; w < kWorkers; ++w) {
       recorded->policy_version = request->policy_version;
       recorded->request_id = request->request_id;
+      recorded->run_id = request->run_id;
       recorded->worker = "/recorded_" + std::to_string(w);
       publisher_.publish(*recorded);
     }
+  }
+
+  /// Replaces msg's behaviour distributions by `policy`'s at its observations.
+  void restamp(const trpo_ros::StochasticPolicy& policy, trpo_ros::TrajectoryBatch* msg) {
+    const Eigen::Index o = msg->observation_size, d = msg->distribution_size, n = msg->num_steps;
+    const Eigen::Map<const Eigen::MatrixXd> observations(msg->observations.data(), o, n);
+    Eigen::MatrixXd normalized, distributions;
+    policy.normalizer().normalizeBatch(observations, &normalized);
+    policy.distributions(policy.theta(), normalized, &distributions);
+    Eigen::Map<Eigen::MatrixXd>(msg->distributions.data(), d, n) = distributions;
   }
 
   void onStats(const trpo_ros::TrainingStats::ConstPtr& msg) {
@@ -175,6 +194,7 @@ class RecordedWorkers {
   std::mutex sample_mutex_;  ///< the environment, one recording at a time
   std::uint32_t version_ = 0;
   std::shared_ptr<trpo_ros::StochasticPolicy> first_policy_;
+  std::shared_ptr<trpo_ros::StochasticPolicy> policy_;  ///< of version_
   std::map<int, std::shared_ptr<trpo_ros::TrajectoryBatch>> recorded_;
   std::set<std::pair<std::uint32_t, std::uint32_t>> answered_;
   Stats stats_;
@@ -187,6 +207,7 @@ int main(int argc, char** argv) {
   std::string task = "hopper";
   std::vector<int> sizes = {2048, 25000, 100000};
   std::vector<int> iterations = {40, 8, 4};
+  bool overlap = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) fail("missing value after " + arg);
@@ -196,9 +217,12 @@ int main(int argc, char** argv) {
       sizes = parseList(argv[++i]);
     } else if (arg == "--iterations") {
       iterations = parseList(argv[++i]);
+    } else if (arg == "--overlap") {
+      overlap = std::string(argv[++i]) != "0";
     } else {
       fail("unknown argument " + arg +
-           " (usage: ./trpo bench learner [--task T] [--sizes B1,B2,..] [--iterations K1,K2,..])");
+           " (usage: ./trpo bench learner [--task T] [--sizes B1,B2,..] [--iterations K1,K2,..] "
+           "[--overlap 0|1])");
     }
   }
   if (iterations.size() == 1) iterations.resize(sizes.size(), iterations[0]);
@@ -236,6 +260,7 @@ int main(int argc, char** argv) {
     ros::param::set("/learner/batch_steps", batch);
     ros::param::set("/learner/workers", kWorkers);
     ros::param::set("/learner/output", output);
+    ros::param::set("/learner/overlap_value_fit", overlap);
     workers.resetStats();
     const pid_t learner = children.start({bench::besideMe("learner_node"), "__name:=learner"},
                                          output + ".log");
@@ -255,9 +280,10 @@ int main(int argc, char** argv) {
     double update = 0.0;
     for (std::size_t i = 1; i <= last; ++i) update += stats.update_seconds[i];
     update /= static_cast<double>(last);
-    std::printf("batch %d steps (a recorded worker answering %d): %zu timed iterations in %.2f s, "
-                "update %.3f s per iteration (load average %s)\n",
-                batch, share, last, seconds, update, bench::loadAverage().c_str());
+    std::printf("batch %d steps (a recorded worker answering %d), overlap_value_fit %d: %zu timed "
+                "iterations in %.2f s, update %.3f s per iteration (load average %s)\n",
+                batch, share, overlap ? 1 : 0, last, seconds, update,
+                bench::loadAverage().c_str());
     std::fflush(stdout);
     char line[256];
     std::snprintf(line, sizeof(line),

@@ -1,4 +1,7 @@
-// ./trpo bench train [--task T] [--iterations N] [--workers W] [--seed S]
+// ./trpo bench train [--task T] [--iterations N] [--workers W] [--seed S] [--overlap 0|1]
+//
+// --overlap 0 trains with the learner's ~overlap_value_fit off (the value fit between
+// sampling and publication, as before issue 12's overlap), for a side-by-side run.
 //
 // Training through the ROS graph against the machine's physical limit, in one run:
 //   train   roslaunch trpo_ros train.launch (the task's default config, W rollout nodes,
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
   int iterations = 100;
   int workers = 2;
   int seed = 0;
+  bool overlap = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) fail("missing value after " + arg);
@@ -93,9 +97,12 @@ int main(int argc, char** argv) {
       workers = std::atoi(argv[++i]);
     } else if (arg == "--seed") {
       seed = std::atoi(argv[++i]);
+    } else if (arg == "--overlap") {
+      overlap = std::string(argv[++i]) != "0";
     } else {
       fail("unknown argument " + arg +
-           " (usage: ./trpo bench train [--task T] [--iterations N] [--workers W] [--seed S])");
+           " (usage: ./trpo bench train [--task T] [--iterations N] [--workers W] [--seed S] "
+           "[--overlap 0|1])");
     }
   }
   if (iterations < 1 || workers < 1 || seed < 0) fail("--iterations and --workers must be >= 1, --seed >= 0");
@@ -118,7 +125,8 @@ int main(int argc, char** argv) {
   const pid_t launch = children.start(
       {"roslaunch", "trpo_ros", "train.launch", "task:=" + task, "workers:=" + std::to_string(workers),
        "iterations:=" + std::to_string(iterations), "seed:=" + std::to_string(seed),
-       "output:=" + output, "auto:=true", "rviz:=false"},
+       "output:=" + output, "auto:=true", "rviz:=false",
+       std::string("overlap_value_fit:=") + (overlap ? "true" : "false")},
       (folder / "train.log").string());
   const int status = children.wait(launch, 3600.0);
   const double launch_seconds = secondsSince(launch_start);
@@ -134,9 +142,10 @@ int main(int argc, char** argv) {
   const double raw_after = rawStepsPerSecond(&children, task, (folder / "sampler_after.log").string());
   const double raw = std::max(raw_before, raw_after);
   const double limit = env_steps / (raw * cores);
-  std::printf("task %s, %d workers, %d iterations, seed %d: %.0f env steps in %.2f s of training "
-              "(%.2f s for the whole launch)\n",
-              task.c_str(), workers, iterations, seed, env_steps, wall, launch_seconds);
+  std::printf("task %s, %d workers, %d iterations, seed %d, overlap_value_fit %d: %.0f env steps in "
+              "%.2f s of training (%.2f s for the whole launch)\n",
+              task.c_str(), workers, iterations, seed, overlap ? 1 : 0, env_steps, wall,
+              launch_seconds);
   std::printf("raw MuJoCo %.0f env steps per CPU s per core (before %.0f, after %.0f) x %u cores: "
               "limit %.2f s; load average now %s\n",
               raw, raw_before, raw_after, cores, limit, bench::loadAverage().c_str());

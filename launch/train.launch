@@ -16,6 +16,7 @@
   <arg name="output" default="$(optenv HOME /tmp)/trpo_ros/$(arg task)_$(arg mode)_s$(arg seed)" doc="folder of progress.csv, policy.trpo, checkpoint.bin and settings.yaml; a checkpoint in it made with the same settings is resumed"/>
   <arg name="resume" default="false" doc="true: also resume a checkpoint made with other settings (seed, task, mode, config)"/>
   <arg name="config" default="$(find trpo_ros)/config/$(arg task).yaml" doc="task and algorithm parameters (YAML), documented knob by knob"/>
+  <arg name="overlap_value_fit" default="true" doc="true: the learner publishes each new policy before its value fit, which runs while the workers sample (same results, bit for bit)"/>
   <arg name="rviz" default="false" doc="true: also a simulator, a controller following /policy, robot_state_publisher and rviz, to watch the latest policy while it trains"/>
 
   <!-- The learner ends the launch when auto training is done (or fails to start). -->
@@ -30,6 +31,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="workers" value="$(arg workers)"/>
+    <param name="overlap_value_fit" value="$(arg overlap_value_fit)"/>
   </node>
 
   <include file="$(dirname)/rollout_workers.launch">

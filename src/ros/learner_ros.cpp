@@ -206,6 +206,7 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
   p.read("workers", &s.workers);
   p.read("max_request_steps", &s.max_request_steps);
   p.read("resume", &s.resume);
+  p.read("overlap_value_fit", &s.overlap_value_fit);
   forEachTrainingParameter(&s, [&p](const char* name, auto* field) { readKnob(&p, name, field); });
 
   require(s.mode == "single_path" || s.mode == "vine",
@@ -322,7 +323,7 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   request_publisher_ = private_node.advertise<SampleRequest>("sample_request", 1, true);
   stats_publisher_ = private_node.advertise<TrainingStats>("stats", 100);
   publishIdle();
-  publishPolicy();
+  publishPolicy(currentPolicy());
 
   ros::NodeHandle trajectory_node(node);
   trajectory_node.setCallbackQueue(&trajectory_queue_);
@@ -342,7 +343,9 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   diagnostics_->start(trainer_->iteration(), trainer_->policyVersion(), trainer_->envSteps());
   train_action_ = std::make_unique<TrainActionServer>(
       private_node, "train",
-      [this](TrainingStats* stats, std::string* error) { return iterate(stats, error); },
+      [this](bool another, TrainingStats* stats, std::string* error) {
+        return iterate(another, stats, error);
+      },
       policy_path_, checkpoint_path_);
   if (settings_.auto_train) auto_thread_ = std::thread(&LearnerRos::autoTrain, this);
 }
@@ -467,8 +470,7 @@ PolicyFileContents LearnerRos::policyOf(const Trainer& trainer) const {
   return contents;
 }
 
-void LearnerRos::publishPolicy() {
-  PolicyFileContents contents = currentPolicy();
+void LearnerRos::publishPolicy(PolicyFileContents contents) {
   policy_publisher_.publish(toMsg(contents));
   std::lock_guard<std::mutex> lock(policy_mutex_);
   policy_ = std::move(contents);
@@ -489,27 +491,65 @@ void LearnerRos::writeOutputs(const Trainer& next, const TrainingStats& stats,
 }
 
 bool LearnerRos::commitIteration(const std::vector<ExperienceBatch>& batches,
-                                 double sampling_seconds, TrainingStats* stats,
+                                 double sampling_seconds, bool another, TrainingStats* stats,
                                  std::string* error) {
   // All or nothing: the update runs on a copy of the trainer, the new policy is checked
   // as a policy file, and the outputs are written; only then does the copy replace the
-  // trainer and the policy get published. Any failure leaves the trainer, the published
-  // policy and the files as they were, so the next iteration starts from the same state.
+  // trainer. Any failure leaves the trainer and the files as they were, and /policy
+  // shows the trainer's policy again, so the next iteration starts from the same state.
+  //
+  // With ~overlap_value_fit (and another iteration to follow), the new policy is
+  // published and the next batch requested right after the policy step, and the value
+  // function is fitted while the workers sample: the fit only changes the next
+  // iteration's advantages, so the trainer's computation and every file are the same
+  // bytes as without the overlap. The files are still written once per iteration,
+  // after the fit: checkpoint.bin, policy.trpo and progress.csv always hold a completed
+  // iteration. The published policy runs one version ahead of them for the length of
+  // the fit; a learner killed then resumes from the previous iteration and samples that
+  // version anew (a new run id, so nothing sampled for the lost one is used); a fit or
+  // write that fails publishes the trainer's policy again and drops the early request.
   auto next = std::make_unique<Trainer>(*trainer_);
-  PolicyFileContents contents;
-  try {
-    const IterationResult result = next->update(batches);
-    *stats = toStats(result, sampling_seconds);
-    contents = policyOf(*next);
-    const std::vector<std::uint8_t> policy_bytes = encodePolicyFile(contents);
-    writeOutputs(*next, *stats, policy_bytes);
-  } catch (const std::exception& e) {
+  const auto failed = [&](const std::exception& e) {
     *error = "the update of policy version " + std::to_string(trainer_->policyVersion()) +
              " on the batches of " + senders_ + " failed, nothing changed: " + e.what();
     return false;
+  };
+  IterationResult result;
+  PolicyFileContents contents;
+  std::vector<std::uint8_t> policy_bytes;
+  try {
+    result = next->updatePolicy(batches);
+    contents = policyOf(*next);
+    policy_bytes = encodePolicyFile(contents);  // a valid policy file before anyone sees it
+  } catch (const std::exception& e) {
+    return failed(e);
+  }
+  const bool early = settings_.overlap_value_fit && another;
+  if (early) {
+    publishPolicy(contents);
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    beginGatherLocked(*next);
+    prefetched_ = true;
+  }
+  try {
+    next->fitValueFunction(&result);
+    *stats = toStats(result, sampling_seconds);
+    writeOutputs(*next, *stats, policy_bytes);
+  } catch (const std::exception& e) {
+    if (early) {
+      {
+        std::lock_guard<std::mutex> lock(data_mutex_);
+        collecting_ = false;
+        prefetched_ = false;
+        batches_.clear();
+      }
+      publishIdle();
+      publishPolicy(currentPolicy());
+    }
+    return failed(e);
   }
   trainer_ = std::move(next);
-  publishPolicy();
+  if (!early) publishPolicy(contents);
   stats_publisher_.publish(*stats);
   return true;
 }
@@ -580,10 +620,11 @@ void LearnerRos::publishIdle() {
   request_publisher_.publish(idle);
 }
 
-void LearnerRos::beginGatherLocked() {
+void LearnerRos::beginGatherLocked(const Trainer& trainer) {
   collecting_ = true;
-  collect_version_ = trainer_->policyVersion();
-  screen_policy_ = std::make_shared<const StochasticPolicy>(trainer_->policy());
+  prefetched_ = false;
+  collect_version_ = trainer.policyVersion();
+  screen_policy_ = std::make_shared<const StochasticPolicy>(trainer.policy());
   rejected_ = 0;
   last_rejection_.clear();
   collected_ = 0;
@@ -615,7 +656,14 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
   ros::WallTime start;
   {
     std::unique_lock<std::mutex> lock(data_mutex_);
-    beginGatherLocked();
+    if (prefetched_ && collecting_ && collect_version_ == trainer_->policyVersion()) {
+      // Requested by commitIteration before the last value fit: the answers so far
+      // count; the ~timeout silence is counted from now, when the learner waits.
+      prefetched_ = false;
+      last_batch_time_ = std::max(last_batch_time_, ros::WallTime::now());
+    } else {
+      beginGatherLocked(*trainer_);
+    }
     start = gather_start_;
     while (true) {
       if (collected_ >= needed) {
@@ -668,6 +716,7 @@ bool LearnerRos::gather(std::vector<ExperienceBatch>* batches, double* seconds,
       data_arrived_.wait_for(lock, std::chrono::milliseconds(20));
     }
     collecting_ = false;
+    prefetched_ = false;
     last_workers_ = responders_.size();
     std::sort(batches_.begin(), batches_.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -766,12 +815,12 @@ void LearnerRos::receiveBatch(const TrajectoryBatch::ConstPtr& msg) {
   data_arrived_.notify_all();
 }
 
-bool LearnerRos::runIteration(TrainingStats* stats, std::string* error) {
+bool LearnerRos::runIteration(bool another, TrainingStats* stats, std::string* error) {
   std::lock_guard<std::mutex> lock(train_mutex_);
   std::vector<ExperienceBatch> batches;
   double sampling_seconds = 0.0;
   if (!gather(&batches, &sampling_seconds, error)) return false;
-  if (!commitIteration(batches, sampling_seconds, stats, error)) return false;
+  if (!commitIteration(batches, sampling_seconds, another, stats, error)) return false;
   ROS_INFO_STREAM_NAMED(kLog, "learner: iteration " << stats->iteration << ": return "
                                                     << stats->mean_return << " ("
                                                     << stats->episodes << " episodes), kl "
@@ -804,7 +853,7 @@ bool LearnerRos::update(const Update::Request& request, Update::Response& respon
   for (std::uint32_t i = 0; i < iterations; ++i) {
     TrainingStats stats;
     std::string error;
-    if (!iterate(&stats, &error)) {
+    if (!iterate(i + 1 < iterations, &stats, &error)) {
       response.success = false;
       response.message = "iteration " + std::to_string(i + 1) + " of " +
                          std::to_string(iterations) + " failed: " + error;
@@ -864,7 +913,9 @@ void LearnerRos::autoTrain() {
     }
     TrainingStats stats;
     std::string error;
-    if (iterate(&stats, &error)) continue;
+    if (iterate(done + 1 < static_cast<std::uint64_t>(settings_.iterations), &stats, &error)) {
+      continue;
+    }
     int failures = 0;
     {
       std::lock_guard<std::mutex> lock(failures_mutex_);
@@ -891,10 +942,10 @@ void LearnerRos::autoTrain() {
   }
 }
 
-bool LearnerRos::iterate(TrainingStats* stats, std::string* error) {
+bool LearnerRos::iterate(bool another, TrainingStats* stats, std::string* error) {
   bool ok = false;
   try {
-    ok = runIteration(stats, error);
+    ok = runIteration(another, stats, error);
   } catch (const std::exception& e) {  // nothing may escape the training thread
     *error = e.what();
   }

@@ -58,7 +58,7 @@ void TrainActionServer::execute(const TrainGoalConstPtr& goal) {
     }
     TrainingStats stats;
     std::string error;
-    if (!iterate_(&stats, &error)) {
+    if (!iterate_(i + 1 < goal->iterations, &stats, &error)) {
       result.message = "iteration " + std::to_string(i + 1) + " of " +
                        std::to_string(goal->iterations) + " failed: " + error;
       ROS_ERROR_STREAM_NAMED(kLog, "learner: train action: " << result.message);

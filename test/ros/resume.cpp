@@ -21,46 +21,11 @@
 #include <trpo_ros/PolicyParams.h>
 
 #include "deploy_helpers.h"
+#include "train_helpers.h"
 #include "trpo_ros/core/policy_file.h"
-
-extern char** environ;
 
 namespace trpo_ros {
 namespace {
-
-// learner_node of the same build: the test binary sits beside it.
-std::string learnerExecutable() {
-  char path[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
-  if (n <= 0) return "learner_node";
-  std::string self(path, static_cast<std::size_t>(n));
-  return self.substr(0, self.rfind('/')) + "/learner_node";
-}
-
-// Starts learner_node as /learner with its stdout and stderr appended to `log`, line
-// by line (what a killed instance printed is kept), and none of this node's sockets.
-pid_t startLearner(const std::string& log) {
-  const std::string executable = learnerExecutable();
-  std::vector<std::string> variables = {"ROSCONSOLE_STDOUT_LINE_BUFFERED=1"};
-  for (char** v = environ; *v != nullptr; ++v) variables.emplace_back(*v);
-  std::vector<char*> envp;
-  for (std::string& v : variables) envp.push_back(v.data());
-  envp.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-    }
-    ::close_range(3, ~0U, 0);
-    char* const argv[] = {const_cast<char*>(executable.c_str()),
-                          const_cast<char*>("__name:=learner"), nullptr};
-    ::execve(executable.c_str(), argv, envp.data());
-    ::_exit(127);
-  }
-  return pid;
-}
 
 // The /policy messages one learner instance published, from a subscription of its own
 // (so nothing a killed instance sent can be mistaken for the next one's).
@@ -108,6 +73,8 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   ros::NodeHandle node;
   std::string output;
   ASSERT_TRUE(node.getParam("/learner/output", output));
+  bool overlap = true;  // the learner's default
+  node.getParam("/learner/overlap_value_fit", overlap);
   const std::string progress = output + "/progress.csv";
   // Every instance's output, shown when an assertion about it fails.
   const std::string log = output + ".learner.log";
@@ -117,7 +84,7 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   // three more than it resumes from (~iterations is read at start), trains them and exits.
   node.setParam("/learner/iterations", 1000);
   auto log_of_instance = std::make_unique<PolicyLog>(node);
-  pid_t learner = startLearner(log);
+  pid_t learner = test::startLearner(log);
   ASSERT_GT(learner, 0);
   long start_version = 0;  // the policy version the running instance started from
   int final_iterations = 0;
@@ -132,7 +99,9 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
     int status = 0;
     ASSERT_EQ(::waitpid(learner, &status, 0), learner);
     // A row is written before its checkpoint: the checkpoint holds `rows` or `rows - 1`
-    // iterations; and every policy published was checkpointed first.
+    // iterations; and every policy published was checkpointed first, except with
+    // ~overlap_value_fit, where the newest may be the one whose value fit was running
+    // (published before its checkpoint, redone on resume).
     const long rows = static_cast<long>(progressIterations(progress).size());
     const std::vector<PolicyParams> before = log_of_instance->policies();
     log_of_instance.reset();
@@ -143,7 +112,7 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
       node.setParam("/learner/iterations", final_iterations);
     }
     log_of_instance = std::make_unique<PolicyLog>(node);
-    learner = startLearner(log);
+    learner = test::startLearner(log);
     ASSERT_GT(learner, 0);
     ASSERT_TRUE(test::spinUntil([&] { return log_of_instance->newest() >= 0; }, 30.0))
         << "the restarted learner published no policy" << learnerOutput();
@@ -152,7 +121,7 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
     EXPECT_TRUE(version == rows || version == rows - 1)
         << "resumed at version " << version << " with " << rows << " rows in progress.csv";
     ASSERT_FALSE(before.empty());
-    EXPECT_GE(version, static_cast<long>(before.back().version));
+    EXPECT_GE(version + (overlap ? 1 : 0), static_cast<long>(before.back().version));
     // The same version as one the killed instance published: the same policy, bit for
     // bit. (A kill between a checkpoint and its publication leaves none to compare.)
     const auto same = std::find_if(before.begin(), before.end(),

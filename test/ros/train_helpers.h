@@ -1,12 +1,16 @@
 #pragma once
 /// @file train_helpers.h
 /// Shared by the training-graph rostests (train*, learner*, resume*): calling
-/// /learner/update, waiting for a service, killing a node of the graph with SIGKILL.
+/// /learner/update, waiting for a service, killing a node of the graph with SIGKILL,
+/// starting learner_node as a child process.
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -14,6 +18,8 @@
 #include <xmlrpcpp/XmlRpc.h>
 
 #include <trpo_ros/Update.h>
+
+extern char** environ;
 
 namespace trpo_ros {
 namespace test {
@@ -61,6 +67,40 @@ inline bool isSubscriber(const std::string& node_name, const std::string& topic)
 inline bool callUpdate(std::uint32_t iterations, trpo_ros::Update* update) {
   update->request.iterations = iterations;
   return ros::service::call("/learner/update", *update);
+}
+
+/// learner_node of the same build: the test binary sits beside it.
+inline std::string learnerExecutable() {
+  char path[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
+  if (n <= 0) return "learner_node";
+  std::string self(path, static_cast<std::size_t>(n));
+  return self.substr(0, self.rfind('/')) + "/learner_node";
+}
+
+/// Starts learner_node as /learner with its stdout and stderr appended to `log`, line
+/// by line (what a killed instance printed is kept), and none of this node's sockets.
+inline pid_t startLearner(const std::string& log) {
+  const std::string executable = learnerExecutable();
+  std::vector<std::string> variables = {"ROSCONSOLE_STDOUT_LINE_BUFFERED=1"};
+  for (char** v = environ; *v != nullptr; ++v) variables.emplace_back(*v);
+  std::vector<char*> envp;
+  for (std::string& v : variables) envp.push_back(v.data());
+  envp.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::close_range(3, ~0U, 0);
+    char* const argv[] = {const_cast<char*>(executable.c_str()),
+                          const_cast<char*>("__name:=learner"), nullptr};
+    ::execve(executable.c_str(), argv, envp.data());
+    ::_exit(127);
+  }
+  return pid;
 }
 
 }  // namespace test

@@ -26,12 +26,20 @@
 ///     experience_bounds.h): a value beyond what the task can produce, or distributions
 ///     that are not the claimed version's, reject the batch with the worker named (in
 ///     the log, and in the ~update answer if the iteration fails);
-///  2. runs ONE Trainer::update on the batches (sorted by request and worker, so the
-///     result does not depend on arrival order);
+///  2. runs ONE Trainer update on the batches (sorted by request and worker, so the
+///     result does not depend on arrival order): the policy step, then the value fit;
 ///  3. appends a row to `<output>/progress.csv`, writes `<output>/checkpoint.bin` and
 ///     `<output>/policy.trpo` (both atomically: a crash leaves the old file or the new
 ///     one), then publishes the new policy on `policy` (latched) and the stats on
-///     `~stats`.
+///     `~stats`. With ~overlap_value_fit (default) and another iteration to follow
+///     (~auto, an ~update or ~train goal of several), the new policy is published and
+///     the next batch requested as soon as the policy step is done, and the value
+///     function is fitted while the workers sample; the files are written after the
+///     fit as without the overlap, with the same bytes (the fit only changes the next
+///     iteration's advantages). So /policy may be one version ahead of checkpoint.bin
+///     for the length of one value fit: a learner killed then resumes from the
+///     checkpoint's iteration and redoes the next one on new batches; a fit or a write
+///     that fails publishes the previous policy again (all or nothing, below).
 /// An iteration is all or nothing (commitIteration): it fails, changing nothing (trainer,
 /// normaliser, value function, version, published policy, files), when no batch arrives
 /// for ~timeout seconds, when the update throws or would make the state non-finite, or
@@ -126,6 +134,9 @@ struct LearnerSettings : TrainingParameters {
   /// learner stops (error, exit status 1) instead of trying again; with the default
   /// ~timeout of 60 s a graph without workers gives up after about 3 minutes.
   int max_failed_iterations = 3;
+  /// ~overlap_value_fit: publish the policy and request the next batch before the value
+  /// fit, which then runs while the workers sample (results unchanged, bit for bit).
+  bool overlap_value_fit = true;
 };
 
 /// The learner node.
@@ -146,7 +157,9 @@ class LearnerRos {
   /// One iteration: gather, update, write, publish the policy and the stats, all or
   /// nothing (commitIteration). Serialised with other calls.
   /// @return false with *error set if it failed; nothing changed then.
-  bool runIteration(TrainingStats* stats, std::string* error);
+  /// @param another  another iteration follows at once: with ~overlap_value_fit the next
+  ///                 batch is requested before this iteration's value fit.
+  bool runIteration(bool another, TrainingStats* stats, std::string* error);
 
   /// True once auto training gave up after ~max_failed_iterations failures (the node
   /// should exit with a failure status).
@@ -161,7 +174,8 @@ class LearnerRos {
   PolicyFileContents currentPolicy() const;
   /// `trainer`'s policy as a file, with task, joints, bounds and version.
   PolicyFileContents policyOf(const Trainer& trainer) const;
-  void publishPolicy();
+  /// Publishes `contents` on /policy and keeps it for ~save_policy.
+  void publishPolicy(PolicyFileContents contents);
   /// Appends the progress row and replaces the policy file and the checkpoint with
   /// `next`'s, all or nothing (iteration_outputs.h). @throws PolicyFileError.
   void writeOutputs(const Trainer& next, const TrainingStats& stats,
@@ -169,12 +183,14 @@ class LearnerRos {
   /// Updates a copy of the trainer on `batches`, writes the outputs, then makes the copy
   /// the trainer and publishes its policy and `stats`. All or nothing: on any failure
   /// (non-finite result, exception, I/O error) nothing changed and *error says why.
+  /// With `another` and ~overlap_value_fit the policy is published and the next gathering
+  /// begun (prefetched_) before the value fit; a later failure takes both back.
   bool commitIteration(const std::vector<ExperienceBatch>& batches, double sampling_seconds,
-                       TrainingStats* stats, std::string* error);
+                       bool another, TrainingStats* stats, std::string* error);
 
-  /// Starts gathering the current version's batch: resets the collection and publishes
-  /// the first request. Caller holds data_mutex_.
-  void beginGatherLocked();
+  /// Starts gathering the batch of `trainer`'s policy version: resets the collection and
+  /// publishes the first request. Caller holds data_mutex_.
+  void beginGatherLocked(const Trainer& trainer);
   /// Waits for the current version's batch, asking the workers for it.
   /// @return false with *error explaining why (timeout, shutdown) if it failed.
   bool gather(std::vector<ExperienceBatch>* batches, double* seconds, std::string* error);
@@ -195,7 +211,7 @@ class LearnerRos {
   bool onSavePolicy(SavePolicy::Request& request, SavePolicy::Response& response);
   void autoTrain();
   /// runIteration, counted for diagnostics and ~max_failed_iterations.
-  bool iterate(TrainingStats* stats, std::string* error);
+  bool iterate(bool another, TrainingStats* stats, std::string* error);
 
   LearnerSettings settings_;
   BatchShape shape_;
@@ -216,6 +232,9 @@ class LearnerRos {
   std::mutex data_mutex_;
   std::condition_variable data_arrived_;
   bool collecting_ = false;
+  /// The collection was begun by commitIteration before the value fit; gather() takes
+  /// it over instead of starting another.
+  bool prefetched_ = false;
   std::uint32_t collect_version_ = 0;
   std::uint32_t request_id_ = 0;        ///< current request of this version
   SampleRequest request_;               ///< the message of request_id_

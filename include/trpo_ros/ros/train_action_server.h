@@ -29,8 +29,10 @@ namespace trpo_ros {
 /// The ~train action server of the learner.
 class TrainActionServer {
  public:
-  /// One iteration: false with *error set if it failed (LearnerRos::runIteration).
-  using IterationFunction = std::function<bool(TrainingStats* stats, std::string* error)>;
+  /// One iteration: false with *error set if it failed (LearnerRos::runIteration);
+  /// `another` says that the goal has more iterations after this one.
+  using IterationFunction =
+      std::function<bool(bool another, TrainingStats* stats, std::string* error)>;
 
   /// Serves action `name` (resolved in `node`) and starts taking goals.
   /// @param policy_path, checkpoint_path  the learner's output files ("" if none), for the result
