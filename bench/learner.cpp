@@ -111,6 +111,7 @@ class RecordedWorkers {
     stats_ = Stats{};
     answered_.clear();
     version_ = 0;
+    request_.reset();
   }
 
  private:
@@ -127,13 +128,28 @@ class RecordedWorkers {
   void onPolicy(const trpo_ros::PolicyParams::ConstPtr& msg) {
     auto policy =
         std::make_shared<trpo_ros::StochasticPolicy>(trpo_ros::makePolicy(trpo_ros::fromMsg(*msg)));
-    std::lock_guard<std::mutex> lock(mutex_);
-    version_ = msg->version;
-    policy_ = policy;
-    if (!first_policy_) first_policy_ = policy;
+    trpo_ros::SampleRequest::ConstPtr request;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      version_ = msg->version;
+      policy_ = policy;
+      if (!first_policy_) first_policy_ = policy;
+      request = request_;
+    }
+    // The request may have come before its policy (two topics): answer it now.
+    if (request) answer(request);
   }
 
   void onRequest(const trpo_ros::SampleRequest::ConstPtr& request) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      request_ = request;
+    }
+    answer(request);
+  }
+
+  /// Answers `request` once, when the policy of its version is here (as a rollout node).
+  void answer(const trpo_ros::SampleRequest::ConstPtr& request) {
     std::shared_ptr<trpo_ros::TrajectoryBatch> recorded;
     std::shared_ptr<trpo_ros::StochasticPolicy> policy, current;
     const int steps = static_cast<int>(request->steps);
@@ -157,7 +173,9 @@ class RecordedWorkers {
       recorded_[steps] = recorded;
     }
     // The learner screens a batch's distributions against the version it claims: the
-    // recorded states and actions go with the asked version's distributions.
+    // recorded states and actions go with the asked version's distributions. One
+    // answer at a time (the message is shared by all of them).
+    std::lock_guard<std::mutex> lock(answer_mutex_);
     restamp(*current, recorded.get());
     for (int w = 0; w < kWorkers; ++w) {
       recorded->policy_version = request->policy_version;
@@ -192,6 +210,8 @@ class RecordedWorkers {
   ros::Subscriber policy_subscriber_, request_subscriber_, stats_subscriber_;
   std::mutex mutex_;
   std::mutex sample_mutex_;  ///< the environment, one recording at a time
+  std::mutex answer_mutex_;  ///< the recorded messages, one answer at a time
+  trpo_ros::SampleRequest::ConstPtr request_;  ///< the newest request
   std::uint32_t version_ = 0;
   std::shared_ptr<trpo_ros::StochasticPolicy> first_policy_;
   std::shared_ptr<trpo_ros::StochasticPolicy> policy_;  ///< of version_
