@@ -112,6 +112,7 @@ class RecordedWorkers {
     answered_.clear();
     version_ = 0;
     request_.reset();
+    policy_.reset();  // the last learner's; the next one publishes its own version 0
   }
 
  private:
@@ -155,7 +156,7 @@ class RecordedWorkers {
     const int steps = static_cast<int>(request->steps);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (request->mode != "single_path" || request->policy_version != version_ ||
+      if (request->mode != "single_path" || request->policy_version != version_ || !policy_ ||
           !first_policy_ || steps < 1) {
         return;
       }
