@@ -116,6 +116,21 @@ EXPERIMENTS = {
         title="discount and GAE lambda", eval_every=50, eval_episodes=5, final_evaluations=1,
         runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}, 6),
               ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
+    # f. Swimmer (paper variant) at Table 2's exact settings, one config file per
+    # algorithm (config/paper/swimmer_exact_<algorithm>.yaml, 50 iterations each):
+    # 50k single-path steps per iteration with lambda 1 (section 5.1's Monte Carlo
+    # returns); vine 16 x 1000 trunk steps and 500 Q-values (K = 4) of 50 steps; CEM and
+    # CMA-ES 50 candidate episodes (50k steps). Tables and pictures also in the paper's
+    # Figure 4 units: cost per time step, -(return) / 1000 (the swimmer never terminates).
+    "swimmer_exact": dict(
+        task="swimmer_paper", seeds=5, params={}, cost_episode_steps=1000,
+        title="Table 2's settings, cf. the paper's Figure 4 swimmer panel",
+        config={a: f"paper/swimmer_exact_{a}.yaml" for a in
+                ("single_path", "vine", "natural_gradient", "empirical_fisher", "cem", "cma_es")},
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
+        + natural_gradient_sweep(steps_of_three(-3, 1))
+        + [("empirical_fisher", "empirical_fisher", {}), ("cem", "cem", {}),
+           ("cma_es", "cma_es", {})]),
     "walker2d_discount": dict(
         task="walker2d", config="walker2d.yaml", seeds=3, steps=1e6, params={},
         title="discount and GAE lambda", eval_every=50, eval_episodes=5, final_evaluations=1,
@@ -148,24 +163,33 @@ def run_folder(name, label, seed):
     return DOCS_RUNS / name / f"{label}-s{seed}"
 
 
+def config_name(spec, algorithm):
+    """The config file (under config/) of one algorithm's runs: the experiment's one file,
+    or its file for that algorithm."""
+    config = spec["config"]
+    return config[algorithm] if isinstance(config, dict) else config
+
+
 def commands(name, spec, binary):
-    """(folder, command) of every run of one experiment."""
-    config = ROOT / "config" / spec["config"]
-    params = flatten(yaml.safe_load(config.read_text()) or {})
-    params.pop("iterations", None)
-    params.pop("total_steps", None)
-    params.update(spec["params"])
+    """(folder, command) of every run of one experiment. The budget is the experiment's
+    iterations or steps, else the config file's iterations."""
     out = []
     for label, algorithm, extra, *seeds in spec["runs"]:
+        config = ROOT / "config" / config_name(spec, algorithm)
+        params = flatten(yaml.safe_load(config.read_text()) or {})
+        iterations = spec.get("iterations", params.get("iterations"))
+        params.pop("iterations", None)
+        params.pop("total_steps", None)
+        params.update(spec["params"])
         run_params = dict(params, **extra)
         for seed in range(seeds[0] if seeds and seeds[0] else spec["seeds"]):
             folder = run_folder(name, label, seed)
             cmd = [str(binary), "--task", spec["task"], "--algorithm", algorithm,
                    "--seed", str(seed), "--out", str(folder)]
-            if "iterations" in spec:
-                cmd += ["--iterations", str(spec["iterations"])]
-            else:
+            if "steps" in spec:
                 cmd += ["--steps", str(int(spec["steps"]))]
+            else:
+                cmd += ["--iterations", str(iterations)]
             for option in ("eval_every", "eval_episodes"):
                 if option in spec:
                     cmd += ["--" + option.replace("_", "-"), str(spec[option])]
@@ -191,11 +215,18 @@ def run_one(folder, cmd):
     return folder, code, time.time() - start, log
 
 
-def run_all(names, binary, jobs):
+def label_of(name, folder):
+    """The run label of a run folder: docs/runs/paper/<name>/<label>-s<seed>."""
+    return folder.relative_to(DOCS_RUNS / name).name.rsplit("-s", 1)[0]
+
+
+def run_all(names, binary, jobs, labels=None):
     pending = []
     for name in names:
         for folder, cmd in commands(name, EXPERIMENTS[name], binary):
             if (folder / "progress.csv").is_file() or running_elsewhere(folder):
+                continue
+            if labels and label_of(name, folder) not in labels:
                 continue
             pending.append((folder, cmd))
     print(f"paper: {len(pending)} runs to do, {jobs} at a time", flush=True)
@@ -253,7 +284,8 @@ def best_natural_gradient(curves):
 
 
 def table(name, spec, curves, best):
-    print(f"\n### {name} ({spec['task']}, config/{spec['config']})\n")
+    configs = spec["config"] if isinstance(spec["config"], str) else "paper/" + name + "_*.yaml"
+    print(f"\n### {name} ({spec['task']}, config/{configs})\n")
     print("| algorithm | seeds | iterations | env steps per run | final eval return | "
           "final training return |")
     print("|---|---|---|---|---|---|")
@@ -338,6 +370,9 @@ def main(argv):
     p.add_argument("--list", action="store_true",
                    help="print every run's command (shell-quoted) and whether it is done")
     p.add_argument("--plot-only", action="store_true", help="only the pictures and tables")
+    p.add_argument("--labels", nargs="+", metavar="LABEL",
+                   help="run only the runs of these labels (e.g. single_path vine); the "
+                        "pictures and tables still cover every finished run")
     args = p.parse_args(argv)
     unknown = [n for n in args.names if n not in EXPERIMENTS]
     if unknown:
@@ -359,7 +394,7 @@ def main(argv):
         if not os.access(args.binary, os.X_OK):
             print(f"paper: {args.binary} is not built (./trpo setup)", file=sys.stderr)
             return 2
-        failed = run_all(names, args.binary, args.jobs)
+        failed = run_all(names, args.binary, args.jobs, args.labels)
     report(names)
     return 1 if failed else 0
 

@@ -55,13 +55,25 @@ std::vector<std::pair<std::string, std::string>> readConfig(const std::filesyste
   return entries;
 }
 
-std::vector<std::filesystem::path> configFiles() {
+std::vector<std::filesystem::path> configFiles(const std::filesystem::path& folder = kConfigDir) {
   std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(kConfigDir)) {
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() == ".yaml") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// The experiment configs of ./trpo paper (config/paper/): they may also hold the
+// derivative-free keys (cem/..., cma_es/...), which only trpo_experiment reads.
+const std::filesystem::path kPaperConfigDir = kConfigDir / "paper";
+
+ExperimentSettings readExperimentConfig(const std::filesystem::path& path) {
+  ExperimentSettings s;
+  for (const auto& entry : readConfig(path)) {
+    setExperimentParameter(entry.first, entry.second, &s);
+  }
+  return s;
 }
 
 std::vector<std::string> tableNames() {
@@ -134,7 +146,11 @@ TEST(TrainingParameters, NamesAndFieldsAreUnique) {
 
 // What ./trpo paper does: every key of a config file, with its text, through the table.
 TEST(TrainingParameters, ExperimentAcceptsEveryConfigValue) {
-  for (const auto& file : configFiles()) {
+  std::vector<std::filesystem::path> files = configFiles();
+  const std::vector<std::filesystem::path> paper = configFiles(kPaperConfigDir);
+  EXPECT_GE(paper.size(), 6u);
+  files.insert(files.end(), paper.begin(), paper.end());
+  for (const auto& file : files) {
     ExperimentSettings s;
     for (const auto& entry : readConfig(file)) {
       EXPECT_NO_THROW(setExperimentParameter(entry.first, entry.second, &s))
@@ -157,6 +173,33 @@ TEST(TrainingParameters, ExperimentAcceptsEveryConfigValue) {
   EXPECT_EQ(hopper.trainer.trpo.fvp_subsample, 1.0);
   EXPECT_EQ(hopper.trainer.value_function.minibatch_size, 128);
   EXPECT_EQ(hopper.trainer.value_function.learning_rate, 1.0e-3);
+}
+
+// The swimmer at the paper's exact settings (./trpo paper swimmer_exact): every
+// algorithm's file holds Table 2's swimmer column and Figure 4's 50 iterations.
+TEST(TrainingParameters, SwimmerExactConfigsHoldTable2) {
+  for (const char* algorithm :
+       {"single_path", "vine", "natural_gradient", "empirical_fisher", "cem", "cma_es"}) {
+    const std::string file = std::string("swimmer_exact_") + algorithm + ".yaml";
+    SCOPED_TRACE(file);
+    const ExperimentSettings s = readExperimentConfig(kPaperConfigDir / file);
+    EXPECT_EQ(s.iterations, 50);
+    EXPECT_EQ(s.policy.hidden_sizes, std::vector<int>({30}));
+    EXPECT_EQ(s.batch_steps, 50000);
+    EXPECT_EQ(s.trainer.gae_lambda, 1.0);  // section 5.1: Monte Carlo returns
+    EXPECT_EQ(s.trainer.gamma, 0.99);
+    EXPECT_EQ(s.trainer.trpo.max_kl, 0.01);
+    EXPECT_EQ(s.trainer.trpo.cg_iterations, 10);
+    EXPECT_EQ(s.vine.num_trunks, 16);
+    EXPECT_EQ(s.vine.trunk_length, 1000);
+    EXPECT_EQ(s.vine.q_values_per_batch, 500);
+    EXPECT_EQ(s.vine.actions_per_state, 4);
+    EXPECT_EQ(s.vine.rollout_length, 50);
+  }
+  // CEM and CMA-ES: 50 candidate episodes of 1000 steps, the single path's 50k.
+  EXPECT_EQ(readExperimentConfig(kPaperConfigDir / "swimmer_exact_cem.yaml").cem.population, 50);
+  EXPECT_EQ(readExperimentConfig(kPaperConfigDir / "swimmer_exact_cma_es.yaml").cma_es.population,
+            50);
 }
 
 }  // namespace

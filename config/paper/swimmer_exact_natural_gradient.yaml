@@ -1,0 +1,63 @@
+# TRPO paper, swimmer at Table 2's exact settings: the natural gradient with a fixed
+# step (eq. 17 with a fixed 1/lambda, trpo/natural_step_size), single-path batches of
+# 50k steps; the experiment sweeps the step in factors of three (the value below is
+# the sweep's middle).
+# Run with every other algorithm of the experiment: ./trpo paper swimmer_exact
+# (scripts/paper_experiments.py; ./trpo paper --list shows each run's command). The
+# paper's Table 2, swimmer column: one hidden layer of 30 tanh units, delta 0.01,
+# gamma 0.99; 50 iterations, Figure 4's x-axis (Table 2 says 200). Single-path
+# advantages use lambda 1: section 5.1 takes Q as "the discounted sum of future rewards
+# along the trajectory" (Monte Carlo returns); here minus a value baseline, which the
+# paper does not describe (its section 5 notes a baseline only shifts the objective
+# by a constant), with advantages standardised. The batch sizes of the other schemes
+# (vine, CEM, CMA-ES) are in every file so that each file is a complete run.
+# Units: steps are environment steps (frame_skip MuJoCo steps each).
+
+# --- Budget and run -----------------------------------------------------------------
+total_steps: 2500000       # training budget; iterations = ceil(total_steps / steps per iteration)
+iterations: 50             # >0 overrides total_steps (train.launch's iterations arg sets it)
+timeout: 120.0             # s: an iteration fails if no batch arrives for this long
+
+# --- Policy (paper Fig. 3: one hidden layer of 30 tanh units) -------------------------
+policy:
+  hidden_sizes: [30]       # tanh hidden layers; [] = linear
+  initial_log_std: 0.0     # Gaussian log-std at initialisation (0: std 1, control units)
+  output_scale: 0.01       # row norm of the initial output layer (near-zero initial mean)
+  observation_clip: 5.0    # normalised observations are clipped to +-this
+
+# --- Single path (paper section 5.1) ---------------------------------------------------
+batch_steps: 50000         # environment steps per iteration, all workers together
+max_request_steps: 50000   # most steps one worker samples per message (larger batches: more rounds)
+
+# --- Vine (paper section 5.2) ----------------------------------------------------------
+vine:
+  trunks: 16               # trunk rollouts per iteration, all workers together
+  trunk_length: 1000       # environment steps per trunk (episodes restart inside)
+  q_values: 500            # rollout-set states x actions_per_state per iteration
+  actions_per_state: 4     # K: actions tried per state (from the policy), branches share noise
+  rollout_length: 50       # environment steps per branch (discounted return = Q estimate)
+
+# --- Returns and advantages ------------------------------------------------------------
+gamma: 0.99                # discount (paper: 0.99); also the vine branch discount
+gae_lambda: 1.0            # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
+standardize_advantages: true  # advantages -> mean 0, std 1 before the step
+normalize_observations: true  # running mean/std normaliser, saved with the policy
+
+# --- TRPO step (paper section 6, appendix C) ------------------------------------------
+trpo:
+  step_rule: natural_gradient  # trpo, natural_gradient (eq. 17), empirical_fisher or max_kl (eq. 11)
+  max_kl: 0.01             # delta: bound on the mean KL(old || new) per iteration (paper: 0.01)
+  cg_iterations: 10        # conjugate gradient iterations (paper: 10)
+  cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
+  damping: 0.1             # A + damping I in the Fisher-vector product
+  fvp_subsample: 0.1       # fraction of states in the Fisher-vector product (paper: 10%)
+  backtrack_ratio: 0.8     # line search shrinks the step by this factor
+  max_backtracks: 10       # line-search candidates before the step is rejected
+  natural_step_size: 0.3333 # step of natural_gradient only (1/lambda of eq. 17)
+
+# --- Value function (baseline for GAE; single path only) ------------------------------
+value_function:
+  hidden_sizes: [64, 64]   # tanh hidden layers
+  epochs: 10               # Adam passes over the batch per iteration
+  minibatch_size: 64       # samples per Adam step
+  learning_rate: 1.0e-3    # Adam step size
