@@ -286,9 +286,10 @@ def best_natural_gradient(curves):
 def table(name, spec, curves, best):
     configs = spec["config"] if isinstance(spec["config"], str) else "paper/" + name + "_*.yaml"
     print(f"\n### {name} ({spec['task']}, config/{configs})\n")
+    cost = "cost_episode_steps" in spec
     print("| algorithm | seeds | iterations | env steps per run | final eval return | "
-          "final training return |")
-    print("|---|---|---|---|---|---|")
+          "final training return |" + (" final eval cost | final training cost |" if cost else ""))
+    print("|---|---|---|---|---|---|" + ("---|---|" if cost else ""))
     for label, runs in curves.items():
         evals = [final([p[2] for p in r], spec.get("final_evaluations", FINAL_ITERATIONS))
                  for r in runs]
@@ -297,8 +298,15 @@ def table(name, spec, curves, best):
         tm, ts = plot_runs.mean_std(trains)
         steps = statistics.fmean(r[-1][1] for r in runs)
         mark = " (best step)" if label == best else ""
-        print(f"| {label}{mark} | {len(runs)} | {runs[0][-1][0]} | {steps:,.0f} | "
-              f"{em:.1f} ± {es:.1f} | {tm:.1f} ± {ts:.1f} |")
+        row = (f"| {label}{mark} | {len(runs)} | {runs[0][-1][0]} | {steps:,.0f} | "
+               f"{em:.1f} ± {es:.1f} | {tm:.1f} ± {ts:.1f} |")
+        if "cost_episode_steps" in spec:
+            # The paper's Figure 4 units: cost per time step, -(return) / episode steps.
+            n = spec["cost_episode_steps"]
+            ecost = plot_runs.mean_std([-e / n for e in evals])
+            tcost = plot_runs.mean_std([-r / n for r in trains])
+            row += f" {ecost[0]:.4f} ± {ecost[1]:.4f} | {tcost[0]:.4f} ± {tcost[1]:.4f} |"
+        print(row)
 
 
 def plot(name, spec, curves, best):
@@ -347,6 +355,45 @@ def plot(name, spec, curves, best):
     print(f"\nwrote {out.relative_to(ROOT)}")
 
 
+def plot_cost(name, spec, curves, best):
+    """The paper's Figure 4 swimmer panel: cost per time step (-velocity + control cost,
+    i.e. -(return) / episode steps) against iterations, of the policy being trained
+    (stochastic: the training return; CEM/CMA-ES: the mean candidate) and of its mean
+    action (the evaluation)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = spec["cost_episode_steps"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), dpi=100, sharey=True)
+    for label, runs in curves.items():
+        if label.startswith("natural_gradient-") and label != best:
+            continue
+        shown = label.replace("natural_gradient-", "natural gradient, step ").replace("_", " ")
+        length = min(len(r) for r in runs)
+        color = None
+        for ax, column in ((axes[0], 3), (axes[1], 2)):
+            rows = [i for i in range(length) if not any(math.isnan(r[i][column]) for r in runs)]
+            its = [i + 1 for i in rows]
+            stats = [plot_runs.mean_std([-r[i][column] / n for r in runs]) for i in rows]
+            line, = ax.plot(its, [m for m, _ in stats], color=color,
+                            label=f"{shown} ({len(runs)})")
+            color = line.get_color()
+            ax.fill_between(its, [m - s for m, s in stats], [m + s for m, s in stats],
+                            color=color, alpha=0.2)
+    axes[0].set_title("policy being trained (stochastic; CEM/CMA-ES: candidates)", fontsize=9)
+    axes[1].set_title("its mean action (evaluation)", fontsize=9)
+    for ax in axes:
+        ax.set_xlabel("iteration")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("cost per time step (-velocity + ctrl)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{spec['task']}: {spec.get('title', '')}, mean over seeds, band one std")
+    fig.tight_layout()
+    out = ROOT / "docs" / f"paper_{name}_cost.png"
+    fig.savefig(out)
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
 def report(names):
     for name in names:
         spec = EXPERIMENTS[name]
@@ -357,6 +404,8 @@ def report(names):
         best = best_natural_gradient(curves)
         table(name, spec, curves, best)
         plot(name, spec, curves, best)
+        if "cost_episode_steps" in spec:
+            plot_cost(name, spec, curves, best)
 
 
 def main(argv):
@@ -370,6 +419,9 @@ def main(argv):
     p.add_argument("--list", action="store_true",
                    help="print every run's command (shell-quoted) and whether it is done")
     p.add_argument("--plot-only", action="store_true", help="only the pictures and tables")
+    p.add_argument("--params", nargs=2, metavar=("EXPERIMENT", "LABEL"),
+                   help="print the --param options of one run (e.g. swimmer_exact vine), for "
+                        "the other tools that take them (vine_gradient_check)")
     p.add_argument("--labels", nargs="+", metavar="LABEL",
                    help="run only the runs of these labels (e.g. single_path vine); the "
                         "pictures and tables still cover every finished run")
@@ -383,6 +435,19 @@ def main(argv):
         print("paper: --jobs must be >= 1", file=sys.stderr)
         return 2
     names = args.names or list(EXPERIMENTS)
+    if args.params:
+        name, label = args.params
+        if name not in EXPERIMENTS:
+            print(f"paper: unknown experiment {name}; known: {', '.join(EXPERIMENTS)}",
+                  file=sys.stderr)
+            return 2
+        for folder, cmd in commands(name, EXPERIMENTS[name], args.binary):
+            if label_of(name, folder) == label:
+                print(shlex.join(cmd[cmd.index("--param"):]))
+                return 0
+        labels = sorted({label_of(name, f) for f, _ in commands(name, EXPERIMENTS[name], "")})
+        print(f"paper: {name} has no run {label}; its runs: {', '.join(labels)}", file=sys.stderr)
+        return 2
     if args.list:
         for name in names:
             for folder, cmd in commands(name, EXPERIMENTS[name], args.binary):
