@@ -79,6 +79,7 @@ struct BatchResult {
   double mean_action_rms = 0.0;  ///< RMS over states and action coordinates of dmu
   double log_std_change = 0.0;   ///< mean over action coordinates of d log sigma
   bool accepted = false;
+  double line_search_steps = 0.0;  ///< candidates the line search tried (1: the full step)
 };
 
 /// Moments of M independent vectors: |E g|^2 and tr Cov g without bias.
@@ -124,6 +125,7 @@ void stepStatistics(const StochasticPolicy& policy, const TrpoBatch& batch,
   Eigen::VectorXd theta = policy.theta();
   const TrpoStats stats = trpoUpdate(policy, batch, settings, &theta);
   out->accepted = stats.accepted;
+  out->line_search_steps = stats.line_search_steps;
   if (!stats.accepted) return;
   Eigen::MatrixXd before, after;
   policy.distributions(policy.theta(), states, &before);
@@ -350,9 +352,10 @@ int run(const Options& o) {
   const auto step_row = [&](const char* name, const std::vector<BatchResult>& r) {
     int accepted = 0;
     for (const auto& x : r) accepted += x.accepted;
-    std::printf("%-28s | steps/batch %8.0f | accepted %d/%zu | KL %.4f | mean part of KL %.4f | "
-                "RMS dmu %.4f | d log std %+.4f\n",
+    std::printf("%-28s | steps/batch %8.0f | accepted %d/%zu | line-search candidates %.2f | "
+                "KL %.4f | mean part of KL %.4f | RMS dmu %.4f | d log std %+.4f\n",
                 name, mean_of(r, &BatchResult::simulator_steps), accepted, r.size(),
+                mean_of(r, &BatchResult::line_search_steps),
                 mean_of(r, &BatchResult::step_kl), mean_of(r, &BatchResult::step_kl_mean_part),
                 mean_of(r, &BatchResult::mean_action_rms), mean_of(r, &BatchResult::log_std_change));
   };
