@@ -37,7 +37,12 @@ def results_dir():
 
 
 def robot_pixels(png):
-    image = matplotlib.image.imread(str(png))[:, :, :3]
+    image = matplotlib.image.imread(str(png))
+    # ImageMagick writes a screen with no colour on it (rviz still starting) as a
+    # greyscale PNG: one channel (or grey + alpha), so no robot pixels yet.
+    if image.ndim < 3 or image.shape[2] < 3:
+        return 0
+    image = image[:, :, :3]
     height, width = image.shape[:2]
     # The 3D view: between the Displays dock (left) and the Views dock (right).
     view = image[int(0.1 * height):int(0.88 * height), int(0.3 * width):int(0.76 * width)]
