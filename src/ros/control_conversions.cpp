@@ -2,19 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 namespace trpo_ros {
-namespace {
-
-std::string joinNames(const std::vector<std::string>& names) {
-  std::ostringstream out;
-  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
-  return out.str();
-}
-
-}  // namespace
 
 void commandFromMsg(const std_msgs::Float64MultiArray& msg,
                     const std::vector<std::string>& actuators, Eigen::VectorXd* command) {

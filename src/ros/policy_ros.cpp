@@ -21,15 +21,6 @@
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
-namespace {
-
-std::string joinNames(const std::vector<std::string>& names) {
-  std::ostringstream out;
-  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
-  return out.str();
-}
-
-}  // namespace
 
 void InlineCallbackQueue::addCallback(const ros::CallbackInterfacePtr& callback, uint64_t) {
   callback->call();

@@ -325,7 +325,8 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
     commandFromMsg(*msg, environment_->actuatorNames(), &command_);
   } catch (const std::exception& error) {
     ++rejected_commands_;
-    // One throttle per kind of problem: a second kind is reported at once.
+    // One throttle per kind of problem, so a second kind is reported at once: the
+    // throttle macro keeps its timer per call site, hence two identical-looking calls.
     if (msg->data.size() != environment_->actuatorNames().size()) {
       ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "simulator", "command rejected: "
                                                             << error.what()

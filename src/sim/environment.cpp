@@ -46,10 +46,9 @@ void copyOut(const mjtNum* source, int count, std::vector<double>* target) {
   target->assign(source, source + count);
 }
 
-std::string join(const std::vector<std::string>& names) {
-  std::string text;
-  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-  return text.empty() ? "(none)" : text;
+// A model's objects of one kind for messages; "(none)" says the model has none.
+std::string namesOrNone(const std::vector<std::string>& names) {
+  return names.empty() ? "(none)" : joinNames(names);
 }
 
 // Names of every model object of one type, for messages.
@@ -137,7 +136,7 @@ void Environment::load() {
     // MuJoCo loads URDF itself but a URDF has no actuators: save the loaded model as MJCF
     // (mj_saveLastXML), add the declared <motor>s, and load that.
     if (model_->nu != 0) {
-      const std::string names = join(namesOf(model_, mjOBJ_ACTUATOR, model_->nu));
+      const std::string names = namesOrNone(namesOf(model_, mjOBJ_ACTUATOR, model_->nu));
       mj_deleteModel(model_);
       model_ = nullptr;
       throw TaskFileError("task file '" + task_.source_file + "': action.actuators: they declare "
@@ -157,7 +156,7 @@ void Environment::load() {
         model_ = nullptr;
         throw TaskFileError("task file '" + task_.source_file + "': " + a.key + ".joint: '" +
                             a.joint + "' is not a hinge or slide joint of model '" + file +
-                            "'; its hinge and slide joints: " + join(joints));
+                            "'; its hinge and slide joints: " + namesOrNone(joints));
       }
     }
     const std::string saved = temporaryPath(".xml");
@@ -223,7 +222,7 @@ void Environment::bindModel() {
                   (id >= 0 ? std::string("a ") + jointTypeName(model_->jnt_type[id]) +
                                  " joint, not a hinge or slide (use the base_* quantities for a free joint)"
                            : "not a joint of model '" + task_.model_file + "'") +
-                  "; its hinge and slide joints: " + join(joint_names_));
+                  "; its hinge and slide joints: " + namesOrNone(joint_names_));
     return -1;
   };
   const auto body = [&](const std::string& name, const std::string& key) {
@@ -231,7 +230,7 @@ void Environment::bindModel() {
     if (id <= 0) {
       std::vector<std::string> bodies = namesOf(model_, mjOBJ_BODY, model_->nbody);
       bodies.erase(std::remove(bodies.begin(), bodies.end(), "world"), bodies.end());
-      fail(key, "'" + name + "' is not a body of model '" + task_.model_file + "'; its bodies: " + join(bodies));
+      fail(key, "'" + name + "' is not a body of model '" + task_.model_file + "'; its bodies: " + namesOrNone(bodies));
     }
     return id;
   };
@@ -266,7 +265,7 @@ void Environment::bindModel() {
       if (free_joints.size() != 1) {
         fail("base_joint", "base quantities need the free joint of the base; model '" +
                                task_.model_file + "' has " + std::to_string(free_joints.size()) +
-                               " free joints (" + join(free_joints) + ")" +
+                               " free joints (" + namesOrNone(free_joints) + ")" +
                                (free_joints.empty() ? "" : ": name one as base_joint"));
       }
       base = free_joints.front();
@@ -274,7 +273,7 @@ void Environment::bindModel() {
     const int id = mj_name2id(model_, mjOBJ_JOINT, base.c_str());
     if (id < 0 || model_->jnt_type[id] != mjJNT_FREE) {
       fail("base_joint", "'" + base + "' is not a free joint of model '" + task_.model_file +
-                             "'; its free joints: " + join(free_joints));
+                             "'; its free joints: " + namesOrNone(free_joints));
     }
     base_joint_ = id;
     base_qpos_ = model_->jnt_qposadr[id];
@@ -319,7 +318,7 @@ void Environment::bindModel() {
         if (id < 0) {
           fail(term.key + ".geoms[" + std::to_string(i) + "]",
                "'" + term.names[i] + "' is not a geom of model '" + task_.model_file +
-                   "'; its named geoms: " + join(namesOf(model_, mjOBJ_GEOM, model_->ngeom)));
+                   "'; its named geoms: " + namesOrNone(namesOf(model_, mjOBJ_GEOM, model_->ngeom)));
         }
         term_ids_[t].push_back(id);
       }
@@ -327,9 +326,7 @@ void Environment::bindModel() {
   }
   double mass = 0.0;
   for (int b = 1; b < model_->nbody; ++b) mass += model_->body_mass[b];
-  const double gravity = std::sqrt(model_->opt.gravity[0] * model_->opt.gravity[0] +
-                                   model_->opt.gravity[1] * model_->opt.gravity[1] +
-                                   model_->opt.gravity[2] * model_->opt.gravity[2]);
+  const double gravity = mju_norm3(model_->opt.gravity);
   weight_ = mass * gravity;
   if (watches_impacts_ && !(weight_ > 0.0)) {
     fail("reward", "foot_impact needs a robot with weight (mass and gravity)");
@@ -343,11 +340,11 @@ void Environment::bindModel() {
           model_actuators.end()) {
         fail("action.actuators[" + std::to_string(a) + "]",
              "'" + task_.actuators[a] + "' is not an actuator of model '" + task_.model_file +
-                 "'; its actuators: " + join(model_actuators));
+                 "'; its actuators: " + namesOrNone(model_actuators));
       }
     }
     fail("action.actuators", "must list every actuator of model '" + task_.model_file +
-                                 "' once, in the model's order: " + join(model_actuators));
+                                 "' once, in the model's order: " + namesOrNone(model_actuators));
   }
   const int nu = model_->nu;
   actuator_low_.resize(nu);

@@ -11,9 +11,7 @@ ExperienceBounds experienceBounds(const Environment& environment, int vine_rollo
   static_assert(kMujocoMaxValue == mjMAXVAL, "MuJoCo's bound on qpos, qvel, qacc");
   const Task& task = environment.task();
   const mjModel* model = environment.model();
-  const double gravity = std::sqrt(model->opt.gravity[0] * model->opt.gravity[0] +
-                                   model->opt.gravity[1] * model->opt.gravity[1] +
-                                   model->opt.gravity[2] * model->opt.gravity[2]);
+  const double gravity = mju_norm3(model->opt.gravity);
   // A contact force on the robot is at most M (1e10 + g): more would accelerate it beyond
   // MuJoCo's bound.
   double mass = 0.0;

@@ -88,6 +88,12 @@ bool isBaseQuantity(Quantity quantity) {
   }
 }
 
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
 std::string defaultTaskDirectory() {
   // An installed executable (install/lib/trpo_ros/NAME) reads the installed task files,
   // whatever became of the source tree; a devel-space one has none there and reads the

@@ -15,11 +15,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string join(const std::vector<std::string>& names) {
-  std::string text;
-  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-  return text;
-}
 
 std::string folderOf(const std::string& path) {
   const std::size_t slash = path.rfind('/');
@@ -55,7 +50,7 @@ class Reader {
     for (const auto& item : node) {
       const std::string name = item.first.as<std::string>();
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-        fail(child(key, name), "unknown key; valid keys here: " + join(allowed));
+        fail(child(key, name), "unknown key; valid keys here: " + joinNames(allowed));
       }
     }
   }
@@ -77,7 +72,7 @@ class Reader {
                      const std::vector<std::string>& valid) const {
     const std::string value = string(node, key);
     if (std::find(valid.begin(), valid.end(), value) == valid.end()) {
-      fail(key, "'" + value + "' is not one of: " + join(valid));
+      fail(key, "'" + value + "' is not one of: " + joinNames(valid));
     }
     return value;
   }

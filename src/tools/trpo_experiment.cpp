@@ -39,6 +39,7 @@ namespace {
 using trpo_ros::Experiment;
 using trpo_ros::ExperimentRow;
 using trpo_ros::ExperimentSettings;
+using trpo_ros::joinNames;
 
 constexpr char kUsage[] =
     "usage: trpo_experiment --task TASK --algorithm ALGORITHM --out DIR [--seed N]\n"
@@ -52,11 +53,6 @@ struct BadArguments : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
-  return out;
-}
 
 double parseNumber(const std::string& option, const std::string& text) {
   char* end = nullptr;
@@ -132,17 +128,17 @@ Options parse(int argc, char** argv) {
       throw BadArguments("unknown option '" + option + "'");
     }
   }
-  if (!have_task) throw BadArguments("--task is required; one of: " + join(trpo_ros::taskNames()));
+  if (!have_task) throw BadArguments("--task is required; one of: " + joinNames(trpo_ros::taskNames()));
   const std::vector<std::string> tasks = trpo_ros::taskNames();
   if (o.settings.task_file.empty() &&
       std::find(tasks.begin(), tasks.end(), o.settings.task) == tasks.end()) {
-    throw BadArguments("unknown task '" + o.settings.task + "'; known: " + join(tasks));
+    throw BadArguments("unknown task '" + o.settings.task + "'; known: " + joinNames(tasks));
   }
   const std::vector<std::string>& algorithms = trpo_ros::experimentAlgorithms();
-  if (!have_algorithm) throw BadArguments("--algorithm is required; one of: " + join(algorithms));
+  if (!have_algorithm) throw BadArguments("--algorithm is required; one of: " + joinNames(algorithms));
   if (std::find(algorithms.begin(), algorithms.end(), o.settings.algorithm) == algorithms.end()) {
     throw BadArguments("unknown algorithm '" + o.settings.algorithm + "'; known: " +
-                       join(algorithms));
+                       joinNames(algorithms));
   }
   if (o.out.empty()) throw BadArguments("--out DIR is required");
   if (iterations > 0 && steps > 0) throw BadArguments("give --iterations or --steps, not both");

@@ -1,10 +1,6 @@
 // Units of /command: efforts are gear x control, the layout names the actuators, bad
 // settings are refused, and ~command_units normalized passes controls through.
-#include <cstdio>
-#include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 #include <mujoco/mujoco.h>
 #include <std_msgs/Float64MultiArray.h>
@@ -15,16 +11,6 @@
 
 namespace trpo_ros {
 namespace {
-
-mjModel* loadString(const std::string& xml) {
-  const std::string path = "/tmp/trpo_command_units_test_" + std::to_string(getpid()) + ".xml";
-  std::ofstream(path) << xml;
-  char error[1000] = "";
-  mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  std::remove(path.c_str());
-  EXPECT_NE(model, nullptr) << error;
-  return model;
-}
 
 std::string twoMotors(const std::string& second_gear) {
   return R"(<mujoco><worldbody><body><joint name="a" type="hinge"/><geom size="0.1"/>
@@ -46,7 +32,7 @@ TEST(CommandUnits, ParsedByName) {
 }
 
 TEST(CommandUnits, EffortScaleIsTheGear) {
-  mjModel* model = loadString(twoMotors("-2.5"));
+  mjModel* model = loadModelText(twoMotors("-2.5"));
   ASSERT_NE(model, nullptr);
   const Eigen::VectorXd effort = commandScale(model, CommandUnits::kEffort);
   ASSERT_EQ(effort.size(), 2);
@@ -57,7 +43,7 @@ TEST(CommandUnits, EffortScaleIsTheGear) {
 }
 
 TEST(CommandUnits, ZeroGearRefusedForEfforts) {
-  mjModel* model = loadString(twoMotors("0"));
+  mjModel* model = loadModelText(twoMotors("0"));
   ASSERT_NE(model, nullptr);
   try {
     commandScale(model, CommandUnits::kEffort);

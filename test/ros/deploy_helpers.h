@@ -1,19 +1,24 @@
 #pragma once
 /// @file deploy_helpers.h
 /// Shared by the simulator / policy-node / deploy rostests: a hand-made cart-pole policy
-/// that balances, waiting with a deadline, and a main() that can also write the policy
-/// file (so a .test file can create it while roslaunch parses, before nodes start:
+/// that balances, a model from MJCF text, waiting with a deadline, and a main() that can
+/// also write the policy file (so a .test file can create it while roslaunch parses,
+/// before nodes start:
 /// <param command="rosrun trpo_ros NAME_rostest --write-policy PATH"/>).
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 
@@ -91,6 +96,18 @@ class LogCollector {
 };
 
 /// Spins for `seconds` wall seconds.
+/// A MuJoCo model from MJCF text (written to a temporary file: MuJoCo 2.2 loads files);
+/// nullptr, with a test failure showing MuJoCo's message, if it does not load.
+inline mjModel* loadModelText(const std::string& xml) {
+  const std::string path = "/tmp/trpo_test_model_" + std::to_string(getpid()) + ".xml";
+  std::ofstream(path) << xml;
+  char error[1000] = "";
+  mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  std::remove(path.c_str());
+  EXPECT_NE(model, nullptr) << error;
+  return model;
+}
+
 inline void spinFor(double seconds) {
   spinUntil([] { return false; }, seconds);
 }

@@ -1,11 +1,7 @@
 // Any MuJoCo model in rviz: geomMarkers for every geom type on a hand-written model, and
 // simulator_node's body TF and ~visual markers against MuJoCo's own kinematics.
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 #include <mujoco/mujoco.h>
 #include <std_srvs/SetBool.h>
@@ -47,16 +43,6 @@ constexpr char kAllShapes[] = R"(
   </worldbody>
 </mujoco>)";
 
-mjModel* loadString(const char* xml) {
-  const std::string path = "/tmp/trpo_visualization_test_" + std::to_string(getpid()) + ".xml";
-  std::ofstream(path) << xml;
-  char error[1000] = "";
-  mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  std::remove(path.c_str());
-  EXPECT_NE(model, nullptr) << error;
-  return model;
-}
-
 void expectScale(const Marker& m, double x, double y, double z) {
   EXPECT_DOUBLE_EQ(m.scale.x, x) << m.id;
   EXPECT_DOUBLE_EQ(m.scale.y, y) << m.id;
@@ -64,7 +50,7 @@ void expectScale(const Marker& m, double x, double y, double z) {
 }
 
 TEST(GeomMarkers, EveryShapeInItsBodyFrame) {
-  mjModel* model = loadString(kAllShapes);
+  mjModel* model = loadModelText(kAllShapes);
   ASSERT_NE(model, nullptr);
   const auto markers = geomMarkers(model, "robot/").markers;
   // floor, ball, egg, brick, can, pill + 2 caps, tetra; the group-3 geom is not shown.
@@ -122,7 +108,7 @@ TEST(GeomMarkers, EveryShapeInItsBodyFrame) {
 }
 
 TEST(BodyTransforms, MuJoCoGlobalPoses) {
-  mjModel* model = loadString(kAllShapes);
+  mjModel* model = loadModelText(kAllShapes);
   ASSERT_NE(model, nullptr);
   mjData* data = mj_makeData(model);
   data->qpos[0] = 4.0;       // base x

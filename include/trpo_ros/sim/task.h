@@ -229,6 +229,9 @@ struct Task {
   double reward(const double* term_values, bool ended) const;
 };
 
+/// "a, b, c": names joined for error messages ("" when there are none).
+std::string joinNames(const std::vector<std::string>& names);
+
 /// Folder of the built-in task files (config/tasks of the source tree this was built from).
 std::string defaultTaskDirectory();
 
