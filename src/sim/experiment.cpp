@@ -89,9 +89,10 @@ void assign(const std::string& key, const std::string& text, std::vector<int>* f
 void assign(const std::string&, const std::string&, StepRule*) {}
 
 // The experiment's own knobs, beside forEachTrainingParameter's: the derivative-free
-// searches'.
+// searches' and the samplers' episode continuation.
 template <typename Visitor>
-void forEachDerivativeFreeParameter(ExperimentSettings* s, Visitor&& visit) {
+void forEachExperimentParameter(ExperimentSettings* s, Visitor&& visit) {
+  visit("continue_episodes", &s->continue_episodes);
   visit("cem/population", &s->cem.population);
   visit("cem/elite_fraction", &s->cem.elite_fraction);
   visit("cem/initial_std", &s->cem.initial_std);
@@ -131,12 +132,12 @@ void setExperimentParameter(const std::string& key, const std::string& value,
     assign(key, value, field);
   };
   forEachTrainingParameter(settings, set);
-  forEachDerivativeFreeParameter(settings, set);
+  forEachExperimentParameter(settings, set);
   const std::vector<std::string>& transport = transportParameterNames();
   if (!found && std::find(transport.begin(), transport.end(), key) == transport.end()) {
     throw std::invalid_argument("unknown parameter '" + key +
                                 "' (the learner's names, e.g. trpo/max_kl, vine/trunks, or "
-                                "cem/..., cma_es/...)");
+                                "cem/..., cma_es/..., continue_episodes)");
   }
 }
 
@@ -214,12 +215,14 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
     v.gamma = settings_.trainer.gamma;
     v.seed = settings_.seed;
     v.worker_id = 0;
+    v.continue_episodes = settings_.continue_episodes;
     vine_ = std::make_unique<VineSampler>(environment_.get(), v);
   } else {
     SinglePathSettings p;
     p.num_steps = settings_.batch_steps;
     p.seed = settings_.seed;
     p.worker_id = 0;
+    p.continue_episodes = settings_.continue_episodes;
     single_path_ = std::make_unique<SinglePathSampler>(environment_.get(), p);
   }
 }

@@ -47,7 +47,8 @@ constexpr char kUsage[] =
     "         [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
-    "       batch_steps, trpo/max_kl, vine/trunks) or cem/..., cma_es/... (sim/experiment.h)\n";
+    "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/... or continue_episodes\n"
+    "       (sim/experiment.h)\n";
 
 struct BadArguments : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -68,7 +68,7 @@ std::string errorOf(const std::string& key, const std::string& value) {
 TEST(Experiment, ParameterErrorsNameTheKey) {
   EXPECT_EQ(errorOf("trpo/maxkl", "0.01"),
             "unknown parameter 'trpo/maxkl' (the learner's names, e.g. trpo/max_kl, "
-            "vine/trunks, or cem/..., cma_es/...)");
+            "vine/trunks, or cem/..., cma_es/..., continue_episodes)");
   EXPECT_EQ(errorOf("gamma", "nan"), "parameter gamma: 'nan' is not a finite number");
   EXPECT_EQ(errorOf("vine/trunks", "2.5"), "parameter vine/trunks: '2.5' is not an integer");
   EXPECT_EQ(errorOf("standardize_advantages", "1"),
@@ -115,6 +115,23 @@ TEST(Experiment, CartpoleSinglePathImproves) {
   EXPECT_GT(rows.back().eval_return, 200.0);
   EXPECT_EQ(fields(experimentProgressHeader()), 21);
   EXPECT_EQ(fields(experimentProgressLine(rows.back())), 21);
+}
+
+// continue_episodes reaches the sampler: the first batches are the same (both start from
+// a reset), the second differ (one continues the episode the first batch cut, the other
+// resets). 4000 steps end the first batch inside an episode.
+TEST(Experiment, ContinueEpisodesFalseStartsEveryBatchFromAReset) {
+  ExperimentSettings persistent = cartpole("single_path", 2);
+  ExperimentSettings reset = persistent;
+  setExperimentParameter("continue_episodes", "false", &reset);
+  EXPECT_TRUE(persistent.continue_episodes);
+  EXPECT_FALSE(reset.continue_episodes);
+  Experiment a(persistent), b(reset);
+  const ExperimentRow a1 = a.step(), b1 = b.step();
+  EXPECT_EQ(a1.result.episodes, b1.result.episodes);
+  EXPECT_EQ(a1.result.mean_return, b1.result.mean_return);
+  const ExperimentRow a2 = a.step(), b2 = b.step();
+  EXPECT_NE(a2.result.mean_return, b2.result.mean_return);
 }
 
 TEST(Experiment, VineCountsItsBranchSteps) {

@@ -55,6 +55,9 @@ struct ExperimentSettings : TrainingParameters {
   std::string task_directory;            ///< folder of <task>.yaml; empty: the built-in tasks
   int eval_episodes = 3;                 ///< mean-action evaluation episodes per evaluation
   int eval_every = 1;                    ///< evaluate every this many iterations and at the end
+  /// The samplers' continue_episodes (samplers.h): false starts every batch (every vine
+  /// trunk) from a reset, the samplers' behaviour before episodes persisted, to compare.
+  bool continue_episodes = true;
   CemSettings cem;                       ///< cem only
   CmaEsSettings cma_es;                  ///< cma_es only
 };
@@ -67,7 +70,7 @@ const std::vector<std::string>& experimentAlgorithms();
 /// "batch_steps", "gamma", "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...;
 /// config/<task>.yaml flattened with '/') or by a derivative-free name ("cem/population",
 /// "cem/elite_fraction", "cem/initial_std", "cem/extra_std", "cem/extra_std_generations",
-/// "cma_es/population", "cma_es/initial_sigma"). Values are text as in YAML: numbers,
+/// "cma_es/population", "cma_es/initial_sigma") or "continue_episodes". Values are text as in YAML: numbers,
 /// true/false, lists "[64, 64]". "trpo/step_rule" and the learner's transport keys
 /// (transportParameterNames()) are accepted and ignored: a run sets them itself.
 /// @throws std::invalid_argument naming the key for an unknown key or a bad value.
