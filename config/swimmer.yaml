@@ -1,9 +1,11 @@
 # Default training parameters of task swimmer.
 # The task follows Gymnasium's Swimmer-v4 (config/tasks.md), so results compare with
 # published numbers (../shared/reference/trpo-implementations.md, section 3). Defaults:
-# the same RL-Zoo-like settings as config/hopper.yaml (2048 steps per iteration,
-# gamma 0.9999, lambda 0.95, max KL 0.01, damping 0.1, 15 CG iterations); their results
-# are in docs/results.md. The vine knobs are the paper's Table 2 column of the same robot.
+# RL-Zoo's Swimmer settings (2048 steps per iteration, gamma 0.9999, lambda 0.95, max KL
+# 0.01, damping 0.1, 25 CG iterations, 20 critic epochs); with config/hopper.yaml's 15 CG
+# iterations and 10 epochs two of five seeds settled in the slow gait (about 150), with
+# these none (docs/results.md, swimmer_episodes). Results are in docs/results.md. The
+# vine knobs are the paper's Table 2 column of the same robot.
 # train.launch loads this file into the learner's and each rollout node's private
 # namespace; the task and mode come from train.launch's args. Every knob is below.
 # Units: steps are environment steps (frame_skip MuJoCo steps each).
@@ -42,7 +44,7 @@ normalize_observations: true  # running mean/std normaliser, saved with the poli
 trpo:
   step_rule: trpo          # trpo, natural_gradient (eq. 17), empirical_fisher or max_kl (eq. 11)
   max_kl: 0.01             # delta: bound on the mean KL(old || new) per iteration (paper: 0.01)
-  cg_iterations: 15        # conjugate gradient iterations (paper: 10; 15 as sb3-contrib)
+  cg_iterations: 25        # conjugate gradient iterations (paper: 10; RL-Zoo's 25 on Swimmer)
   cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
   damping: 0.1             # A + damping I in the Fisher-vector product
   fvp_subsample: 1.0       # fraction of states in the FVP (paper: 10% of 1M; 2048 states are cheap)
@@ -53,6 +55,6 @@ trpo:
 # --- Value function (baseline for GAE; single path only) ------------------------------
 value_function:
   hidden_sizes: [64, 64]   # tanh hidden layers
-  epochs: 10               # Adam passes over the batch per iteration
+  epochs: 20               # Adam passes over the batch per iteration (RL-Zoo's 20 critic updates)
   minibatch_size: 128      # samples per Adam step
   learning_rate: 1.0e-3    # Adam step size

@@ -137,11 +137,13 @@ EXPERIMENTS = {
         runs=[("gamma0.99-lambda0.95", "single_path", {"gamma": 0.99, "gae_lambda": 0.95}),
               ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
     # g. Not in the paper: the rollout workers' persistent episodes (issue 12) against
-    # their old reset at every batch (continue_episodes false), and with RL-Zoo's two
-    # knobs this project's configs do not take (CG 25, 20 critic epochs), default configs,
-    # 1M steps. In-process: one sampler of 2048 steps per batch (the graph has two of 1024).
+    # their old reset at every batch (continue_episodes false), both with 15 CG iterations
+    # and 10 critic epochs (the configs' before session 6), and persistent with RL-Zoo's
+    # 25 and 20 (config/swimmer.yaml's since), 1M steps. In-process: one sampler of 2048
+    # steps per batch (the graph has two of 1024).
     **{f"{task}_episodes": dict(
-        task=task, config=f"{task}.yaml", seeds=5, steps=1e6, params={},
+        task=task, config=f"{task}.yaml", seeds=5, steps=1e6,
+        params={"trpo/cg_iterations": 15, "value_function/epochs": 10},
         title="episodes across batches", eval_every=50, eval_episodes=5, final_evaluations=1,
         runs=[("persistent", "single_path", {}),
               ("reset-per-batch", "single_path", {"continue_episodes": False}),
