@@ -12,9 +12,11 @@
 /// 25000, 100000; median of 3): the surrogate gradient, one Fisher-vector product (float,
 /// 10% of the states), one line-search try (policy forward, surrogate, KL), the whole
 /// trpoUpdate, the value-function fit (config/hopper.yaml's: 64-64, 10 epochs of
-/// 128-sample Adam steps) and the batch conversion the learner does per batch
-/// (TrajectoryBatch -> ExperienceBatch, fromMsg). Per size one line
-///   STEP update samples=<N> grad_ms= fvp_ms= line_search_try_ms= update_ms= value_fit_ms= convert_ms=
+/// 128-sample Adam steps; in float, the default, and in double, with the loss after
+/// each) and the batch conversion the learner does per batch (TrajectoryBatch ->
+/// ExperienceBatch, fromMsg). Per size one line
+///   STEP update samples=<N> grad_ms= fvp_ms= line_search_try_ms= update_ms= value_fit_ms=
+///        value_fit_double_ms= fit_loss= fit_loss_double= convert_ms=
 
 #include <time.h>
 
@@ -165,15 +167,23 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
   trpo_ros::ValueFunctionSettings value_settings;  // config/hopper.yaml's
   value_settings.epochs = 10;
   value_settings.minibatch_size = 128;
-  trpo_ros::ValueFunction value_function(policy.observationSize(), value_settings, 3);
-  const trpo_ros::ValueFunctionState initial = value_function.state();
   const Eigen::VectorXd targets = 100.0 * batch.advantages.array().tanh();
-  const Timing value_fit = median(
-      [&] {
-        value_function.setState(initial);
-        value_function.fit(batch.observations, targets);
-      },
-      kStepRepeats);
+  // The fit in float (the default) and in double, on the same batch from the same state.
+  const auto fitTiming = [&](bool single_precision, double* loss_after) {
+    trpo_ros::ValueFunctionSettings s = value_settings;
+    s.single_precision = single_precision;
+    trpo_ros::ValueFunction value_function(policy.observationSize(), s, 3);
+    const trpo_ros::ValueFunctionState initial = value_function.state();
+    return median(
+        [&] {
+          value_function.setState(initial);
+          *loss_after = value_function.fit(batch.observations, targets).loss_after;
+        },
+        kStepRepeats);
+  };
+  double loss_float = 0.0, loss_double = 0.0;
+  const Timing value_fit = fitTiming(true, &loss_float);
+  const Timing value_fit_double = fitTiming(false, &loss_double);
   const trpo_ros::TrajectoryBatch message = hopperMessage(batch);
   const Timing convert = median(
       [&] {
@@ -183,9 +193,11 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
       kStepRepeats);
   std::printf(
       "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f line_search_try_ms=%.2f update_ms=%.2f "
-      "value_fit_ms=%.2f convert_ms=%.2f%s\n",
+      "value_fit_ms=%.2f value_fit_double_ms=%.2f fit_loss=%.4f fit_loss_double=%.4f "
+      "convert_ms=%.2f%s\n",
       samples, grad.cpu_ms, fvp.cpu_ms, line_search.cpu_ms, update.cpu_ms, value_fit.cpu_ms,
-      convert.cpu_ms, sink == 12345.678 ? " " : "");
+      value_fit_double.cpu_ms, loss_float, loss_double, convert.cpu_ms,
+      sink == 12345.678 ? " " : "");
   std::fflush(stdout);
 }
 

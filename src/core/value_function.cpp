@@ -12,6 +12,8 @@ namespace {
 
 // Keeps the output rescaling finite when every target is equal.
 constexpr double kMinTargetStd = 1e-6;
+// Columns per forward pass of predict(): 64-unit layers of 128 columns are 64 KiB each.
+constexpr Eigen::Index kPredictColumns = 128;
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -77,9 +79,24 @@ void ValueFunction::predict(const Eigen::Ref<const Eigen::MatrixXd>& observation
                                 std::to_string(observations.rows()) + " rows, expected " +
                                 std::to_string(observationSize()));
   }
+  MlpWorkspace workspace;
   Eigen::MatrixXd outputs;
-  network_.forward(state_.theta, observations, &outputs);
-  *values = (outputs.row(0).transpose().array() * state_.target_std + state_.target_mean).matrix();
+  predictInto(observations, &workspace, &outputs, values);
+}
+
+void ValueFunction::predictInto(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                MlpWorkspace* workspace, Eigen::MatrixXd* outputs,
+                                Eigen::VectorXd* values) const {
+  // In chunks of kPredictColumns: the activations stay in the cache and their buffers
+  // small (a whole batch's are megabytes, fresh pages to fault in and zero on each call).
+  const Eigen::Index n = observations.cols();
+  if (values->size() != n) values->resize(n);
+  for (Eigen::Index start = 0; start < n; start += kPredictColumns) {
+    const Eigen::Index columns = std::min(kPredictColumns, n - start);
+    network_.forward(state_.theta, observations.middleCols(start, columns), workspace, outputs);
+    values->segment(start, columns) =
+        (outputs->row(0).transpose().array() * state_.target_std + state_.target_mean).matrix();
+  }
 }
 
 double ValueFunction::loss(const Eigen::Ref<const Eigen::VectorXd>& theta,
@@ -124,14 +141,61 @@ void ValueFunction::adamStep() {
                           ((state_.adam_v.array() * v_correction).sqrt() + settings_.adam_epsilon);
 }
 
+void ValueFunction::minibatchGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                      const Eigen::MatrixXf& observations_f, int start,
+                                      int batch) {
+  if (settings_.single_precision) {
+    for (int j = 0; j < batch; ++j) {
+      minibatch_observations_f_.col(j) = observations_f.col(order_[start + j]);
+    }
+    theta_f_ = state_.theta.cast<float>();
+    network_.forward(theta_f_, minibatch_observations_f_, &workspace_f_, &minibatch_outputs_f_);
+    minibatch_outputs_f_.row(0) -= minibatch_targets_.transpose().cast<float>();
+    minibatch_outputs_f_ *= 1.0f / static_cast<float>(batch);
+    network_.vjp(theta_f_, minibatch_outputs_f_, &workspace_f_, &gradient_f_);
+    gradient_ = gradient_f_.cast<double>();
+  } else {
+    for (int j = 0; j < batch; ++j) {
+      minibatch_observations_.col(j) = observations.col(order_[start + j]);
+    }
+    network_.forward(state_.theta, minibatch_observations_, &workspace_, &minibatch_outputs_);
+    minibatch_outputs_.row(0) -= minibatch_targets_.transpose();
+    minibatch_outputs_ /= static_cast<double>(batch);
+    network_.vjp(state_.theta, minibatch_outputs_, &workspace_, &gradient_);
+  }
+}
+
+double ValueFunction::batchLoss(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                const Eigen::MatrixXf& observations_f,
+                                const Eigen::Ref<const Eigen::VectorXd>& targets) {
+  const Eigen::Index n = targets.size();
+  if (!settings_.single_precision) {
+    Eigen::VectorXd values;
+    predictInto(observations, &workspace_, &minibatch_outputs_, &values);
+    return (values - targets).squaredNorm() / static_cast<double>(n);
+  }
+  theta_f_ = state_.theta.cast<float>();
+  double sum = 0.0;
+  for (Eigen::Index start = 0; start < n; start += kPredictColumns) {
+    const Eigen::Index columns = std::min(kPredictColumns, n - start);
+    network_.forward(theta_f_, observations_f.middleCols(start, columns), &workspace_f_,
+                     &minibatch_outputs_f_);
+    sum += (minibatch_outputs_f_.row(0).transpose().cast<double>().array() * state_.target_std +
+            state_.target_mean - targets.segment(start, columns).array())
+               .square()
+               .sum();
+  }
+  return sum / static_cast<double>(n);
+}
+
 ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observations,
                                  const Eigen::Ref<const Eigen::VectorXd>& targets) {
   checkBatch(observations, targets, "ValueFunction::fit");
   const int n = static_cast<int>(targets.size());
   ValueFitStats stats;
-  Eigen::VectorXd values;
-  predict(observations, &values);
-  stats.loss_before = (values - targets).squaredNorm() / n;
+  Eigen::MatrixXf observations_f;
+  if (settings_.single_precision) observations_f = observations.cast<float>();
+  stats.loss_before = batchLoss(observations, observations_f, targets);
 
   const double mean = targets.mean();
   const double std_dev = std::sqrt((targets.array() - mean).square().mean());
@@ -140,9 +204,13 @@ ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observ
   const int batch = std::min(settings_.minibatch_size, n);
   if (static_cast<int>(order_.size()) != n) order_.resize(n);
   std::iota(order_.begin(), order_.end(), 0);
-  if (minibatch_observations_.cols() != batch || minibatch_observations_.rows() != observationSize()) {
+  if (minibatch_targets_.size() != batch) minibatch_targets_.resize(batch);
+  if (settings_.single_precision) {
+    if (minibatch_observations_f_.cols() != batch) {
+      minibatch_observations_f_.resize(observationSize(), batch);
+    }
+  } else if (minibatch_observations_.cols() != batch) {
     minibatch_observations_.resize(observationSize(), batch);
-    minibatch_targets_.resize(batch);
   }
   // The shuffle depends only on (seed, fit index): a restored state replays it exactly.
   std::mt19937_64 rng(splitmix64(state_.seed ^ splitmix64(state_.fits)));
@@ -155,21 +223,15 @@ ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observ
     }
     for (int start = 0; start + batch <= n; start += batch) {
       for (int j = 0; j < batch; ++j) {
-        const int k = order_[start + j];
-        minibatch_observations_.col(j) = observations.col(k);
-        minibatch_targets_(j) = (targets(k) - state_.target_mean) * inv_std;
+        minibatch_targets_(j) = (targets(order_[start + j]) - state_.target_mean) * inv_std;
       }
-      network_.forward(state_.theta, minibatch_observations_, &workspace_, &minibatch_outputs_);
-      minibatch_outputs_.row(0) -= minibatch_targets_.transpose();
-      minibatch_outputs_ /= static_cast<double>(batch);
-      network_.vjp(state_.theta, minibatch_outputs_, &workspace_, &gradient_);
+      minibatchGradient(observations, observations_f, start, batch);
       adamStep();
       ++stats.steps;
     }
   }
   ++state_.fits;
-  predict(observations, &values);
-  stats.loss_after = (values - targets).squaredNorm() / n;
+  stats.loss_after = batchLoss(observations, observations_f, targets);
   return stats;
 }
 

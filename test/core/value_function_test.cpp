@@ -56,27 +56,69 @@ TEST(ValueFunction, LossGradientMatchesFiniteDifferences) {
 }
 
 TEST(ValueFunction, AdamStepsAllocateNothing) {
-  ValueFunctionSettings one_epoch, five_epochs;
-  one_epoch.epochs = 1;
-  five_epochs.epochs = 5;
-  ValueFunction a(3, one_epoch, 1), b(3, five_epochs, 1);
-  const Eigen::MatrixXd x = gaussianMatrix(3, 640, 3);
-  const Eigen::VectorXd y = syntheticTargets(x);
-  a.fit(x, y);  // sizes the buffers
-  b.fit(x, y);
-  long allocations[2];
-  {
-    testing::AllocationCounter counter;
-    a.fit(x, y);
-    allocations[0] = counter.count();
-  }
-  {
-    testing::AllocationCounter counter;
+  for (const bool single_precision : {true, false}) {
+    ValueFunctionSettings one_epoch, five_epochs;
+    one_epoch.epochs = 1;
+    five_epochs.epochs = 5;
+    one_epoch.single_precision = five_epochs.single_precision = single_precision;
+    ValueFunction a(3, one_epoch, 1), b(3, five_epochs, 1);
+    const Eigen::MatrixXd x = gaussianMatrix(3, 640, 3);
+    const Eigen::VectorXd y = syntheticTargets(x);
+    a.fit(x, y);  // sizes the buffers
     b.fit(x, y);
-    allocations[1] = counter.count();
+    long allocations[2];
+    {
+      testing::AllocationCounter counter;
+      a.fit(x, y);
+      allocations[0] = counter.count();
+    }
+    {
+      testing::AllocationCounter counter;
+      b.fit(x, y);
+      allocations[1] = counter.count();
+    }
+    // 10 vs 50 Adam steps: the same allocations, those of the loss evaluations around them.
+    EXPECT_EQ(allocations[0], allocations[1]) << "single_precision " << single_precision;
   }
-  // 10 vs 50 Adam steps: the same allocations, those of the loss evaluations around them.
-  EXPECT_EQ(allocations[0], allocations[1]);
+}
+
+// The float fit (the default) against the double one on the same problem: hopper's
+// sizes (11 inputs, 64-64, 10 epochs of 128, 2048 samples) and returns of the size
+// hopper's (hundreds), over several fits as across training iterations.
+TEST(ValueFunction, FloatFitFitsAsWellAsTheDoubleFit) {
+  ValueFunctionSettings settings;
+  settings.epochs = 10;
+  settings.minibatch_size = 128;
+  ValueFunctionSettings exact = settings;
+  exact.single_precision = false;
+  ValueFunction single(11, settings, 4), reference(11, exact, 4);
+  ASSERT_TRUE(bitEqual(single.theta(), reference.theta()));
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::MatrixXd x = gaussianMatrix(11, 2048, 30 + k);
+    const Eigen::VectorXd y = syntheticTargets(x) + 10.0 * x.row(5).transpose();
+    const ValueFitStats a = single.fit(x, y);
+    const ValueFitStats b = reference.fit(x, y);
+    EXPECT_EQ(a.steps, b.steps);
+    if (k == 0) {
+      EXPECT_LT(a.loss_after, 0.1 * a.loss_before);
+    }
+    // Measured: equal to 1e-7 relative (Adam's steps hardly feel the gradients' rounding).
+    EXPECT_NEAR(a.loss_after, b.loss_after, 1e-4 * b.loss_after) << "fit " << k;
+  }
+  const Eigen::MatrixXd test_x = gaussianMatrix(11, 1000, 99);
+  const Eigen::VectorXd test_y = syntheticTargets(test_x) + 10.0 * test_x.row(5).transpose();
+  Eigen::VectorXd pa, pb;
+  single.predict(test_x, &pa);
+  reference.predict(test_x, &pb);
+  const double mse_a = (pa - test_y).squaredNorm() / 1000.0;
+  const double mse_b = (pb - test_y).squaredNorm() / 1000.0;
+  EXPECT_LT(mse_a, 0.5 * variance(test_y));
+  EXPECT_NEAR(mse_a, mse_b, 1e-4 * mse_b);
+  // The same function, not only the same loss: the predictions' RMS difference is far
+  // below the fit's own RMS error (measured: 5e-6 against 31).
+  EXPECT_LT((pa - pb).norm() / std::sqrt(1000.0), 1e-4 * std::sqrt(mse_b));
+  // The float path ran: its rounding shows in the last bits.
+  EXPECT_FALSE(bitEqual(single.theta(), reference.theta()));
 }
 
 TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
@@ -132,21 +174,25 @@ TEST(ValueFunction, HugeAndConstantTargetsDoNotBlowUp) {
 }
 
 TEST(ValueFunction, RestoredStateFitsBitIdentically) {
-  ValueFunction a(3, ValueFunctionSettings(), 21);
-  const Eigen::MatrixXd x = gaussianMatrix(3, 300, 7);
-  const Eigen::VectorXd y = syntheticTargets(x);
-  a.fit(x, y);
-  ValueFunction b(3, ValueFunctionSettings(), 0);
-  b.setState(a.state());
-  a.fit(x, y);
-  b.fit(x, y);
-  EXPECT_TRUE(bitEqual(a.theta(), b.theta()));
-  EXPECT_TRUE(bitEqual(a.state().adam_v, b.state().adam_v));
-  EXPECT_EQ(a.state().adam_steps, b.state().adam_steps);
-  // A different fit index gives a different shuffle, hence different weights.
-  ValueFunction c(3, ValueFunctionSettings(), 21);
-  c.fit(x, y);
-  EXPECT_FALSE(bitEqual(a.theta(), c.theta()));
+  for (const bool single_precision : {true, false}) {
+    ValueFunctionSettings settings;
+    settings.single_precision = single_precision;
+    ValueFunction a(3, settings, 21);
+    const Eigen::MatrixXd x = gaussianMatrix(3, 300, 7);
+    const Eigen::VectorXd y = syntheticTargets(x);
+    a.fit(x, y);
+    ValueFunction b(3, settings, 0);
+    b.setState(a.state());
+    a.fit(x, y);
+    b.fit(x, y);
+    EXPECT_TRUE(bitEqual(a.theta(), b.theta()));
+    EXPECT_TRUE(bitEqual(a.state().adam_v, b.state().adam_v));
+    EXPECT_EQ(a.state().adam_steps, b.state().adam_steps);
+    // A different fit index gives a different shuffle, hence different weights.
+    ValueFunction c(3, settings, 21);
+    c.fit(x, y);
+    EXPECT_FALSE(bitEqual(a.theta(), c.theta()));
+  }
 }
 
 TEST(ValueFunction, RejectsBadInput) {

@@ -14,6 +14,13 @@
 /// Each fit sets target_mean and target_std from its targets and rescales the output
 /// layer so that V is unchanged by the new statistics (PopArt, van Hasselt et al.
 /// 2016); a learning rate of 1e-3 then suits returns of any magnitude.
+///
+/// Precision: by default the fit's minibatch forward and backward passes run in float
+/// (twice the SIMD width: the fit is most of the learner's CPU time), on a float copy of
+/// the double parameters taken before each step; the Adam update, the parameters and
+/// their moments stay double, so checkpoints keep their format and the steps' rounding
+/// does not accumulate in the weights. The fit's loss statistics are computed in float
+/// too; predict() and loss() are double throughout.
 
 #include <cstdint>
 #include <vector>
@@ -34,6 +41,10 @@ struct ValueFunctionSettings {
   double beta2 = 0.999;         ///< Adam second-moment decay
   double adam_epsilon = 1e-8;   ///< Adam denominator guard
   double output_scale = 1.0;    ///< row norm of the initial output layer (Mlp::initialize)
+  /// Minibatch gradients in float (false: double, the fits of sessions before 6).
+  /// Measured on a fixed problem: the same loss after a fit (value_function_test.cpp);
+  /// `./trpo bench update` prints both fits' times.
+  bool single_precision = true;
 };
 
 /// Everything that determines future predictions and fits, for checkpoints.
@@ -104,17 +115,33 @@ class ValueFunction {
   /// Rescales the output layer for new target statistics, keeping V unchanged.
   void setTargetStatistics(double mean, double std_dev);
   void adamStep();
+  /// predict() into the given buffers, chunk by chunk (fit() passes its own).
+  void predictInto(const Eigen::Ref<const Eigen::MatrixXd>& observations, MlpWorkspace* workspace,
+                   Eigen::MatrixXd* outputs, Eigen::VectorXd* values) const;
+  /// One minibatch gradient into gradient_, in the settings' precision.
+  /// Mean squared error of V at the batch, in the fit's precision (fit() statistics).
+  double batchLoss(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                   const Eigen::MatrixXf& observations_f,
+                   const Eigen::Ref<const Eigen::VectorXd>& targets);
+  /// observations_f: the batch in float (single precision only, else empty).
+  void minibatchGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                         const Eigen::MatrixXf& observations_f, int start, int batch);
 
   ValueFunctionSettings settings_;
   Mlp network_;
   ValueFunctionState state_;
   // fit() scratch, sized once per batch size.
   std::vector<int> order_;
-  Eigen::MatrixXd minibatch_observations_;
-  Eigen::VectorXd minibatch_targets_;
-  Eigen::MatrixXd minibatch_outputs_;
+  Eigen::VectorXd minibatch_targets_;  ///< standardised, double in both precisions
   Eigen::VectorXd gradient_;
+  Eigen::MatrixXd minibatch_observations_;  // double precision
+  Eigen::MatrixXd minibatch_outputs_;
   MlpWorkspace workspace_;
+  Eigen::MatrixXf minibatch_observations_f_;  // single precision
+  Eigen::MatrixXf minibatch_outputs_f_;
+  Eigen::VectorXf theta_f_;
+  Eigen::VectorXf gradient_f_;
+  MlpWorkspaceF workspace_f_;
 };
 
 }  // namespace trpo_ros
