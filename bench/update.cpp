@@ -10,13 +10,15 @@
 ///
 /// Before that, the update's steps at the batch sizes people use (--sizes, default 2048,
 /// 25000, 100000; median of 3): the surrogate gradient, one Fisher-vector product (float,
-/// 10% of the states), one line-search try (policy forward, surrogate, KL), the whole
-/// trpoUpdate, the value-function fit (config/hopper.yaml's: 64-64, 10 epochs of
-/// 128-sample Adam steps; in float, the default, and in double, with the loss after
-/// each) and the batch conversion the learner does per batch (TrajectoryBatch ->
-/// ExperienceBatch, fromMsg). Per size one line
-///   STEP update samples=<N> grad_ms= fvp_ms= line_search_try_ms= update_ms= value_fit_ms=
-///        value_fit_double_ms= fit_loss= fit_loss_double= convert_ms=
+/// 10% of the states, and all of them), one line-search try (policy forward, surrogate,
+/// KL), the whole trpoUpdate (paper settings: 10% and 10 CG iterations; and
+/// config/hopper.yaml's: all states, 15 CG iterations), the value-function fit
+/// (config/hopper.yaml's: 64-64, 10 epochs of 128-sample Adam steps; in float, the
+/// default, and in double, with the loss after each) and the batch conversion the
+/// learner does per batch (TrajectoryBatch -> ExperienceBatch, fromMsg). Per size one line
+///   STEP update samples=<N> grad_ms= fvp_ms= fvp_full_ms= line_search_try_ms= update_ms=
+///        update_hopper_ms= value_fit_ms= value_fit_double_ms= fit_loss= fit_loss_double=
+///        convert_ms=
 
 #include <time.h>
 
@@ -164,6 +166,21 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
         trpo_ros::trpoUpdate(policy, batch, settings, &theta, &update_workspace);
       },
       kStepRepeats);
+  // The policy step the learner takes with config/hopper.yaml: every state in the
+  // Fisher-vector products and 15 CG iterations (the paper's 10% and 10 above).
+  TrpoSettings hopper = settings;
+  hopper.fvp_subsample = 1.0;
+  hopper.cg_iterations = 15;
+  FisherSettings fisher_full = fisher;
+  fisher_full.subsample = 1.0;
+  FisherVectorProductF fvp_full_product(policy, theta_old, batch, fisher_full);
+  const Timing fvp_full = median([&] { fvp_full_product.apply(gradient, &product); }, kStepRepeats);
+  const Timing update_hopper = median(
+      [&] {
+        Eigen::VectorXd theta = theta_old;
+        trpo_ros::trpoUpdate(policy, batch, hopper, &theta, &update_workspace);
+      },
+      kStepRepeats);
   trpo_ros::ValueFunctionSettings value_settings;  // config/hopper.yaml's
   value_settings.epochs = 10;
   value_settings.minibatch_size = 128;
@@ -192,12 +209,12 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
       },
       kStepRepeats);
   std::printf(
-      "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f line_search_try_ms=%.2f update_ms=%.2f "
-      "value_fit_ms=%.2f value_fit_double_ms=%.2f fit_loss=%.4f fit_loss_double=%.4f "
-      "convert_ms=%.2f%s\n",
-      samples, grad.cpu_ms, fvp.cpu_ms, line_search.cpu_ms, update.cpu_ms, value_fit.cpu_ms,
-      value_fit_double.cpu_ms, loss_float, loss_double, convert.cpu_ms,
-      sink == 12345.678 ? " " : "");
+      "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f fvp_full_ms=%.2f line_search_try_ms=%.2f "
+      "update_ms=%.2f update_hopper_ms=%.2f value_fit_ms=%.2f value_fit_double_ms=%.2f "
+      "fit_loss=%.4f fit_loss_double=%.4f convert_ms=%.2f%s\n",
+      samples, grad.cpu_ms, fvp.cpu_ms, fvp_full.cpu_ms, line_search.cpu_ms, update.cpu_ms,
+      update_hopper.cpu_ms, value_fit.cpu_ms, value_fit_double.cpu_ms, loss_float, loss_double,
+      convert.cpu_ms, sink == 12345.678 ? " " : "");
   std::fflush(stdout);
 }
 
