@@ -68,6 +68,7 @@ class AllocationCounter {
   AllocationCounter();
   ~AllocationCounter();
   long count() const;
+  std::size_t largest() const;  ///< bytes of the largest allocation counted (0: none)
 };
 
 }  // namespace testing
@@ -100,17 +101,22 @@ namespace testing {
 namespace detail {
 inline bool counting = false;
 inline long allocations = 0;
-inline void note() {
-  if (counting) ++allocations;
+inline std::size_t largest = 0;
+inline void note(std::size_t bytes) {
+  if (!counting) return;
+  ++allocations;
+  if (bytes > largest) largest = bytes;
 }
 }  // namespace detail
 
 inline AllocationCounter::AllocationCounter() {
   detail::allocations = 0;
+  detail::largest = 0;
   detail::counting = true;
 }
 inline AllocationCounter::~AllocationCounter() { detail::counting = false; }
 inline long AllocationCounter::count() const { return detail::allocations; }
+inline std::size_t AllocationCounter::largest() const { return detail::largest; }
 
 }  // namespace testing
 }  // namespace trpo_ros
@@ -121,7 +127,7 @@ inline long AllocationCounter::count() const { return detail::allocations; }
 namespace trpo_ros {
 namespace testing {
 namespace detail {
-inline void onAsanMalloc(const volatile void*, std::size_t) { note(); }
+inline void onAsanMalloc(const volatile void*, std::size_t bytes) { note(bytes); }
 inline void onAsanFree(const volatile void*) {}
 inline const int asan_hooks = __sanitizer_install_malloc_and_free_hooks(&onAsanMalloc, &onAsanFree);
 }  // namespace detail
@@ -130,24 +136,24 @@ inline const int asan_hooks = __sanitizer_install_malloc_and_free_hooks(&onAsanM
 #else
 extern "C" {
 void* malloc(std::size_t size) noexcept {
-  trpo_ros::testing::detail::note();
+  trpo_ros::testing::detail::note(size);
   return __libc_malloc(size);
 }
 void* calloc(std::size_t count, std::size_t size) noexcept {
-  trpo_ros::testing::detail::note();
+  trpo_ros::testing::detail::note(count * size);
   return __libc_calloc(count, size);
 }
 void* realloc(void* pointer, std::size_t size) noexcept {
-  trpo_ros::testing::detail::note();
+  trpo_ros::testing::detail::note(size);
   return __libc_realloc(pointer, size);
 }
 int posix_memalign(void** pointer, std::size_t alignment, std::size_t size) noexcept {
-  trpo_ros::testing::detail::note();
+  trpo_ros::testing::detail::note(size);
   *pointer = __libc_memalign(alignment, size);
   return *pointer == nullptr ? 12 /* ENOMEM */ : 0;
 }
 void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  trpo_ros::testing::detail::note();
+  trpo_ros::testing::detail::note(size);
   return __libc_memalign(alignment, size);
 }
 }

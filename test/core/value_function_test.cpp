@@ -121,6 +121,36 @@ TEST(ValueFunction, FloatFitFitsAsWellAsTheDoubleFit) {
   EXPECT_FALSE(bitEqual(single.theta(), reference.theta()));
 }
 
+// predict() runs the network over chunks of columns: the same values as one pass over
+// the whole batch, and allocations that do not grow with the batch.
+TEST(ValueFunction, PredictInChunksMatchesOnePassAndAllocatesIndependentlyOfN) {
+  ValueFunction vf(11, ValueFunctionSettings(), 6);
+  const Eigen::MatrixXd x = gaussianMatrix(11, 2085, 8);  // 16 chunks of 128 and 37
+  vf.fit(x, syntheticTargets(x));                     // non-trivial target statistics
+  Eigen::VectorXd values;
+  vf.predict(x, &values);
+  Eigen::MatrixXd outputs;
+  vf.network().forward(vf.theta(), x, &outputs);
+  const Eigen::VectorXd one_pass =
+      (outputs.row(0).transpose().array() * vf.targetStd() + vf.targetMean()).matrix();
+  EXPECT_LT((values - one_pass).cwiseAbs().maxCoeff(), 1e-9 * one_pass.cwiseAbs().maxCoeff());
+  long allocations[2];
+  std::size_t largest[2];
+  int k = 0;
+  for (const int n : {1280, 12800}) {
+    const Eigen::MatrixXd xn = gaussianMatrix(11, n, 9);
+    Eigen::VectorXd vn(n);  // sized: only predict's own allocations count
+    testing::AllocationCounter counter;
+    vf.predict(xn, &vn);
+    allocations[k] = counter.count();
+    largest[k++] = counter.largest();
+  }
+  EXPECT_EQ(allocations[0], allocations[1]);
+  EXPECT_EQ(largest[0], largest[1]);
+  // One pass over the smaller batch would hold a 64 x 1280 activation, 640 KiB.
+  EXPECT_LT(largest[1], sizeof(double) * 64 * 1280 / 4);
+}
+
 TEST(ValueFunction, FitOnASyntheticFunctionReducesTheLossSubstantially) {
   ValueFunction vf(3, ValueFunctionSettings(), 5);
   const Eigen::MatrixXd x = gaussianMatrix(3, 5000, 2);
