@@ -375,7 +375,9 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
         "Trainer::update: the batches make the advantages non-finite (rewards, Q-values or "
         "observations far beyond the task's range?)");
   }
-  policy_.distributions(policy_.theta(), batch.observations, &batch.old_distributions);
+  // Into the kept workspace: a fresh one is megabytes of pages to fault in per update.
+  policy_.distributions(policy_.theta(), batch.observations, &trpo_workspace_.batch,
+                        &batch.old_distributions);
   Eigen::VectorXd behaviour_kl;
   policy_.distribution().kl(behaviour, batch.old_distributions, &behaviour_kl);
   result.behaviour_kl = behaviour_kl.mean();
