@@ -1,5 +1,6 @@
 #include "trpo_ros/core/experience_screen.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -49,15 +50,25 @@ void checkBehaviour(const char* field, const Eigen::MatrixXd& observations,
   if (stored.cols() == 0) return;
   Eigen::MatrixXd normalized, expected;
   policy.normalizer().normalizeBatch(observations, &normalized);
-  policy.distributions(policy.theta(), normalized, &expected);
-  for (Eigen::Index c = 0; c < stored.cols(); ++c) {
-    for (Eigen::Index r = 0; r < stored.rows(); ++r) {
-      if (!(std::abs(stored(r, c) - expected(r, c)) <= tolerance * (1.0 + std::abs(expected(r, c))))) {
-        std::ostringstream s;
-        s << field << "[" << r << ", " << c << "] = " << stored(r, c)
-          << " is not the distribution of the policy version the batch claims (" << expected(r, c)
-          << " at that observation)";
-        throw std::invalid_argument(s.str());
+  // The policy over chunks of columns: a whole batch's activations are megabytes of fresh
+  // pages per batch, on the learner's path from the last batch to the update.
+  constexpr Eigen::Index kChunk = 128;
+  PolicyWorkspace workspace;
+  for (Eigen::Index start = 0; start < stored.cols(); start += kChunk) {
+    const Eigen::Index columns = std::min(kChunk, stored.cols() - start);
+    policy.distributions(policy.theta(), normalized.middleCols(start, columns), &workspace,
+                         &expected);
+    for (Eigen::Index j = 0; j < columns; ++j) {
+      const Eigen::Index c = start + j;
+      for (Eigen::Index r = 0; r < stored.rows(); ++r) {
+        if (!(std::abs(stored(r, c) - expected(r, j)) <=
+              tolerance * (1.0 + std::abs(expected(r, j))))) {
+          std::ostringstream s;
+          s << field << "[" << r << ", " << c << "] = " << stored(r, c)
+            << " is not the distribution of the policy version the batch claims ("
+            << expected(r, j) << " at that observation)";
+          throw std::invalid_argument(s.str());
+        }
       }
     }
   }
