@@ -32,7 +32,7 @@ TEST(CommandUnits, ParsedByName) {
 }
 
 TEST(CommandUnits, EffortScaleIsTheGear) {
-  mjModel* model = loadModelText(twoMotors("-2.5"));
+  mjModel* model = test::loadModelText(twoMotors("-2.5"));
   ASSERT_NE(model, nullptr);
   const Eigen::VectorXd effort = commandScale(model, CommandUnits::kEffort);
   ASSERT_EQ(effort.size(), 2);
@@ -43,7 +43,7 @@ TEST(CommandUnits, EffortScaleIsTheGear) {
 }
 
 TEST(CommandUnits, ZeroGearRefusedForEfforts) {
-  mjModel* model = loadModelText(twoMotors("0"));
+  mjModel* model = test::loadModelText(twoMotors("0"));
   ASSERT_NE(model, nullptr);
   try {
     commandScale(model, CommandUnits::kEffort);

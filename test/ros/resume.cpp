@@ -58,6 +58,20 @@ std::string readAll(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+// The policy versions a learner's log reports resuming at, in order ("learner: resumed
+// from ... at iteration N, policy version V, ...", LearnerRos::resumeOrStart).
+std::vector<long> resumedVersions(const std::string& log_text) {
+  const std::string marker = "learner: resumed from ", version = "policy version ";
+  std::vector<long> versions;
+  for (std::size_t at = log_text.find(marker); at != std::string::npos;
+       at = log_text.find(marker, at + 1)) {
+    const std::size_t v = log_text.find(version, at);
+    if (v == std::string::npos) break;
+    versions.push_back(std::stol(log_text.substr(v + version.size())));
+  }
+  return versions;
+}
+
 std::vector<int> range(int first, int last) {
   std::vector<int> values;
   for (int i = first; i <= last; ++i) values.push_back(i);
@@ -111,34 +125,45 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
       final_iterations = static_cast<int>(rows) + 3;
       node.setParam("/learner/iterations", final_iterations);
     }
+    const std::size_t resumes = resumedVersions(readAll(log)).size();
     log_of_instance = std::make_unique<PolicyLog>(node);
     learner = test::startLearner(log);
     ASSERT_GT(learner, 0);
-    ASSERT_TRUE(test::spinUntil([&] { return log_of_instance->newest() >= 0; }, 30.0))
-        << "the restarted learner published no policy" << learnerOutput();
-    const PolicyParams resumed = log_of_instance->policies().front();
-    const long version = static_cast<long>(resumed.version);
+    // The version it resumed at comes from its log, not from the first /policy received:
+    // a subscriber that connects late gets only the newest (latched) policy, and with
+    // ~overlap_value_fit the next one follows within one policy step.
+    ASSERT_TRUE(test::spinUntil(
+        [&] { return log_of_instance->newest() >= 0 && resumedVersions(readAll(log)).size() > resumes; },
+        30.0))
+        << "the restarted learner did not resume or published no policy" << learnerOutput();
+    const long version = resumedVersions(readAll(log)).back();
+    const std::vector<PolicyParams> seen = log_of_instance->policies();
+    EXPECT_GE(static_cast<long>(seen.front().version), version)
+        << "the restarted learner published a policy older than its checkpoint's";
     EXPECT_TRUE(version == rows || version == rows - 1)
         << "resumed at version " << version << " with " << rows << " rows in progress.csv";
     ASSERT_FALSE(before.empty());
     EXPECT_GE(version + (overlap ? 1 : 0), static_cast<long>(before.back().version));
-    // The same version as one the killed instance published: the same policy, bit for
-    // bit. (A kill between a checkpoint and its publication leaves none to compare.)
+    // The resumed policy as published (when this subscription received it) is the one
+    // the killed instance published under that version, bit for bit. (A kill between a
+    // checkpoint and its publication leaves none to compare.)
+    const auto resumed = std::find_if(seen.begin(), seen.end(),
+                                      [&](const PolicyParams& p) { return static_cast<long>(p.version) == version; });
     const auto same = std::find_if(before.begin(), before.end(),
-                                   [&](const PolicyParams& p) { return p.version == resumed.version; });
-    if (same != before.end()) {
-      EXPECT_TRUE(samePolicy(*same, resumed)) << "policy version " << version << " differs";
-    } else {
+                                   [&](const PolicyParams& p) { return static_cast<long>(p.version) == version; });
+    if (same == before.end()) {
       EXPECT_GT(version, static_cast<long>(before.back().version));
+    } else if (resumed != seen.end()) {
+      EXPECT_TRUE(samePolicy(*same, *resumed)) << "policy version " << version << " differs";
     }
     // The files were cut back to the checkpoint (the instance may have done its next
     // iteration since, so they may be further on, never with an iteration twice).
     const PolicyFileContents file = loadPolicyFile(output + "/policy.trpo");
-    if (file.policy_version == resumed.version) {
+    if (resumed != seen.end() && static_cast<long>(file.policy_version) == version) {
       EXPECT_EQ(file.theta,
-                Eigen::Map<const Eigen::VectorXd>(resumed.theta.data(), resumed.theta.size()));
+                Eigen::Map<const Eigen::VectorXd>(resumed->theta.data(), resumed->theta.size()));
     } else {
-      EXPECT_GT(file.policy_version, resumed.version);
+      EXPECT_GE(static_cast<long>(file.policy_version), version);
     }
     const std::vector<int> iterations = progressIterations(progress);
     EXPECT_GE(static_cast<long>(iterations.size()), version);

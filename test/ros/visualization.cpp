@@ -50,7 +50,7 @@ void expectScale(const Marker& m, double x, double y, double z) {
 }
 
 TEST(GeomMarkers, EveryShapeInItsBodyFrame) {
-  mjModel* model = loadModelText(kAllShapes);
+  mjModel* model = test::loadModelText(kAllShapes);
   ASSERT_NE(model, nullptr);
   const auto markers = geomMarkers(model, "robot/").markers;
   // floor, ball, egg, brick, can, pill + 2 caps, tetra; the group-3 geom is not shown.
@@ -108,7 +108,7 @@ TEST(GeomMarkers, EveryShapeInItsBodyFrame) {
 }
 
 TEST(BodyTransforms, MuJoCoGlobalPoses) {
-  mjModel* model = loadModelText(kAllShapes);
+  mjModel* model = test::loadModelText(kAllShapes);
   ASSERT_NE(model, nullptr);
   mjData* data = mj_makeData(model);
   data->qpos[0] = 4.0;       // base x
