@@ -1,8 +1,10 @@
 # Default training parameters of task walker2d.
 # The task follows Gymnasium's Walker2d-v4 (config/tasks.md), so results compare with
 # published numbers (../shared/reference/trpo-implementations.md, section 3). Defaults:
-# the same RL-Zoo-like settings as config/hopper.yaml (2048 steps per iteration,
-# gamma 0.99, lambda 0.95, max KL 0.01, damping 0.1, 15 CG iterations); their results
+# RL-Zoo's Walker2d settings (2048 steps per iteration, gamma 0.99, lambda 0.95, max KL
+# 0.01, damping 0.1, 25 CG iterations, 20 critic epochs). In-process over 5 seeds the
+# final evaluation spread from 1419 to 5004 with config/hopper.yaml's 15 CG iterations and
+# 10 epochs, from 4074 to 4758 with these (docs/results.md, walker2d_episodes). Results
 # are in docs/results.md. The vine knobs are the paper's Table 2 column of the same robot.
 # train.launch loads this file into the learner's and each rollout node's private
 # namespace; the task and mode come from train.launch's args. Every knob is below.
@@ -42,7 +44,7 @@ normalize_observations: true  # running mean/std normaliser, saved with the poli
 trpo:
   step_rule: trpo          # trpo, natural_gradient (eq. 17), empirical_fisher or max_kl (eq. 11)
   max_kl: 0.01             # delta: bound on the mean KL(old || new) per iteration (paper: 0.01)
-  cg_iterations: 15        # conjugate gradient iterations (paper: 10; 15 as sb3-contrib)
+  cg_iterations: 25        # conjugate gradient iterations (paper: 10; RL-Zoo's 25)
   cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
   damping: 0.1             # A + damping I in the Fisher-vector product
   fvp_subsample: 1.0       # fraction of states in the FVP (paper: 10% of 1M; 2048 states are cheap)
@@ -53,6 +55,6 @@ trpo:
 # --- Value function (baseline for GAE; single path only) ------------------------------
 value_function:
   hidden_sizes: [64, 64]   # tanh hidden layers
-  epochs: 10               # Adam passes over the batch per iteration
+  epochs: 20               # Adam passes over the batch per iteration (RL-Zoo's 20 critic updates)
   minibatch_size: 128      # samples per Adam step
   learning_rate: 1.0e-3    # Adam step size

@@ -118,11 +118,11 @@ class ValueFunction {
   /// predict() into the given buffers, chunk by chunk (fit() passes its own).
   void predictInto(const Eigen::Ref<const Eigen::MatrixXd>& observations, MlpWorkspace* workspace,
                    Eigen::MatrixXd* outputs, Eigen::VectorXd* values) const;
-  /// One minibatch gradient into gradient_, in the settings' precision.
   /// Mean squared error of V at the batch, in the fit's precision (fit() statistics).
   double batchLoss(const Eigen::Ref<const Eigen::MatrixXd>& observations,
                    const Eigen::MatrixXf& observations_f,
                    const Eigen::Ref<const Eigen::VectorXd>& targets);
+  /// One minibatch gradient into gradient_, in the settings' precision;
   /// observations_f: the batch in float (single precision only, else empty).
   void minibatchGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
                          const Eigen::MatrixXf& observations_f, int start, int batch);
