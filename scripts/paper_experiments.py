@@ -139,8 +139,8 @@ EXPERIMENTS = {
     # g. Not in the paper: the rollout workers' persistent episodes (issue 12) against
     # their old reset at every batch (continue_episodes false), both with 15 CG iterations
     # and 10 critic epochs (the configs' before session 6), and persistent with RL-Zoo's
-    # 25 and 20 (config/swimmer.yaml's since), 1M steps. In-process: one sampler of 2048
-    # steps per batch (the graph has two of 1024).
+    # 25 and 20 (the swimmer's and walker's configs' since), 1M steps. In-process: one
+    # sampler of 2048 steps per batch (the graph has two of 1024).
     **{f"{task}_episodes": dict(
         task=task, config=f"{task}.yaml", seeds=5, steps=1e6,
         params={"trpo/cg_iterations": 15, "value_function/epochs": 10},

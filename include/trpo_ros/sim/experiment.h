@@ -70,8 +70,8 @@ const std::vector<std::string>& experimentAlgorithms();
 /// "batch_steps", "gamma", "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...;
 /// config/<task>.yaml flattened with '/') or by a derivative-free name ("cem/population",
 /// "cem/elite_fraction", "cem/initial_std", "cem/extra_std", "cem/extra_std_generations",
-/// "cma_es/population", "cma_es/initial_sigma") or "continue_episodes". Values are text as in YAML: numbers,
-/// true/false, lists "[64, 64]". "trpo/step_rule" and the learner's transport keys
+/// "cma_es/population", "cma_es/initial_sigma") or "continue_episodes". Values are text
+/// as in YAML: numbers, true/false, lists "[64, 64]". "trpo/step_rule" and the learner's transport keys
 /// (transportParameterNames()) are accepted and ignored: a run sets them itself.
 /// @throws std::invalid_argument naming the key for an unknown key or a bad value.
 void setExperimentParameter(const std::string& key, const std::string& value,
