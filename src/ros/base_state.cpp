@@ -140,12 +140,10 @@ void odometryFromSimulation(const mjModel_* model, const mjData_* data, int base
   msg->pose.pose.orientation.y = quaternion[2];
   msg->pose.pose.orientation.z = quaternion[3];
   // A free joint's linear velocity is in the world frame, its angular velocity in the
-  // body frame; Odometry's twist is in the child (base) frame. Same expression as
-  // Environment::updateInputs.
-  double linear[3];
-  for (int i = 0; i < 3; ++i) {
-    linear[i] = rotation[i] * velocity[0] + rotation[3 + i] * velocity[1] + rotation[6 + i] * velocity[2];
-  }
+  // body frame; Odometry's twist is in the child (base) frame. Same routine as
+  // Environment::updateInputs, so the two agree to the last bit.
+  mjtNum linear[3];
+  mju_mulMatTVec(linear, rotation, velocity, 3, 3);
   msg->twist.twist.linear.x = linear[0];
   msg->twist.twist.linear.y = linear[1];
   msg->twist.twist.linear.z = linear[2];
@@ -171,10 +169,8 @@ void imuFromSimulation(const mjModel_* model, const mjData_* data, int base_join
   msg->angular_velocity.z = velocity[5];
   const Eigen::Vector3d specific =
       world_acceleration - Eigen::Vector3d(model->opt.gravity[0], model->opt.gravity[1], model->opt.gravity[2]);
-  double body[3];
-  for (int i = 0; i < 3; ++i) {
-    body[i] = rotation[i] * specific[0] + rotation[3 + i] * specific[1] + rotation[6 + i] * specific[2];
-  }
+  mjtNum body[3];  // the specific force in the base frame
+  mju_mulMatTVec(body, rotation, specific.data(), 3, 3);
   msg->linear_acceleration.x = body[0];
   msg->linear_acceleration.y = body[1];
   msg->linear_acceleration.z = body[2];

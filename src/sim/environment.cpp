@@ -570,10 +570,10 @@ void Environment::updateInputs() {
     mju_quat2Mat(rotation, quaternion);
     inputs_.base_height = position[2];
     for (int i = 0; i < 4; ++i) inputs_.base_quaternion[i] = quaternion[i];
-    // Free joint velocities: linear in the world frame, angular in the body frame.
+    // Free joint velocities: linear in the world frame (here turned into the base
+    // frame), angular in the body frame.
+    mju_mulMatTVec(inputs_.base_linear_velocity.data(), rotation, velocity, 3, 3);
     for (int i = 0; i < 3; ++i) {
-      inputs_.base_linear_velocity[i] = rotation[i] * velocity[0] + rotation[3 + i] * velocity[1] +
-                                        rotation[6 + i] * velocity[2];
       inputs_.base_angular_velocity[i] = velocity[3 + i];
       inputs_.base_gravity[i] = -rotation[6 + i];
     }

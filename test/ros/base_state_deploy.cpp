@@ -403,15 +403,7 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
 }  // namespace trpo_ros
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::string(argv[1]) == "--write-ant-policy") {
-    trpo_ros::savePolicyFile(argv[2], trpo_ros::antPolicy());
-    std::cout << argv[2];
-    return 0;
-  }
-  if (argc == 3 && std::string(argv[1]) == "--write-cartpole-policy") {
-    trpo_ros::savePolicyFile(argv[2], trpo_ros::cartpolePolicy());
-    std::cout << argv[2];
-    return 0;
-  }
-  return trpo_ros::test::testMain(argc, argv, "base_state_test");
+  return trpo_ros::test::testMain(argc, argv, "base_state_test",
+                                  {{"--write-ant-policy", trpo_ros::antPolicy},
+                                   {"--write-cartpole-policy", trpo_ros::cartpolePolicy}});
 }

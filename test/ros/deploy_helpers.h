@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -112,11 +114,22 @@ inline void spinFor(double seconds) {
   spinUntil([] { return false; }, seconds);
 }
 
+/// A test's own policy files: option ("--write-ant-policy") -> the file's contents.
+using PolicyWriters = std::vector<std::pair<std::string, std::function<PolicyFileContents()>>>;
+
 /// main() of a rostest gtest node; removes the files named by ~policy and ~bad_policy at
-/// the end. Instead of testing, `--write-policy PATH` writes
-/// balancingCartpolePolicy() to PATH, and `--write-truncated-policy PATH` the same file
-/// without its last 10 bytes (a malformed file); both print PATH and exit.
-inline int testMain(int argc, char** argv, const char* node_name) {
+/// the end. Instead of testing, `OPTION PATH` for one of `writers` (checked first)
+/// writes that policy to PATH, `--write-policy PATH` writes balancingCartpolePolicy(),
+/// and `--write-truncated-policy PATH` the same file without its last 10 bytes (a
+/// malformed file); each prints PATH and exits.
+inline int testMain(int argc, char** argv, const char* node_name, const PolicyWriters& writers = {}) {
+  for (const auto& [option, contents] : writers) {
+    if (argc == 3 && std::string(argv[1]) == option) {
+      savePolicyFile(argv[2], contents());
+      std::cout << argv[2];
+      return 0;
+    }
+  }
   if (argc == 3 && std::string(argv[1]) == "--write-policy") {
     savePolicyFile(argv[2], balancingCartpolePolicy());
     std::cout << argv[2];

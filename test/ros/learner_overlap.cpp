@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -41,11 +40,6 @@ namespace trpo_ros {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string fileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 /// progress.csv without the columns whose names end in "seconds" (wall clock).
 std::string progressWithoutTimes(const fs::path& path) {
@@ -191,7 +185,7 @@ class LearnerOverlapTest : public testing::Test {
       ::kill(learner, SIGKILL);
       ::waitpid(learner, &status, 0);
       ADD_FAILURE() << name << ": the learner did not finish; its log:\n"
-                    << fileBytes(base_ + "/" + name + ".log");
+                    << test::fileBytes(base_ + "/" + name + ".log");
     }
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
@@ -206,17 +200,17 @@ constexpr int kIterations = 6;
 
 TEST_F(LearnerOverlapTest, SameOutputsWithAndWithoutOverlap) {
   ASSERT_EQ(train("sequential", false, kIterations), 0)
-      << fileBytes(base_ + "/sequential.log");
+      << test::fileBytes(base_ + "/sequential.log");
   const std::vector<std::string> sequential_events = worker_->events();
   ASSERT_EQ(train("overlapped", true, kIterations), 0)
-      << fileBytes(base_ + "/overlapped.log");
+      << test::fileBytes(base_ + "/overlapped.log");
   const std::vector<std::string> overlapped_events = worker_->events();
 
   const fs::path a = base_ + "/sequential", b = base_ + "/overlapped";
-  const std::string checkpoint = fileBytes(a / "checkpoint.bin");
+  const std::string checkpoint = test::fileBytes(a / "checkpoint.bin");
   ASSERT_FALSE(checkpoint.empty());
-  EXPECT_EQ(checkpoint, fileBytes(b / "checkpoint.bin"));
-  EXPECT_EQ(fileBytes(a / "policy.trpo"), fileBytes(b / "policy.trpo"));
+  EXPECT_EQ(checkpoint, test::fileBytes(b / "checkpoint.bin"));
+  EXPECT_EQ(test::fileBytes(a / "policy.trpo"), test::fileBytes(b / "policy.trpo"));
   EXPECT_EQ(loadPolicyFile((b / "policy.trpo").string()).policy_version,
             static_cast<std::uint32_t>(kIterations));
   const std::string progress = progressWithoutTimes(a / "progress.csv");
@@ -253,8 +247,7 @@ TEST_F(LearnerOverlapTest, FailedCommitAfterEarlyPublicationTakesItBack) {
   // publication.
   const int status = train("failing", true, 20, [&] {
     if (blocked || fs::is_directory(output / "checkpoint.bin")) return;
-    std::ifstream in(output / "progress.csv");
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = test::fileBytes(output / "progress.csv");
     if (std::count(text.begin(), text.end(), '\n') < 3) return;
     std::error_code ignored;
     fs::remove(output / "checkpoint.bin", ignored);

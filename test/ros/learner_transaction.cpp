@@ -11,9 +11,7 @@
 #include <sys/stat.h>
 
 #include <filesystem>
-#include <fstream>
 #include <future>
-#include <iterator>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -32,11 +30,6 @@ namespace trpo_ros {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string fileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 class LearnerTransactionTest : public testing::Test {
  protected:
@@ -91,8 +84,8 @@ class LearnerTransactionTest : public testing::Test {
   };
   Outputs outputs() const {
     const fs::path folder(output_);
-    return {fileBytes(folder / "checkpoint.bin"), fileBytes(folder / "policy.trpo"),
-            fileBytes(folder / "progress.csv")};
+    return {test::fileBytes(folder / "checkpoint.bin"), test::fileBytes(folder / "policy.trpo"),
+            test::fileBytes(folder / "progress.csv")};
   }
   void expectUnchanged(const Outputs& before, std::size_t policies_before) {
     const Outputs after = outputs();

@@ -138,10 +138,6 @@ TEST(PositionTargets, CommandIsTheTargetAndTheSimulatorsPdTracksIt) {
 }  // namespace trpo_ros
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::string(argv[1]) == "--write-policy") {
-    trpo_ros::savePolicyFile(argv[2], trpo_ros::armPolicy());
-    std::cout << argv[2];
-    return 0;
-  }
-  return trpo_ros::test::testMain(argc, argv, "position_targets_test");
+  return trpo_ros::test::testMain(argc, argv, "position_targets_test",
+                                  {{"--write-policy", trpo_ros::armPolicy}});
 }

@@ -53,11 +53,6 @@ std::vector<int> progressIterations(const std::string& path) {
   return iterations;
 }
 
-std::string readAll(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 // The policy versions a learner's log reports resuming at, in order ("learner: resumed
 // from ... at iteration N, policy version V, ...", LearnerRos::resumeOrStart).
 std::vector<long> resumedVersions(const std::string& log_text) {
@@ -92,7 +87,9 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
   const std::string progress = output + "/progress.csv";
   // Every instance's output, shown when an assertion about it fails.
   const std::string log = output + ".learner.log";
-  const auto learnerOutput = [&] { return "\nlearner output (" + log + "):\n" + readAll(log); };
+  const auto learnerOutput = [&] {
+    return "\nlearner output (" + log + "):\n" + test::fileBytes(log);
+  };
 
   // The instances that get killed never run out of iterations; the last one is given
   // three more than it resumes from (~iterations is read at start), trains them and exits.
@@ -125,7 +122,7 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
       final_iterations = static_cast<int>(rows) + 3;
       node.setParam("/learner/iterations", final_iterations);
     }
-    const std::size_t resumes = resumedVersions(readAll(log)).size();
+    const std::size_t resumes = resumedVersions(test::fileBytes(log)).size();
     log_of_instance = std::make_unique<PolicyLog>(node);
     learner = test::startLearner(log);
     ASSERT_GT(learner, 0);
@@ -133,10 +130,13 @@ TEST(Resume, KilledLearnerResumesBitIdentical) {
     // a subscriber that connects late gets only the newest (latched) policy, and with
     // ~overlap_value_fit the next one follows within one policy step.
     ASSERT_TRUE(test::spinUntil(
-        [&] { return log_of_instance->newest() >= 0 && resumedVersions(readAll(log)).size() > resumes; },
+        [&] {
+          return log_of_instance->newest() >= 0 &&
+                 resumedVersions(test::fileBytes(log)).size() > resumes;
+        },
         30.0))
         << "the restarted learner did not resume or published no policy" << learnerOutput();
-    const long version = resumedVersions(readAll(log)).back();
+    const long version = resumedVersions(test::fileBytes(log)).back();
     const std::vector<PolicyParams> seen = log_of_instance->policies();
     EXPECT_GE(static_cast<long>(seen.front().version), version)
         << "the restarted learner published a policy older than its checkpoint's";

@@ -2,13 +2,16 @@
 /// @file train_helpers.h
 /// Shared by the training-graph rostests (train*, learner*, resume*): calling
 /// /learner/update, waiting for a service, killing a node of the graph with SIGKILL,
-/// starting learner_node as a child process.
+/// starting learner_node as a child process, reading a file the learner wrote.
 
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -101,6 +104,12 @@ inline pid_t startLearner(const std::string& log) {
     ::_exit(127);
   }
   return pid;
+}
+
+/// A file's whole content, byte for byte ("" when it cannot be read).
+inline std::string fileBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 }  // namespace test
