@@ -131,6 +131,17 @@ EXPERIMENTS = {
         + natural_gradient_sweep(steps_of_three(-3, 1))
         + [("empirical_fisher", "empirical_fisher", {}), ("cem", "cem", {}),
            ("cma_es", "cma_es", {})]),
+    # Hopper and walker (paper variants, 50 hidden units) at Table 2's per-iteration vine
+    # settings, config/<task>_paper.yaml's vine block as is: 16 x 1000 trunk steps and
+    # 2500 Q-values (K = 4) of 100 steps, at most 266,000 simulator steps per iteration;
+    # single path at that budget (266,000 steps) with lambda 1 as in swimmer_exact. The
+    # iterations are what fit in this machine's time (Table 2: 200; see docs/results.md).
+    **{f"{task}_vine_budget": dict(
+        task=f"{task}_paper", config=f"{task}_paper.yaml", seeds=3, iterations=iterations,
+        params={"batch_steps": 266000, "gae_lambda": 1.0},
+        title="Table 2's vine settings, single path at the same steps per iteration",
+        runs=[("single_path", "single_path", {}), ("vine", "vine", {})])
+       for task, iterations in (("hopper", 30), ("walker2d", 20))},
     "walker2d_discount": dict(
         task="walker2d", config="walker2d.yaml", seeds=3, steps=1e6, params={},
         title="discount and GAE lambda", eval_every=50, eval_episodes=5, final_evaluations=1,
@@ -435,7 +446,8 @@ def main(argv):
     p.add_argument("--plot-only", action="store_true", help="only the pictures and tables")
     p.add_argument("--params", nargs=2, metavar=("EXPERIMENT", "LABEL"),
                    help="print the --param options of one run (e.g. swimmer_exact vine), for "
-                        "the other tools that take them (vine_gradient_check)")
+                        "the other tools that take them (vine_gradient_check); they are "
+                        "shell-quoted, so pass them through eval")
     p.add_argument("--labels", nargs="+", metavar="LABEL",
                    help="run only the runs of these labels (e.g. single_path vine); the "
                         "pictures and tables still cover every finished run")
