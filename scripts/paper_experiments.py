@@ -140,6 +140,7 @@ EXPERIMENTS = {
         task=f"{task}_paper", config=f"{task}_paper.yaml", seeds=3, iterations=iterations,
         params={"batch_steps": 266000, "gae_lambda": 1.0},
         title="Table 2's vine settings, single path at the same steps per iteration",
+        training_panel=True,
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})])
        for task, iterations in (("hopper", 30), ("walker2d", 20))},
     "walker2d_discount": dict(
@@ -380,15 +381,17 @@ def plot(name, spec, curves, best):
     print(f"\nwrote {out.relative_to(ROOT)}")
 
 
-def plot_cost(name, spec, curves, best):
-    """The paper's Figure 4 swimmer panel: cost per time step (-velocity + control cost,
-    i.e. -(return) / episode steps) against iterations, of the policy being trained
-    (stochastic: the training return; CEM/CMA-ES: the mean candidate) and of its mean
-    action (the evaluation)."""
+def plot_training_and_eval(name, spec, curves, best):
+    """Both metrics against iterations: the policy being trained (stochastic: the
+    training return; CEM/CMA-ES: the mean candidate), as the paper's Figure 4 plots it,
+    and its mean action (the evaluation). With cost_episode_steps, in the paper's swimmer
+    units, cost per time step (-velocity + control cost, i.e. -(return) / episode steps),
+    docs/paper_<name>_cost.png; otherwise returns, docs/paper_<name>_training.png."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    n = spec["cost_episode_steps"]
+    n = spec.get("cost_episode_steps")
+    value = (lambda r: -r / n) if n else (lambda r: r)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), dpi=100, sharey=True)
     for label, runs in curves.items():
         if label.startswith("natural_gradient-") and label != best:
@@ -399,7 +402,7 @@ def plot_cost(name, spec, curves, best):
         for ax, column in ((axes[0], 3), (axes[1], 2)):
             rows = [i for i in range(length) if not any(math.isnan(r[i][column]) for r in runs)]
             its = [i + 1 for i in rows]
-            stats = [plot_runs.mean_std([-r[i][column] / n for r in runs]) for i in rows]
+            stats = [plot_runs.mean_std([value(r[i][column]) for r in runs]) for i in rows]
             line, = ax.plot(its, [m for m, _ in stats], color=color,
                             label=f"{shown} ({len(runs)})")
             color = line.get_color()
@@ -410,11 +413,11 @@ def plot_cost(name, spec, curves, best):
     for ax in axes:
         ax.set_xlabel("iteration")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("cost per time step (-velocity + ctrl)")
+    axes[0].set_ylabel("cost per time step (-velocity + ctrl)" if n else "return per episode")
     axes[0].legend(fontsize=8)
     fig.suptitle(f"{spec['task']}: {spec.get('title', '')}, mean over seeds, band one std")
     fig.tight_layout()
-    out = ROOT / "docs" / f"paper_{name}_cost.png"
+    out = ROOT / "docs" / f"paper_{name}_{'cost' if n else 'training'}.png"
     fig.savefig(out)
     print(f"wrote {out.relative_to(ROOT)}")
 
@@ -429,8 +432,8 @@ def report(names):
         best = best_natural_gradient(curves)
         table(name, spec, curves, best)
         plot(name, spec, curves, best)
-        if "cost_episode_steps" in spec:
-            plot_cost(name, spec, curves, best)
+        if "cost_episode_steps" in spec or spec.get("training_panel"):
+            plot_training_and_eval(name, spec, curves, best)
 
 
 def main(argv):

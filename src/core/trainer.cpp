@@ -378,6 +378,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   // Into the kept workspace: a fresh one is megabytes of pages to fault in per update.
   policy_.distributions(policy_.theta(), batch.observations, &trpo_workspace_.batch,
                         &batch.old_distributions);
+  trpo_workspace_.batch_holds_theta_old = true;  // trpoUpdate's first forward pass
   Eigen::VectorXd behaviour_kl;
   policy_.distribution().kl(behaviour, batch.old_distributions, &behaviour_kl);
   result.behaviour_kl = behaviour_kl.mean();

@@ -84,6 +84,8 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   checkSettings(settings);
   TrpoWorkspace local;
   TrpoWorkspace& w = workspace != nullptr ? *workspace : local;
+  const bool forward_done = w.batch_holds_theta_old;
+  w.batch_holds_theta_old = false;  // the line search below overwrites w.batch
   const Distribution& distribution = policy.distribution();
   const Surrogate surrogate(distribution, batch);
   const Eigen::VectorXd theta_old = *theta;
@@ -92,7 +94,11 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   // Gradient at theta_old over the whole batch.
   Eigen::MatrixXd& params = w.params;
   Eigen::VectorXd g;
-  policy.distributions(theta_old, batch.observations, &w.batch, &params);
+  if (forward_done) {
+    params = batch.old_distributions;
+  } else {
+    policy.distributions(theta_old, batch.observations, &w.batch, &params);
+  }
   stats.surrogate_before = surrogate.valueAndGradient(params, &w.params_gradient);
   stats.surrogate_after = stats.surrogate_before;
   policy.distributionVjp(theta_old, w.params_gradient, &w.batch, &g);

@@ -400,6 +400,33 @@ TEST(TrpoUpdate, AReusedWorkspaceGivesBitIdenticalResults) {
   }
 }
 
+// The Trainer's pi_old pass, handed on through the workspace, gives the update that a
+// second forward pass would; the flag is spent by the call.
+TEST(TrpoUpdate, TheCallersForwardPassAtThetaOldGivesTheSameUpdate) {
+  const StochasticPolicy policy(gaussianArchitecture(), 27);
+  TrpoBatch batch = syntheticBatch(policy, policy.theta(), 400, 28);
+  for (bool single : {true, false}) {
+    TrpoSettings settings;
+    settings.fvp_single_precision = single;
+    Eigen::VectorXd repeated = policy.theta();
+    const TrpoStats a = trpoUpdate(policy, batch, settings, &repeated);
+    TrpoWorkspace workspace;
+    policy.distributions(policy.theta(), batch.observations, &workspace.batch,
+                         &batch.old_distributions);
+    workspace.batch_holds_theta_old = true;
+    Eigen::VectorXd reused = policy.theta();
+    const TrpoStats b = trpoUpdate(policy, batch, settings, &reused, &workspace);
+    EXPECT_FALSE(workspace.batch_holds_theta_old);
+    ASSERT_TRUE(a.accepted);
+    EXPECT_EQ(repeated, reused);
+    EXPECT_EQ(a.surrogate_before, b.surrogate_before);
+    EXPECT_EQ(a.surrogate_after, b.surrogate_after);
+    EXPECT_EQ(a.gradient_norm, b.gradient_norm);
+    EXPECT_EQ(a.entropy, b.entropy);
+    EXPECT_EQ(a.mean_kl, b.mean_kl);
+  }
+}
+
 TEST(TrpoUpdate, RejectsInputsThatDoNotFit) {
   const StochasticPolicy policy(gaussianArchitecture(), 22);
   const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 50, 23);

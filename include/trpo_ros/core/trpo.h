@@ -83,6 +83,11 @@ struct TrpoWorkspace {
   Eigen::MatrixXd params_gradient;  ///< D x S
   PolicyWorkspace fvp;              ///< FVP forward pass (double precision)
   PolicyWorkspaceF fvp_single;      ///< FVP forward pass (single precision)
+  /// Set by a caller whose last policy.distributions() into `batch` was at the next
+  /// trpoUpdate's theta_old, on its batch's observations, into batch.old_distributions
+  /// (the Trainer computes pi_old so): trpoUpdate then takes that forward pass instead
+  /// of repeating it, with bit-identical results. trpoUpdate clears it on entry.
+  bool batch_holds_theta_old = false;
 };
 
 /// L(theta) of the batch's surrogate and dL/dtheta (numParameters(), resized): one
