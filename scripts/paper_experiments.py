@@ -14,9 +14,9 @@ here repeats a default of the config files. Runs write
 docs/runs/paper/<experiment>/<label>-s<seed>/progress.csv (their logs go to
 runs/paper/, git-ignored); a run whose progress.csv exists is complete
 (trpo_experiment renames it into place only at the end) and is skipped, so an
-interrupted `./trpo paper` resumes; a run whose progress.csv.partial changed in the last
-minute is running in another `./trpo paper` (it writes a row per iteration) and is left
-to it. At most --jobs runs at a time, under nice.
+interrupted `./trpo paper` resumes; a run that a trpo_experiment process on this machine
+is writing (another `./trpo paper`) is left to it. At most --jobs runs at a time, under
+nice.
 
 Then, per experiment, docs/paper_<experiment>.png in the style of the paper's
 Figure 4: the mean over seeds with a band of one standard deviation, one curve per
@@ -226,11 +226,22 @@ def commands(name, spec, binary):
 
 
 def running_elsewhere(folder):
-    partial = folder / "progress.csv.partial"
-    return partial.is_file() and time.time() - partial.stat().st_mtime < 60
+    """Whether a trpo_experiment process on this machine writes to `folder` (an
+    iteration can take minutes, so the age of progress.csv.partial cannot tell)."""
+    for cmdline in pathlib.Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            args = cmdline.read_bytes().split(b"\0")
+        except OSError:  # the process ended meanwhile
+            continue
+        if any(a == b"--out" and b == bytes(folder) for a, b in zip(args, args[1:])):
+            return True
+    return False
 
 
 def run_one(folder, cmd):
+    # Checked again at its turn: another `./trpo paper` may have taken or finished it.
+    if (folder / "progress.csv").is_file() or running_elsewhere(folder):
+        return folder, None, 0.0, None
     log = LOGS / folder.relative_to(DOCS_RUNS) / "log.txt"
     log.parent.mkdir(parents=True, exist_ok=True)
     start = time.time()
@@ -261,8 +272,11 @@ def run_all(names, binary, jobs, labels=None):
         futures = [pool.submit(run_one, folder, cmd) for folder, cmd in pending]
         for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
             folder, code, seconds, log = future.result()
-            status = "ok" if code == 0 else f"FAILED (exit {code}, log {log})"
-            failed += code != 0
+            if code is None:
+                status = "done or running elsewhere, skipped"
+            else:
+                status = "ok" if code == 0 else f"FAILED (exit {code}, log {log})"
+                failed += code != 0
             print(f"  [{done}/{len(pending)}] {folder.relative_to(DOCS_RUNS)}: {status}, "
                   f"{seconds:.0f} s", flush=True)
     return failed
