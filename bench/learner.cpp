@@ -145,11 +145,15 @@ class RecordedWorkers {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       request_ = request;
+      // Sent again: the learner heard no answer (one published before its subscription
+      // connected is lost), so it is answered again, as rollout nodes do.
+      answered_.erase(std::make_pair(request->policy_version, request->request_id));
     }
     answer(request);
   }
 
-  /// Answers `request` once, when the policy of its version is here (as a rollout node).
+  /// Answers `request` once per time it is sent, when the policy of its version is here
+  /// (as a rollout node).
   void answer(const trpo_ros::SampleRequest::ConstPtr& request) {
     std::shared_ptr<trpo_ros::TrajectoryBatch> recorded;
     std::shared_ptr<trpo_ros::StochasticPolicy> policy, current;

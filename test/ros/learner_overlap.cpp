@@ -107,6 +107,10 @@ class RecordedWorker {
   }
   void onRequest(const SampleRequest::ConstPtr& msg) {
     if (msg->steps > 0) events_.push_back("r" + std::to_string(msg->policy_version));
+    // A request sent again means the learner heard no answer (one published before its
+    // /trajectories subscription had connected is lost): answered again, as rollout
+    // nodes do.
+    answered_.erase(std::make_pair(msg->policy_version, msg->request_id));
     request_ = msg;
     answer();
   }
