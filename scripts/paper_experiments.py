@@ -127,8 +127,11 @@ EXPERIMENTS = {
         title="Table 2's settings, cf. the paper's Figure 4 swimmer panel",
         config={a: f"paper/swimmer_exact_{a}.yaml" for a in
                 ("single_path", "vine", "natural_gradient", "empirical_fisher", "cem", "cma_es")},
+        # Natural-gradient steps 1/27 .. 9: at 50k steps step 1 moves the policy by a KL
+        # of about 0.001 per iteration, 3 by about 0.008 and 9 by several times TRPO's
+        # 0.01 (the KL grows as the step squared), so the sweep brackets TRPO's step.
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
-        + natural_gradient_sweep(steps_of_three(-3, 1))
+        + natural_gradient_sweep(steps_of_three(-3, 2))
         + [("empirical_fisher", "empirical_fisher", {}), ("cem", "cem", {}),
            ("cma_es", "cma_es", {})]),
     # Hopper and walker (paper variants, 50 hidden units) at Table 2's per-iteration vine

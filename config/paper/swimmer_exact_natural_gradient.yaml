@@ -1,7 +1,7 @@
 # TRPO paper, swimmer at Table 2's exact settings: the natural gradient with a fixed
 # step (eq. 17 with a fixed 1/lambda, trpo/natural_step_size), single-path batches of
-# 50k steps; the experiment sweeps the step in factors of three (the value below is
-# the sweep's middle).
+# 50k steps; the experiment sweeps the step in factors of three, 1/27 .. 9 (the value
+# below is one of them; each run sets its own).
 # Run with every other algorithm of the experiment: ./trpo paper swimmer_exact
 # (scripts/paper_experiments.py; ./trpo paper --list shows each run's command). The
 # paper's Table 2, swimmer column: one hidden layer of 30 tanh units, delta 0.01,
