@@ -127,9 +127,9 @@ EXPERIMENTS = {
         title="Table 2's settings, cf. the paper's Figure 4 swimmer panel",
         config={a: f"paper/swimmer_exact_{a}.yaml" for a in
                 ("single_path", "vine", "natural_gradient", "empirical_fisher", "cem", "cma_es")},
-        # Natural-gradient steps 1/27 .. 9: at 50k steps step 1 moves the policy by a KL
-        # of about 0.001 per iteration, 3 by about 0.008 and 9 by several times TRPO's
-        # 0.01 (the KL grows as the step squared), so the sweep brackets TRPO's step.
+        # Natural-gradient steps 1/27 .. 9: at 50k steps step 1 moved the policy by a
+        # median KL of 0.001 per iteration, 3 by 0.012 (TRPO: 0.008, within its 0.01),
+        # and 3 was the best of 1/27 .. 3, so 9 was added to bracket the best step.
         runs=[("single_path", "single_path", {}), ("vine", "vine", {})]
         + natural_gradient_sweep(steps_of_three(-3, 2))
         + [("empirical_fisher", "empirical_fisher", {}), ("cem", "cem", {}),
