@@ -241,9 +241,13 @@ def running_elsewhere(folder):
     return False
 
 
+def taken(folder):
+    """A run that is done, or that another `./trpo paper` is running."""
+    return (folder / "progress.csv").is_file() or running_elsewhere(folder)
+
+
 def run_one(folder, cmd):
-    # Checked again at its turn: another `./trpo paper` may have taken or finished it.
-    if (folder / "progress.csv").is_file() or running_elsewhere(folder):
+    if taken(folder):  # checked again at its turn: another `./trpo paper` may have taken it
         return folder, None, 0.0, None
     log = LOGS / folder.relative_to(DOCS_RUNS) / "log.txt"
     log.parent.mkdir(parents=True, exist_ok=True)
@@ -264,9 +268,7 @@ def run_all(names, binary, jobs, labels=None):
     pending = []
     for name in names:
         for folder, cmd in commands(name, EXPERIMENTS[name], binary):
-            if (folder / "progress.csv").is_file() or running_elsewhere(folder):
-                continue
-            if labels and label_of(name, folder) not in labels:
+            if (labels and label_of(name, folder) not in labels) or taken(folder):
                 continue
             pending.append((folder, cmd))
     print(f"paper: {len(pending)} runs to do, {jobs} at a time", flush=True)
