@@ -6,16 +6,25 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Eigen's vectorised kernels are most of the update's speed; -march=native is off by
-# default so a build runs on any x86-64 host of a multi-machine training graph. On for a
-# build that stays on its machine (TRPO_NATIVE=1 ./trpo setup): `./trpo bench update`
-# measured the 25k-sample gradient 80 -> 35 ms and the value fit 950 -> 398 ms (AVX-512
-# host). Results then differ from the default build's in the last bits (FMA rounding).
-option(TRPO_NATIVE "Build for this machine's CPU (-march=native)" OFF)
+# Eigen's vectorised kernels are most of the update's speed, so the build is for the CPU
+# it runs on (-march=native: AVX2/AVX-512 and FMA where the machine has them). `./trpo
+# bench update` measured the hopper policy step 46-56 -> 16 ms and the value fit 27 -> 7
+# ms at 2048 samples (AVX-512 host). The price: a build runs only on CPUs like the one
+# that built it, and fixed-seed results differ between CPUs in the last bits (FMA
+# rounding). TRPO_NATIVE=0 ./trpo setup builds for any x86-64 (a build shared by hosts
+# with different CPUs); its results are the same on every such host.
+option(TRPO_NATIVE "Build for this machine's CPU (-march=native)" ON)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(TRPO_NATIVE)
-  string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=native")
+  # GCC 12's AVX-512 headers initialise with `__Y = __Y`, which -Wmaybe-uninitialized
+  # reports a thousand times wherever Eigen's kernels are inlined.
+  string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=native -Wno-maybe-uninitialized")
 endif()
+# Eigen's matrix products pack their blocks on the stack up to this size and on the heap
+# beyond it. AVX-512's blocks at the batch sizes used exceed Eigen's 128 KB default, which
+# would allocate in every product of the update's loops; 1 MB (of an 8 MB thread stack)
+# keeps them on the stack. Arithmetic is unchanged.
+add_compile_definitions(EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS

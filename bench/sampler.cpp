@@ -1,13 +1,16 @@
-// ./trpo bench sampler [--task T] [--steps N] [--repeats R]
+// ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]
 //
 // Environment steps per second on one thread, measured side by side in one run:
 //   raw      mj_step x frame skip, nothing else, replaying a sampler batch: its random
 //            controls (clamped), and at each episode start its start state (qpos, qvel
 //            read back from the observation; x, which no observation holds, does not
 //            change the motion), so both simulate the same motion;
-//   sampler  SinglePathSampler with a 64-64 tanh Gaussian policy in the loop
+//   sampler  SinglePathSampler with the policy in the loop
 //            (observation, policy, sampling, reward, termination, resets);
 //   vine     VineSampler (trunks + branches), simulator steps per second.
+// The policy is a fresh 64-64 one (random actions: the start of a training), or with
+// --policy a trained policy file's, whose motion (contacts, a robot that stays up) costs
+// the physics more per step.
 // Each is run `repeats` times, interleaved; the best run of each counts (the machine is
 // shared, and interference only ever slows a run down). Rates are per second of the
 // thread's CPU time (CLOCK_THREAD_CPUTIME_ID), so time spent descheduled while other
@@ -25,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/sim/samplers.h"
 
 namespace {
@@ -59,7 +63,7 @@ struct Rate {
 };
 
 [[noreturn]] void usage(const char* problem) {
-  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R]\n",
+  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]\n",
                problem);
   std::exit(2);
 }
@@ -70,6 +74,7 @@ int main(int argc, char** argv) {
   std::string task = "hopper";
   int steps = 20000;
   int repeats = 3;
+  std::string policy_file;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
@@ -79,21 +84,35 @@ int main(int argc, char** argv) {
       steps = std::atoi(argv[++i]);
     } else if (arg == "--repeats") {
       repeats = std::atoi(argv[++i]);
+    } else if (arg == "--policy") {
+      policy_file = argv[++i];
     } else {
       usage(("unknown argument " + arg).c_str());
     }
   }
   if (steps < 1 || repeats < 1) usage("--steps and --repeats must be positive");
 
+  trpo_ros::PolicyFileContents contents;
+  if (!policy_file.empty()) {
+    try {
+      contents = trpo_ros::loadPolicyFile(policy_file);
+    } catch (const std::exception& error) {
+      usage(error.what());
+    }
+    task = contents.task;
+  }
   trpo_ros::EnvironmentSettings settings;
   settings.task = task;
   trpo_ros::Environment env(settings);
-  trpo_ros::PolicyArchitecture architecture;
-  architecture.distribution = env.isDiscrete() ? "categorical" : "gaussian";
-  architecture.observation_size = env.observationSize();
-  architecture.action_size = env.isDiscrete() ? env.numActions() : env.controlSize();
-  architecture.hidden_sizes = {64, 64};
-  trpo_ros::StochasticPolicy policy(architecture, 1);
+  if (policy_file.empty()) {
+    contents.architecture.distribution = env.isDiscrete() ? "categorical" : "gaussian";
+    contents.architecture.observation_size = env.observationSize();
+    contents.architecture.action_size = env.isDiscrete() ? env.numActions() : env.controlSize();
+    contents.architecture.hidden_sizes = {64, 64};
+  }
+  trpo_ros::StochasticPolicy policy =
+      policy_file.empty() ? trpo_ros::StochasticPolicy(contents.architecture, 1)
+                          : trpo_ros::makePolicy(contents);
 
   trpo_ros::SinglePathSettings path_settings;
   path_settings.num_steps = steps;
@@ -182,8 +201,9 @@ int main(int argc, char** argv) {
               task.c_str(), steps, frame_skip, repeats);
   std::printf("raw MuJoCo (mj_step x %d, replaying the sampler's %zu episodes): %.0f env steps per CPU s (%.0f per wall s)\n",
               frame_skip, episodes, raw.cpu, raw.wall);
-  std::printf("single-path sampler (64-64 tanh Gaussian policy): %.0f env steps per CPU s (%.0f per wall s)\n",
-              sampled.cpu, sampled.wall);
+  std::printf("single-path sampler (%s): %.0f env steps per CPU s (%.0f per wall s)\n",
+              policy_file.empty() ? "fresh 64-64 tanh policy" : policy_file.c_str(), sampled.cpu,
+              sampled.wall);
   std::printf("of which the policy (act: normalise, 64-64 tanh network, sample): %.2f us per step\n",
               best_policy_us);
   std::printf("vine sampler (%d trunks x %d, %d states x %d branches x %d steps): %.0f simulator steps per CPU s (%.0f per wall s)\n",

@@ -12,13 +12,14 @@
 /// 25000, 100000; median of 3): the surrogate gradient, one Fisher-vector product (float,
 /// 10% of the states, and all of them), one line-search try (policy forward, surrogate,
 /// KL), the whole trpoUpdate (paper settings: 10% and 10 CG iterations; and
-/// config/hopper.yaml's: all states, 15 CG iterations), the value-function fit
+/// config/hopper.yaml's: all states, 15 CG iterations; its wall time on one thread and
+/// with fvp_threads 2), the value-function fit
 /// (config/hopper.yaml's: 64-64, 10 epochs of 128-sample Adam steps; in float, the
 /// default, and in double, with the loss after each) and the batch conversion the
 /// learner does per batch (TrajectoryBatch -> ExperienceBatch, fromMsg). Per size one line
 ///   STEP update samples=<N> grad_ms= fvp_ms= fvp_full_ms= line_search_try_ms= update_ms=
-///        update_hopper_ms= value_fit_ms= value_fit_double_ms= fit_loss= fit_loss_double=
-///        convert_ms=
+///        update_hopper_ms= update_hopper_wall_ms= update_hopper_2threads_wall_ms=
+///        value_fit_ms= value_fit_double_ms= fit_loss= fit_loss_double= convert_ms=
 
 #include <time.h>
 
@@ -181,6 +182,16 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
         trpo_ros::trpoUpdate(policy, batch, hopper, &theta, &update_workspace);
       },
       kStepRepeats);
+  // The same on 2 threads (config/hopper.yaml's fvp_threads: 2): wall time, both beside.
+  TrpoSettings hopper_threads = hopper;
+  hopper_threads.fvp_threads = 2;
+  trpo_ros::TrpoWorkspace threads_workspace;
+  const Timing update_hopper_threads = median(
+      [&] {
+        Eigen::VectorXd theta = theta_old;
+        trpo_ros::trpoUpdate(policy, batch, hopper_threads, &theta, &threads_workspace);
+      },
+      kStepRepeats);
   trpo_ros::ValueFunctionSettings value_settings;  // config/hopper.yaml's
   value_settings.epochs = 10;
   value_settings.minibatch_size = 128;
@@ -210,11 +221,13 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
       kStepRepeats);
   std::printf(
       "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f fvp_full_ms=%.2f line_search_try_ms=%.2f "
-      "update_ms=%.2f update_hopper_ms=%.2f value_fit_ms=%.2f value_fit_double_ms=%.2f "
+      "update_ms=%.2f update_hopper_ms=%.2f update_hopper_wall_ms=%.2f "
+      "update_hopper_2threads_wall_ms=%.2f value_fit_ms=%.2f value_fit_double_ms=%.2f "
       "fit_loss=%.4f fit_loss_double=%.4f convert_ms=%.2f%s\n",
       samples, grad.cpu_ms, fvp.cpu_ms, fvp_full.cpu_ms, line_search.cpu_ms, update.cpu_ms,
-      update_hopper.cpu_ms, value_fit.cpu_ms, value_fit_double.cpu_ms, loss_float, loss_double,
-      convert.cpu_ms, sink == 12345.678 ? " " : "");
+      update_hopper.cpu_ms, update_hopper.wall_ms, update_hopper_threads.wall_ms,
+      value_fit.cpu_ms, value_fit_double.cpu_ms, loss_float, loss_double, convert.cpu_ms,
+      sink == 12345.678 ? " " : "");
   std::fflush(stdout);
 }
 

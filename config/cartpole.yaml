@@ -42,6 +42,7 @@ trpo:
   cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
   damping: 0.1             # A + damping I in the Fisher-vector product
   fvp_subsample: 0.1       # fraction of states in the Fisher-vector product (paper: 10%)
+  fvp_threads: 1           # threads of the FVP (2 split its states in 2 fixed blocks; 10% of 4000 is too few states to pay)
   backtrack_ratio: 0.8     # line search shrinks the step by this factor
   max_backtracks: 10       # line-search candidates before the step is rejected
   natural_step_size: 0.1   # step of natural_gradient only (1/lambda of eq. 17)

@@ -48,6 +48,7 @@ trpo:
   cg_residual_tol: 1.0e-10 # CG stops early below this squared residual
   damping: 0.1             # A + damping I in the Fisher-vector product
   fvp_subsample: 1.0       # fraction of states in the FVP (paper: 10% of 1M; 2048 states are cheap)
+  fvp_threads: 2           # threads of the FVP: the states in 2 fixed blocks (results depend on this number, not on timing)
   backtrack_ratio: 0.8     # line search shrinks the step by this factor
   max_backtracks: 10       # line-search candidates before the step is rejected
   natural_step_size: 0.1   # step of natural_gradient only (1/lambda of eq. 17)

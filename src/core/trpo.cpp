@@ -31,10 +31,12 @@ void checkTheta(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::Ve
 void checkSettings(const TrpoSettings& s) {
   if (!(s.max_kl > 0.0) || s.cg_iterations < 1 || !(s.cg_residual_tol >= 0.0) ||
       !(s.damping >= 0.0) || !(s.backtrack_ratio > 0.0 && s.backtrack_ratio < 1.0) ||
-      s.max_backtracks < 1 || !std::isfinite(s.natural_step_size)) {
+      s.max_backtracks < 1 || !std::isfinite(s.natural_step_size) || s.fvp_threads < 1 ||
+      s.fvp_threads > kMaxFvpThreads) {
     throw std::invalid_argument(
         "trpoUpdate: settings need max_kl > 0, cg_iterations >= 1, cg_residual_tol >= 0, "
-        "damping >= 0, backtrack_ratio in (0, 1), max_backtracks >= 1, finite natural_step_size");
+        "damping >= 0, backtrack_ratio in (0, 1), max_backtracks >= 1, finite natural_step_size, "
+        "fvp_threads in [1, " + std::to_string(kMaxFvpThreads) + "]");
   }
 }
 
@@ -125,6 +127,7 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   fisher.subsample = settings.fvp_subsample;
   fisher.damping = settings.damping;
   fisher.seed = settings.fvp_seed;
+  fisher.blocks = settings.fvp_threads;
   ConjugateGradientSettings cg_settings;
   cg_settings.max_iterations = settings.cg_iterations;
   cg_settings.residual_tolerance = settings.cg_residual_tol;

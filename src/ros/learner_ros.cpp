@@ -80,7 +80,6 @@ std::string settingText(double v) {
 }
 std::string settingText(int v) { return std::to_string(v); }
 std::string settingText(bool v) { return v ? "true" : "false"; }
-std::string settingText(const std::string& v) { return v; }
 std::string settingText(const std::vector<int>& v) {
   std::string text = "[";
   for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + std::to_string(v[i]);
@@ -310,7 +309,8 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
       kLog, "learner: gamma " << t.gamma << ", gae_lambda " << t.gae_lambda << ", max_kl "
                               << t.trpo.max_kl << ", cg_iterations " << t.trpo.cg_iterations
                               << ", damping " << t.trpo.damping << ", fvp_subsample "
-                              << t.trpo.fvp_subsample << ", backtrack_ratio "
+                              << t.trpo.fvp_subsample << ", fvp_threads " << t.trpo.fvp_threads
+                              << ", backtrack_ratio "
                               << t.trpo.backtrack_ratio << ", max_backtracks "
                               << t.trpo.max_backtracks << ", standardize_advantages "
                               << t.standardize_advantages << ", normalize_observations "

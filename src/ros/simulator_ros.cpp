@@ -267,7 +267,6 @@ void SimulatorRos::resetEpisode() {
 }
 
 void SimulatorRos::publishJointStates() {
-  const mjModel* model = environment_->model();
   const mjData* data = environment_->data();
   const auto positions = environment_->jointPositions();
   const auto velocities = environment_->jointVelocities();

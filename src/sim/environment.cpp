@@ -61,11 +61,6 @@ std::vector<std::string> namesOf(const mjModel* model, int type, int count) {
   return names;
 }
 
-bool endsWith(const std::string& text, const std::string& suffix) {
-  return text.size() >= suffix.size() &&
-         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 std::string readText(const std::string& path) {
   std::ifstream in(path);
   std::stringstream text;

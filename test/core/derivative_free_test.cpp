@@ -98,7 +98,8 @@ TEST(CmaEs, MinimisesARotatedEllipsoidAndLearnsItsInverseHessian) {
 TEST(CmaEs, StepSizeDoesNotDriftUnderRandomSelectionWithAnAdaptedCovariance) {
   // After the ellipsoid, C spans four decades. Under random scores the path p_sigma must
   // be measured in C^{-1/2} units (B <z>_w) for |p_sigma| ~ E|N(0,I)|, i.e. no drift of
-  // log sigma; using <y>_w instead drifts by about -40 over these 300 generations.
+  // log sigma; using <y>_w instead drifts by about -40 over these 300 generations. A
+  // sound path still random-walks: 2.4 to 3.4 units, depending on the build's rounding.
   const RotatedEllipsoid f(10);
   CmaEs es(Eigen::VectorXd::Ones(10), CmaEsSettings{}, 3);
   minimise(&es, f, 1e-10, 600);
@@ -109,7 +110,7 @@ TEST(CmaEs, StepSizeDoesNotDriftUnderRandomSelectionWithAnAdaptedCovariance) {
     es.tell(testing::randomVector(es.population(), 1000 + g));
     largest_drift = std::max(largest_drift, std::abs(std::log(es.sigma() / start)));
   }
-  EXPECT_LT(largest_drift, 3.0);
+  EXPECT_LT(largest_drift, 6.0);
 }
 
 TEST(CmaEs, MinimisesRosenbrock) {

@@ -115,7 +115,10 @@ TEST(Estimators, GaeLambdaZeroIsTdError) {
     for (int t = begin; t < end; ++t) {
       const double next =
           t + 1 < end ? v(t + 1) : (b.segment_terminal[s] ? 0.0 : fv(static_cast<int>(s)));
-      EXPECT_DOUBLE_EQ(a(t), b.rewards(t) + g * next - v(t)) << "t=" << t;
+      // To rounding: a build with FMA contracts either side differently.
+      const double td = b.rewards(t) + g * next - v(t);
+      EXPECT_NEAR(a(t), td, 1e-14 * (std::abs(b.rewards(t)) + std::abs(next) + std::abs(v(t))))
+          << "t=" << t;
     }
     begin = end;
   }

@@ -225,6 +225,61 @@ TEST(Fisher, SubsampleIsDeterministicAndTheProductUsesOnlyThoseStates) {
   EXPECT_LT(relativeError(x, y), 1e-14);
 }
 
+TEST_P(FisherTest, BlocksOnThreadsSumTheProductsOfTheirStates) {
+  for (const FisherKind kind : {FisherKind::kAnalytic, FisherKind::kEmpirical}) {
+    const StochasticPolicy policy(architecture(GetParam(), {5}), 21);
+    const TrpoBatch batch = batchAt(policy, policy.theta(), 50, 2, 22);
+    FisherSettings settings;
+    settings.kind = kind;
+    settings.subsample = 0.5;  // 25 states: blocks of 8, 8 and 9
+    settings.seed = 4;
+    settings.blocks = 3;
+    FisherVectorProduct blocked(policy, policy.theta(), batch, settings);
+    const std::vector<int>& states = blocked.states();
+    ASSERT_EQ(states.size(), 25u);
+    const Eigen::VectorXd v = randomVector(policy.numParameters(), 23);
+    Eigen::VectorXd x;
+    blocked.apply(v, &x);
+
+    // Each block's states as a batch of their own, one pass each, without damping.
+    Eigen::VectorXd expected = settings.damping * v;
+    FisherSettings one = settings;
+    one.subsample = 1.0;
+    one.damping = 0.0;
+    one.blocks = 1;
+    const int k = batch.actions_per_state;
+    for (const auto& [first, count] : {std::pair{0, 8}, std::pair{8, 8}, std::pair{16, 9}}) {
+      TrpoBatch part = batch;
+      part.observations.resize(batch.observations.rows(), count);
+      part.actions.resize(batch.actions.rows(), count * k);
+      for (int i = 0; i < count; ++i) {
+        part.observations.col(i) = batch.observations.col(states[first + i]);
+        part.actions.middleCols(i * k, k) = batch.actions.middleCols(states[first + i] * k, k);
+      }
+      FisherVectorProduct alone(policy, policy.theta(), part, one);
+      Eigen::VectorXd y;
+      alone.apply(v, &y);
+      expected += (count / 25.0) * y;
+    }
+    EXPECT_LT(relativeError(x, expected), 1e-13);
+
+    // The same number of blocks gives the same bits, whatever the threads' timing.
+    for (int repeat = 0; repeat < 20; ++repeat) {
+      FisherVectorProduct again(policy, policy.theta(), batch, settings);
+      Eigen::VectorXd z;
+      again.apply(v, &z);
+      blocked.apply(v, &x);
+      ASSERT_EQ(z, x);
+    }
+    // More blocks than states: one state per block.
+    settings.blocks = 40;
+    FisherVectorProduct many(policy, policy.theta(), batch, settings);
+    Eigen::VectorXd w;
+    many.apply(v, &w);
+    EXPECT_LT(relativeError(w, expected), 1e-13);
+  }
+}
+
 TEST(Fisher, ConjugateGradientOverTheProductAllocatesNothingPerIteration) {
   PolicyArchitecture a = architecture("gaussian", {64, 64});
   a.observation_size = 11;
@@ -233,8 +288,11 @@ TEST(Fisher, ConjugateGradientOverTheProductAllocatesNothingPerIteration) {
   const TrpoBatch batch = batchAt(policy, policy.theta(), 5000, 1, 17);
   FisherVectorProduct exact(policy, policy.theta(), batch, FisherSettings{});
   FisherVectorProductF single(policy, policy.theta(), batch, FisherSettings{});
+  FisherSettings two_blocks;
+  two_blocks.blocks = 2;
+  FisherVectorProductF threaded(policy, policy.theta(), batch, two_blocks);
   const Eigen::VectorXd g = randomVector(policy.numParameters(), 18);
-  for (const LinearOperator& op : {exact.asOperator(), single.asOperator()}) {
+  for (const LinearOperator& op : {exact.asOperator(), single.asOperator(), threaded.asOperator()}) {
     Eigen::VectorXd out;
     op(g, &out);  // first call sizes the scratch
     {
@@ -265,6 +323,9 @@ TEST(Fisher, RejectsBadSettings) {
   EXPECT_THROW(FisherVectorProduct(policy, policy.theta(), batch, settings), std::invalid_argument);
   settings = FisherSettings{};
   settings.subsample = 0.0;
+  EXPECT_THROW(FisherVectorProduct(policy, policy.theta(), batch, settings), std::invalid_argument);
+  settings = FisherSettings{};
+  settings.blocks = 0;
   EXPECT_THROW(FisherVectorProduct(policy, policy.theta(), batch, settings), std::invalid_argument);
   EXPECT_THROW(FisherVectorProduct(policy, Eigen::VectorXd::Zero(2), batch, FisherSettings{}),
                std::invalid_argument);

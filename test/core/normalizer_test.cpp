@@ -107,8 +107,10 @@ TEST(ObservationNormalizer, SetMomentsContinuesTheRunningStatisticsBitForBit) {
   a.normalizeBatch(data, &out_a);
   b.normalizeBatch(data, &out_b);
   EXPECT_EQ(out_b, out_a);
-  // What setMoments is for: after setState the same update differs in the last bits.
-  EXPECT_NE(via_state.m2(), a.m2());
+  // What setMoments is for: setState goes through the std, rounded, so after it the same
+  // update may differ in the last bits (it does in the default build; FMA may round it
+  // back), within rounding of the running statistics.
+  EXPECT_LT((via_state.m2() - a.m2()).cwiseAbs().maxCoeff(), 1e-12 * a.m2().cwiseAbs().maxCoeff());
 
   // Count 0 is a normaliser without data: the clipped identity again.
   b.setMoments(0.0, Eigen::VectorXd::Zero(4), Eigen::VectorXd::Zero(4));

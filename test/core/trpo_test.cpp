@@ -427,6 +427,35 @@ TEST(TrpoUpdate, TheCallersForwardPassAtThetaOldGivesTheSameUpdate) {
   }
 }
 
+// fvp_threads splits the Fisher-vector products over threads in fixed blocks: the update
+// is the same to rounding as on one thread, and the same bits on every run.
+TEST(TrpoUpdate, FvpThreadsGiveTheOneThreadUpdateToRoundingAndTheSameBitsEveryRun) {
+  const StochasticPolicy policy(gaussianArchitecture(), 29);
+  const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 600, 30);
+  for (bool single : {true, false}) {
+    TrpoSettings settings;
+    settings.fvp_single_precision = single;
+    settings.fvp_subsample = 1.0;
+    Eigen::VectorXd one = policy.theta();
+    const TrpoStats a = trpoUpdate(policy, batch, settings, &one);
+    settings.fvp_threads = 2;
+    Eigen::VectorXd two = policy.theta();
+    const TrpoStats b = trpoUpdate(policy, batch, settings, &two);
+    ASSERT_TRUE(a.accepted);
+    ASSERT_TRUE(b.accepted);
+    EXPECT_EQ(a.fvp_states, b.fvp_states);
+    const double step = (one - policy.theta()).norm();
+    EXPECT_LT((two - one).norm(), (single ? 1e-4 : 1e-9) * step);
+    EXPECT_NEAR(b.mean_kl, a.mean_kl, (single ? 1e-4 : 1e-9) * a.mean_kl);
+    TrpoWorkspace workspace;
+    for (int repeat = 0; repeat < 5; ++repeat) {
+      Eigen::VectorXd again = policy.theta();
+      trpoUpdate(policy, batch, settings, &again, &workspace);
+      ASSERT_EQ(again, two);
+    }
+  }
+}
+
 TEST(TrpoUpdate, RejectsInputsThatDoNotFit) {
   const StochasticPolicy policy(gaussianArchitecture(), 22);
   const TrpoBatch batch = syntheticBatch(policy, policy.theta(), 50, 23);
@@ -435,6 +464,9 @@ TEST(TrpoUpdate, RejectsInputsThatDoNotFit) {
   Eigen::VectorXd theta = policy.theta();
   TrpoSettings bad;
   bad.backtrack_ratio = 1.0;
+  EXPECT_THROW(trpoUpdate(policy, batch, bad, &theta), std::invalid_argument);
+  bad = TrpoSettings{};
+  bad.fvp_threads = 0;
   EXPECT_THROW(trpoUpdate(policy, batch, bad, &theta), std::invalid_argument);
   TrpoBatch wrong = batch;
   wrong.observations = Eigen::MatrixXd::Zero(4, 50);

@@ -171,6 +171,7 @@ TEST(TrainingParameters, ExperimentAcceptsEveryConfigValue) {
   EXPECT_TRUE(hopper.trainer.standardize_advantages);
   EXPECT_EQ(hopper.trainer.trpo.cg_iterations, 15);
   EXPECT_EQ(hopper.trainer.trpo.fvp_subsample, 1.0);
+  EXPECT_EQ(hopper.trainer.trpo.fvp_threads, 2);
   EXPECT_EQ(hopper.trainer.value_function.minibatch_size, 128);
   EXPECT_EQ(hopper.trainer.value_function.learning_rate, 1.0e-3);
 }

@@ -5,10 +5,12 @@
 /// J_n = d(distribution parameters at state n) / d theta, m subsampled states.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "trpo_ros/core/block_threads.h"
 #include "trpo_ros/core/conjugate_gradient.h"
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/surrogate.h"
@@ -33,11 +35,16 @@ struct FisherSettings {
   double subsample = 0.1;  ///< fraction of the batch's states used, in (0, 1] (paper: 10%)
   double damping = 0.1;    ///< added as damping * v (references: 0.1)
   std::uint64_t seed = 0;  ///< picks the subsample; the same seed picks the same states
+  /// The subsampled states split into this many contiguous blocks, each product on its
+  /// own thread, the blocks' sums added in block order: the result depends on `blocks`
+  /// (float rounding), never on timing. 1 is one pass on the calling thread.
+  int blocks = 1;
 };
 
 /// The product above, set up once per update: the states are subsampled and the network
 /// is run forward at theta_old at construction; apply() reuses that pass and allocates
-/// nothing, so a CG loop over it allocates nothing.
+/// nothing, so a CG loop over it allocates nothing. With settings.blocks > 1 the states
+/// are split over that many threads, started at construction and kept for its life.
 ///
 /// Scalar is the precision of the products J v, M u, J^T w: double, or float for about
 /// half the time (`./trpo bench update` prints both; most reference implementations run
@@ -49,10 +56,11 @@ class BasicFisherVectorProduct {
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
-  /// `workspace` (optional) holds the forward pass instead of an internal one, so that
-  /// memory sized by an earlier update is reused (it must outlive this object).
-  /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1] or
-  /// negative damping.
+  /// `workspace` (optional) holds the forward pass (of the first block) instead of an
+  /// internal one, so that memory sized by an earlier update is reused (it must outlive
+  /// this object).
+  /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1],
+  /// negative damping, or blocks < 1.
   BasicFisherVectorProduct(const StochasticPolicy& policy,
                            const Eigen::Ref<const Eigen::VectorXd>& theta_old,
                            const TrpoBatch& batch, const FisherSettings& settings,
@@ -70,19 +78,30 @@ class BasicFisherVectorProduct {
   const std::vector<int>& states() const { return states_; }
 
  private:
+  /// One contiguous block of the subsampled states, m_b of them.
+  struct Block {
+    int first = 0;  ///< its first state's position in states_
+    int count = 0;  ///< m_b
+    BasicPolicyWorkspace<Scalar> own_workspace;
+    BasicPolicyWorkspace<Scalar>* workspace = nullptr;  ///< forward pass at theta_old
+    Matrix old_params;       ///< D x m_b
+    Matrix scores;           ///< kEmpirical: D x (m_b K), grad log pi_old per sample
+    Matrix param_tangents;   ///< J v, D x m_b
+    Matrix metric_tangents;  ///< M J v, D x m_b
+    Vector product;          ///< J^T M J v summed over the block
+  };
+  void prepare(const TrpoBatch& batch, Block* block) const;
+  void multiply(Block* block) const;
+
   const StochasticPolicy& policy_;
   FisherSettings settings_;
   Vector theta_old_;
   std::vector<int> states_;
   int actions_per_state_;
-  BasicPolicyWorkspace<Scalar> own_workspace_;
-  BasicPolicyWorkspace<Scalar>* workspace_;  ///< forward pass at theta_old on the subsample
-  Matrix old_params_;                        ///< D x m
-  Matrix scores_;                            ///< kEmpirical: D x (m K), grad log pi_old per sample
-  Vector tangent_;                           ///< v in Scalar
-  Matrix param_tangents_;                    ///< J v, D x m
-  Matrix metric_tangents_;                   ///< M J v, D x m
-  Vector product_;                           ///< J^T M J v
+  std::vector<Block> blocks_;
+  std::unique_ptr<BlockThreads> threads_;  ///< blocks_.size() > 1 only
+  Vector tangent_;                         ///< v in Scalar
+  Vector product_;                         ///< J^T M J v summed over the blocks (> 1)
 };
 
 using FisherVectorProduct = BasicFisherVectorProduct<double>;

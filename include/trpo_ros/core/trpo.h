@@ -35,6 +35,9 @@ enum class StepRule {
   kMaxKl,
 };
 
+/// Most threads one Fisher-vector product may start (a sanity bound on a setting).
+constexpr int kMaxFvpThreads = 64;
+
 struct TrpoSettings {
   using StepRule = ::trpo_ros::StepRule;
   StepRule step_rule = StepRule::kTrpo;
@@ -47,6 +50,9 @@ struct TrpoSettings {
   /// Fisher-vector products in float (FisherVectorProductF): about half the time, at
   /// ~1e-6 relative error in A v; CG, the step and the line search stay double.
   bool fvp_single_precision = true;
+  /// Threads the Fisher-vector products run on: the states split into this many fixed
+  /// blocks (FisherSettings::blocks), so results depend on it but not on timing.
+  int fvp_threads = 1;
   double backtrack_ratio = 0.8;    ///< step fraction shrink per line-search step
   int max_backtracks = 10;         ///< candidate steps tried: fractions ratio^j, j < this
   double natural_step_size = 0.1;  ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)

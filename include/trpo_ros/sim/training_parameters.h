@@ -77,6 +77,7 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
   visit("trpo/cg_residual_tol", &t.trpo.cg_residual_tol);
   visit("trpo/damping", &t.trpo.damping);
   visit("trpo/fvp_subsample", &t.trpo.fvp_subsample);
+  visit("trpo/fvp_threads", &t.trpo.fvp_threads);
   visit("trpo/backtrack_ratio", &t.trpo.backtrack_ratio);
   visit("trpo/max_backtracks", &t.trpo.max_backtracks);
   visit("trpo/natural_step_size", &t.trpo.natural_step_size);
