@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 #include "trpo_ros/ros/batch_conversions.h"
 #include "trpo_ros/ros/parameters.h"
@@ -12,6 +13,7 @@ namespace trpo_ros {
 namespace {
 
 constexpr char kLog[] = "rollout";
+constexpr double kSubscriberWaitSeconds = 2.0;
 
 // Environment of the node's task; `stream` separates its reset noise from others'.
 std::unique_ptr<Environment> makeEnvironment(const RolloutSettings& s, std::uint64_t stream) {
@@ -207,6 +209,7 @@ void RolloutRos::samplingLoop() {
                                                   << " request " << request.request_id
                                                   << " again: batch sent again");
       }
+      waitForSubscriber();
       trajectory_publisher_.publish(msg);
     } catch (const std::exception& error) {
       ROS_ERROR_STREAM_NAMED(kLog, worker_name_ << ": cannot answer request "
@@ -215,6 +218,15 @@ void RolloutRos::samplingLoop() {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     sampling_ = false;
+  }
+}
+
+void RolloutRos::waitForSubscriber() const {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration<double>(kSubscriberWaitSeconds);
+  while (trajectory_publisher_.getNumSubscribers() == 0 && ros::ok() &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
 

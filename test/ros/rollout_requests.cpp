@@ -147,6 +147,33 @@ TEST(RolloutRequests, ARequestTooLargeIsRefusedByNameAndTheNextIsAnswered) {
   }
 }
 
+// At start-up a worker's first batch is often ready before the learner has connected to
+// /trajectories; published then, it would be lost until the learner asked again seconds
+// later. The worker holds it until someone listens (up to 2 s).
+TEST(RolloutRequests, ABatchReadyBeforeAnyoneListensWaitsForTheSubscriber) {
+  ros::NodeHandle node;
+  ros::Publisher policies = node.advertise<PolicyParams>("/policy", 1, true);
+  ros::Publisher requests = node.advertise<SampleRequest>("/learner/sample_request", 1, true);
+  PolicyFileContents policy = test::balancingCartpolePolicy();
+  policy.policy_version = 9;
+  policies.publish(toMsg(policy));
+  requests.publish(singlePath(9, 1));
+  ASSERT_TRUE(test::spinUntil(
+      [&] { return policies.getNumSubscribers() > 0 && requests.getNumSubscribers() > 0; }, 20.0));
+  // 300 cart-pole steps take milliseconds: the batch is sampled while nobody listens
+  // (the earlier tests' subscriptions are gone with them).
+  ros::WallDuration(0.5).sleep();
+
+  std::vector<TrajectoryBatch> batches;
+  ros::Subscriber trajectories = node.subscribe<TrajectoryBatch>(
+      "/trajectories", 100, [&](const TrajectoryBatch::ConstPtr& msg) { batches.push_back(*msg); });
+  // No request is sent again: the one batch must come as it is.
+  ASSERT_TRUE(test::spinUntil([&] { return !batches.empty(); }, 1.4));
+  EXPECT_EQ(batches.front().policy_version, 9U);
+  EXPECT_EQ(batches.front().request_id, 1U);
+  EXPECT_EQ(batches.front().num_steps, 300U);
+}
+
 }  // namespace
 }  // namespace trpo_ros
 

@@ -91,6 +91,10 @@ class RolloutRos {
 
   /// Waits for requests and answers them until stop_ is set.
   void samplingLoop();
+  /// Waits (up to kSubscriberWaitSeconds) until someone subscribes to /trajectories: at
+  /// start-up the first batch is often ready before the learner's connection is made,
+  /// and a batch published then is lost until the learner asks again seconds later.
+  void waitForSubscriber() const;
   /// One batch for `request` with `policy` into `msg`.
   void sampleBatch(const SampleRequest& request, StochasticPolicy* policy,
                    TrajectoryBatch* msg);
