@@ -20,6 +20,18 @@ if(TRPO_NATIVE)
   # reports a thousand times wherever Eigen's kernels are inlined.
   string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=native -Wno-maybe-uninitialized")
 endif()
+# Two settings that keep the native build's results and ABI those of the code as written:
+# - no contraction of a * b + c into FMA in scalar code: an expression rounds the same in
+#   every build and at every place it is written (two code paths computing one formula
+#   agree to the bit); Eigen's vectorised kernels still use FMA, through intrinsics;
+# - Eigen's alignments fixed, whatever the CPU: heap blocks on 64 bytes, fixed-size
+#   objects on 16 (Eigen derives both from the instruction set: 16 and 16 without AVX, 64
+#   and 64 with AVX-512). An Eigen object allocated by code built without -march=native
+#   (a downstream package) is then freed here and vice versa; with the two derived
+#   values they disagree and the heap is corrupted. Exported to downstream packages by
+#   cmake/trpo_ros-extras.cmake.in.
+add_compile_options(-ffp-contract=off)
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=64 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 # Eigen's matrix products pack their blocks on the stack up to this size and on the heap
 # beyond it. AVX-512's blocks at the batch sizes used exceed Eigen's 128 KB default, which
 # would allocate in every product of the update's loops; 1 MB (of an 8 MB thread stack)
@@ -50,6 +62,7 @@ catkin_package(
                  rosgraph_msgs nav_msgs message_runtime actionlib actionlib_msgs diagnostic_updater
                  diagnostic_msgs nodelet
   DEPENDS EIGEN3
+  CFG_EXTRAS trpo_ros-extras.cmake
 )
 
 # Sources are found by folder, one folder per layer (README "Layout"): adding a file needs

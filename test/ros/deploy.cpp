@@ -29,7 +29,7 @@ struct Received {
 TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
   ros::NodeHandle node;
   std::string policy_file;
-  ASSERT_TRUE(node.getParam("/deploy_test/policy", policy_file));
+  ASSERT_TRUE(ros::NodeHandle("~").getParam("policy", policy_file));
   bool use_sim_time = false;
   ASSERT_TRUE(node.getParam("/use_sim_time", use_sim_time));
   ASSERT_TRUE(use_sim_time) << "deploy.launch runs in simulated time";
