@@ -160,13 +160,17 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
         sink += kl.mean();
       },
       kStepRepeats);
+  // One trpoUpdate from theta_old with the given settings, in a workspace kept across repeats.
+  const auto updateTiming = [&](const TrpoSettings& step, trpo_ros::TrpoWorkspace* workspace) {
+    return median(
+        [&] {
+          Eigen::VectorXd theta = theta_old;
+          trpo_ros::trpoUpdate(policy, batch, step, &theta, workspace);
+        },
+        kStepRepeats);
+  };
   trpo_ros::TrpoWorkspace update_workspace;
-  const Timing update = median(
-      [&] {
-        Eigen::VectorXd theta = theta_old;
-        trpo_ros::trpoUpdate(policy, batch, settings, &theta, &update_workspace);
-      },
-      kStepRepeats);
+  const Timing update = updateTiming(settings, &update_workspace);
   // The policy step the learner takes with config/hopper.yaml: every state in the
   // Fisher-vector products and 15 CG iterations (the paper's 10% and 10 above).
   TrpoSettings hopper = settings;
@@ -176,22 +180,12 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
   fisher_full.subsample = 1.0;
   FisherVectorProductF fvp_full_product(policy, theta_old, batch, fisher_full);
   const Timing fvp_full = median([&] { fvp_full_product.apply(gradient, &product); }, kStepRepeats);
-  const Timing update_hopper = median(
-      [&] {
-        Eigen::VectorXd theta = theta_old;
-        trpo_ros::trpoUpdate(policy, batch, hopper, &theta, &update_workspace);
-      },
-      kStepRepeats);
+  const Timing update_hopper = updateTiming(hopper, &update_workspace);
   // The same on 2 threads (config/hopper.yaml's fvp_threads: 2): wall time, both beside.
   TrpoSettings hopper_threads = hopper;
   hopper_threads.fvp_threads = 2;
   trpo_ros::TrpoWorkspace threads_workspace;
-  const Timing update_hopper_threads = median(
-      [&] {
-        Eigen::VectorXd theta = theta_old;
-        trpo_ros::trpoUpdate(policy, batch, hopper_threads, &theta, &threads_workspace);
-      },
-      kStepRepeats);
+  const Timing update_hopper_threads = updateTiming(hopper_threads, &threads_workspace);
   trpo_ros::ValueFunctionSettings value_settings;  // config/hopper.yaml's
   value_settings.epochs = 10;
   value_settings.minibatch_size = 128;
