@@ -81,6 +81,13 @@ TEST(Deploy, PolicyDrivesSimulatorAtControlRate) {
     return false;
   };
   EXPECT_TRUE(test::spinUntil(applied, 10.0)) << "simulator ctrl " << ctrl;
+  // States and commands come on separate connections: the last state before the pause can
+  // reach this test after the command that answers it. Paused, the simulator publishes no
+  // more states: wait until none has come for 0.3 s.
+  for (std::size_t states_seen = 0; states_seen != got.states.size();) {
+    states_seen = got.states.size();
+    test::spinFor(0.3);
+  }
 
   // Every command is the mean action of the policy at one of the joint states (or the
   // watchdog's zero effort before the first state arrived).
