@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -113,21 +114,43 @@ bool enumeratesAllActions(const Eigen::MatrixXd& actions, int k) {
   return true;
 }
 
+// Refuses bad settings before any member is built from them (the message names the key).
+const TrainerSettings& checked(const TrainerSettings& settings) {
+  const std::string problem = trainerSettingsProblem(settings);
+  if (!problem.empty()) throw std::invalid_argument("TrainerSettings: " + problem);
+  return settings;
+}
+
 }  // namespace
 
 Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& settings,
                  std::uint64_t seed)
     : architecture_(architecture),
-      settings_(settings),
+      settings_(checked(settings)),
       seed_(seed),
       policy_(architecture, seed),
       value_function_(architecture.observation_size, settings.value_function,
                       deriveSeed(seed, kValueFunctionStream, 0)),
-      spare_value_function_(value_function_) {
-  if (!(settings.gamma >= 0.0 && settings.gamma <= 1.0) ||
-      !(settings.gae_lambda >= 0.0 && settings.gae_lambda <= 1.0)) {
-    throw std::invalid_argument("TrainerSettings: gamma and gae_lambda must be in [0, 1]");
+      spare_value_function_(value_function_) {}
+
+std::string trainerSettingsProblem(const TrainerSettings& settings) {
+  const auto in_unit_interval = [](const char* name, double value) -> std::string {
+    if (value >= 0.0 && value <= 1.0) return "";
+    std::ostringstream text;
+    text << name << " must be in [0, 1], got " << value;
+    return text.str();
+  };
+  std::string problem = in_unit_interval("gamma", settings.gamma);
+  if (problem.empty()) problem = in_unit_interval("gae_lambda", settings.gae_lambda);
+  if (problem.empty()) {
+    problem = trpoSettingsProblem(settings.trpo);
+    if (!problem.empty()) problem = "trpo/" + problem;
   }
+  if (problem.empty()) {
+    problem = valueFunctionSettingsProblem(settings.value_function);
+    if (!problem.empty()) problem = "value_function/" + problem;
+  }
+  return problem;
 }
 
 void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const {

@@ -1,6 +1,7 @@
 #include "trpo_ros/core/trpo.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -29,15 +30,8 @@ void checkTheta(const StochasticPolicy& policy, const Eigen::Ref<const Eigen::Ve
 }
 
 void checkSettings(const TrpoSettings& s) {
-  if (!(s.max_kl > 0.0) || s.cg_iterations < 1 || !(s.cg_residual_tol >= 0.0) ||
-      !(s.damping >= 0.0) || !(s.backtrack_ratio > 0.0 && s.backtrack_ratio < 1.0) ||
-      s.max_backtracks < 1 || !std::isfinite(s.natural_step_size) || s.fvp_threads < 1 ||
-      s.fvp_threads > kMaxFvpThreads) {
-    throw std::invalid_argument(
-        "trpoUpdate: settings need max_kl > 0, cg_iterations >= 1, cg_residual_tol >= 0, "
-        "damping >= 0, backtrack_ratio in (0, 1), max_backtracks >= 1, finite natural_step_size, "
-        "fvp_threads in [1, " + std::to_string(kMaxFvpThreads) + "]");
-  }
+  const std::string problem = trpoSettingsProblem(s);
+  if (!problem.empty()) throw std::invalid_argument("trpoUpdate: settings: " + problem);
 }
 
 struct KlSummary {
@@ -65,6 +59,33 @@ void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& thet
 }
 
 }  // namespace
+
+std::string trpoSettingsProblem(const TrpoSettings& s) {
+  const auto got = [](const char* rule, double value) {
+    std::ostringstream text;
+    text << rule << ", got " << value;
+    return text.str();
+  };
+  if (!(s.max_kl > 0.0) || !std::isfinite(s.max_kl)) return got("max_kl must be > 0", s.max_kl);
+  if (s.cg_iterations < 1) return got("cg_iterations must be >= 1", s.cg_iterations);
+  if (!(s.cg_residual_tol >= 0.0)) return got("cg_residual_tol must be >= 0", s.cg_residual_tol);
+  if (!(s.damping >= 0.0) || !std::isfinite(s.damping)) return got("damping must be >= 0", s.damping);
+  if (!(s.fvp_subsample > 0.0 && s.fvp_subsample <= 1.0)) {
+    return got("fvp_subsample must be in (0, 1]", s.fvp_subsample);
+  }
+  if (s.fvp_threads < 1 || s.fvp_threads > kMaxFvpThreads) {
+    return got(("fvp_threads must be in [1, " + std::to_string(kMaxFvpThreads) + "]").c_str(),
+               s.fvp_threads);
+  }
+  if (!(s.backtrack_ratio > 0.0 && s.backtrack_ratio < 1.0)) {
+    return got("backtrack_ratio must be in (0, 1)", s.backtrack_ratio);
+  }
+  if (s.max_backtracks < 1) return got("max_backtracks must be >= 1", s.max_backtracks);
+  if (!std::isfinite(s.natural_step_size)) {
+    return got("natural_step_size must be finite", s.natural_step_size);
+  }
+  return "";
+}
 
 double surrogateGradient(const StochasticPolicy& policy, const TrpoBatch& batch,
                          const Eigen::Ref<const Eigen::VectorXd>& theta, Eigen::VectorXd* gradient,

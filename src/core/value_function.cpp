@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -31,19 +32,32 @@ MlpLayout valueLayout(int observation_size, const ValueFunctionSettings& setting
 }
 
 void checkSettings(const ValueFunctionSettings& s) {
-  if (s.epochs < 1 || s.minibatch_size < 1) {
-    throw std::invalid_argument("ValueFunctionSettings: epochs and minibatch_size must be "
-                                "positive, got " + std::to_string(s.epochs) + " and " +
-                                std::to_string(s.minibatch_size));
-  }
-  if (!(s.learning_rate > 0.0) || !(s.adam_epsilon > 0.0) || !(s.beta1 >= 0.0 && s.beta1 < 1.0) ||
-      !(s.beta2 >= 0.0 && s.beta2 < 1.0) || !std::isfinite(s.output_scale)) {
-    throw std::invalid_argument("ValueFunctionSettings: need learning_rate > 0, adam_epsilon > 0, "
-                                "beta1 and beta2 in [0, 1) and a finite output_scale");
-  }
+  const std::string problem = valueFunctionSettingsProblem(s);
+  if (!problem.empty()) throw std::invalid_argument("ValueFunctionSettings: " + problem);
 }
 
 }  // namespace
+
+std::string valueFunctionSettingsProblem(const ValueFunctionSettings& s) {
+  const auto got = [](const char* rule, double value) {
+    std::ostringstream text;
+    text << rule << ", got " << value;
+    return text.str();
+  };
+  for (int h : s.hidden_sizes) {
+    if (h < 1) return got("hidden_sizes entries must be >= 1", h);
+  }
+  if (s.epochs < 1) return got("epochs must be >= 1", s.epochs);
+  if (s.minibatch_size < 1) return got("minibatch_size must be >= 1", s.minibatch_size);
+  if (!(s.learning_rate > 0.0) || !std::isfinite(s.learning_rate)) {
+    return got("learning_rate must be > 0", s.learning_rate);
+  }
+  if (!(s.adam_epsilon > 0.0)) return got("adam_epsilon must be > 0", s.adam_epsilon);
+  if (!(s.beta1 >= 0.0 && s.beta1 < 1.0)) return got("beta1 must be in [0, 1)", s.beta1);
+  if (!(s.beta2 >= 0.0 && s.beta2 < 1.0)) return got("beta2 must be in [0, 1)", s.beta2);
+  if (!std::isfinite(s.output_scale)) return got("output_scale must be finite", s.output_scale);
+  return "";
+}
 
 ValueFunction::ValueFunction(int observation_size, const ValueFunctionSettings& settings,
                              std::uint64_t seed)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -477,13 +478,37 @@ TEST(Trainer, RejectsBadBatchesAndStaysUnchanged) {
   b.vine.q = Eigen::VectorXd::Zero(1);
   expectUpdateThrows(&trainer, {good, b}, "mixes vine and single-path");
 
-  // An error past the checks (invalid TRPO settings) also leaves the trainer unchanged.
-  TrainerSettings bad = smallSettings();
-  bad.trpo.max_kl = -1.0;
-  Trainer broken(balanceArchitecture(), bad, 1);
-  expectUpdateThrows(&broken, {singlePathBatch(broken, &task, 100)}, "max_kl");
-  EXPECT_TRUE(bitEqual(broken.valueFunction().theta(),
-                       Trainer(balanceArchitecture(), bad, 1).valueFunction().theta()));
+}
+
+// A setting out of its range is refused when the trainer is built, naming its config key
+// and value, not at the first update (FiniteButAbsurdBatchChangesNothing covers failures
+// past the batch checks).
+TEST(Trainer, RefusesBadSettingsAtConstructionByName) {
+  const auto refusal = [](const std::function<void(TrainerSettings*)>& spoil) -> std::string {
+    TrainerSettings settings = smallSettings();
+    spoil(&settings);
+    try {
+      Trainer trainer(balanceArchitecture(), settings, 1);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->trpo.fvp_threads = 0; }),
+            "TrainerSettings: trpo/fvp_threads must be in [1, 64], got 0");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->trpo.max_kl = -1.0; }),
+            "TrainerSettings: trpo/max_kl must be > 0, got -1");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->trpo.fvp_subsample = 1.5; }),
+            "TrainerSettings: trpo/fvp_subsample must be in (0, 1], got 1.5");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->trpo.backtrack_ratio = 1.0; }),
+            "TrainerSettings: trpo/backtrack_ratio must be in (0, 1), got 1");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->value_function.epochs = 0; }),
+            "TrainerSettings: value_function/epochs must be >= 1, got 0");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->gae_lambda = 1.5; }),
+            "TrainerSettings: gae_lambda must be in [0, 1], got 1.5");
+  EXPECT_EQ(refusal([](TrainerSettings* s) { s->gamma = std::nan(""); }),
+            "TrainerSettings: gamma must be in [0, 1], got nan");
+  EXPECT_EQ(refusal([](TrainerSettings*) {}), "accepted");
 }
 
 // Regression (issue 11): a batch of the right shape and version whose values are finite

@@ -5,6 +5,7 @@
   with TRPO_WS naming a folder that does not exist, that folder must stay absent.
 - Every <arg> a launch file declares has doc=; every seed defaults to 0; the default
   output folder of train.launch names the seed (roslaunch's own loader resolves it).
+- A setting out of its range stops training at start-up, naming the key and its value.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
 """
@@ -106,6 +107,20 @@ class CommandLine(unittest.TestCase):
         self.assertEqual(status, 0, text)
         self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 4)
         self.assertIn("seed: 1", (out / "settings.yaml").read_text())
+
+    def test_bad_setting_is_refused_by_name(self):
+        # At start-up, naming the key and its value; not after failed iterations.
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_bad_setting_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        config = folder / "cartpole_threads.yaml"
+        text = (ROOT / "config" / "cartpole.yaml").read_text()
+        self.assertIn("fvp_threads: 1 ", text)
+        config.write_text(text.replace("fvp_threads: 1 ", "fvp_threads: 0 "))
+        status, text = train(folder / "run", "--iterations", "2", "--config", str(config))
+        self.assertNotEqual(status, 0, text)
+        self.assertIn("~trpo/fvp_threads must be in [1, 64], got 0", text)
+        self.assertIn("training stopped after 0 of 2 iterations", text)
+        self.assertFalse((folder / "run" / "checkpoint.bin").exists())
 
 
 if __name__ == "__main__":

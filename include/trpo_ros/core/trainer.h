@@ -52,6 +52,11 @@ struct TrainerSettings {
   bool normalize_observations = true;
 };
 
+/// The first setting out of its range, named by its config key with its value
+/// ("trpo/fvp_threads must be in [1, 64], got 0"); empty when every setting is valid.
+/// The Trainer refuses such settings at construction, before any update.
+std::string trainerSettingsProblem(const TrainerSettings& settings);
+
 /// What one update did; the fields of trpo_ros/TrainingStats that the learner knows.
 struct IterationResult {
   std::uint64_t iteration = 0;       ///< 1-based index of this iteration

@@ -58,6 +58,10 @@ struct TrpoSettings {
   double natural_step_size = 0.1;  ///< 1/lambda of kNaturalGradientFixedStep (unused otherwise)
 };
 
+/// The first setting out of its range, named as in the config with its value
+/// ("fvp_threads must be in [1, 64], got 0"); empty when every setting is valid.
+std::string trpoSettingsProblem(const TrpoSettings& settings);
+
 /// What an update did. KL and surrogate values are of the theta returned.
 struct TrpoStats {
   bool accepted = false;              ///< theta changed

@@ -23,6 +23,7 @@
 /// too; predict() and loss() are double throughout.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -46,6 +47,10 @@ struct ValueFunctionSettings {
   /// `./trpo bench update` prints both fits' times.
   bool single_precision = true;
 };
+
+/// The first setting out of its range, named as in the config with its value
+/// ("epochs must be >= 1, got 0"); empty when every setting is valid.
+std::string valueFunctionSettingsProblem(const ValueFunctionSettings& settings);
 
 /// Everything that determines future predictions and fits, for checkpoints.
 struct ValueFunctionState {
