@@ -22,7 +22,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -31,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "tool_main.h"
 #include "trpo_ros/sim/experiment.h"
 #include "trpo_ros/sim/task.h"
 
@@ -50,9 +50,7 @@ constexpr char kUsage[] =
     "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/... or continue_episodes\n"
     "       (sim/experiment.h)\n";
 
-struct BadArguments : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using trpo_ros::tools::BadArguments;
 
 
 double parseNumber(const std::string& option, const std::string& text) {
@@ -215,13 +213,5 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(parse(argc, argv));
-  } catch (const BadArguments& error) {
-    std::cerr << "trpo_experiment: " << error.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& error) {
-    std::cerr << "trpo_experiment: " << error.what() << std::endl;
-    return 1;
-  }
+  return trpo_ros::tools::toolMain("trpo_experiment", kUsage, [&] { return run(parse(argc, argv)); });
 }

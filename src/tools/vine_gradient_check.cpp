@@ -32,7 +32,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -40,6 +39,7 @@
 
 #include <Eigen/Core>
 
+#include "tool_main.h"
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/surrogate.h"
 #include "trpo_ros/core/trainer.h"
@@ -56,9 +56,7 @@ constexpr char kUsage[] =
     "usage: vine_gradient_check --task TASK [--seed N] [--batches M] [--warmup-iterations W]\n"
     "         [--warmup-steps S] [--param KEY=VALUE ...]\n";
 
-struct BadArguments : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using trpo_ros::tools::BadArguments;
 
 int parseCount(const std::string& option, const std::string& text, int minimum) {
   char* end = nullptr;
@@ -386,13 +384,5 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(parse(argc, argv));
-  } catch (const BadArguments& error) {
-    std::cerr << "vine_gradient_check: " << error.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& error) {
-    std::cerr << "vine_gradient_check: " << error.what() << std::endl;
-    return 1;
-  }
+  return trpo_ros::tools::toolMain("vine_gradient_check", kUsage, [&] { return run(parse(argc, argv)); });
 }
