@@ -37,6 +37,21 @@ Eigen::Vector4d unitQuaternion(const geometry_msgs::Quaternion& q, const std::st
 
 Eigen::Vector3d vectorOf(const geometry_msgs::Vector3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
 
+// MuJoCo's (w, x, y, z) and 3-vectors into message fields.
+void setQuaternion(const mjtNum* q, geometry_msgs::Quaternion* msg) {
+  msg->w = q[0];
+  msg->x = q[1];
+  msg->y = q[2];
+  msg->z = q[3];
+}
+
+template <typename Xyz>  // geometry_msgs::Point or Vector3
+void setXyz(const mjtNum* v, Xyz* msg) {
+  msg->x = v[0];
+  msg->y = v[1];
+  msg->z = v[2];
+}
+
 bool readsOrientation(Quantity q) {
   return q == Quantity::kBaseQuaternion || q == Quantity::kBaseGravity ||
          q == Quantity::kBaseTilt || q == Quantity::kBaseAngularVelocity;
@@ -132,24 +147,15 @@ void odometryFromSimulation(const mjModel_* model, const mjData_* data, int base
   mju_quat2Mat(rotation, quaternion);
   msg->header.frame_id = frames.odometry;
   msg->child_frame_id = frames.base;
-  msg->pose.pose.position.x = position[0];
-  msg->pose.pose.position.y = position[1];
-  msg->pose.pose.position.z = position[2];
-  msg->pose.pose.orientation.w = quaternion[0];
-  msg->pose.pose.orientation.x = quaternion[1];
-  msg->pose.pose.orientation.y = quaternion[2];
-  msg->pose.pose.orientation.z = quaternion[3];
+  setXyz(position, &msg->pose.pose.position);
+  setQuaternion(quaternion, &msg->pose.pose.orientation);
   // A free joint's linear velocity is in the world frame, its angular velocity in the
   // body frame; Odometry's twist is in the child (base) frame. Same routine as
   // Environment::updateInputs, so the two agree to the last bit.
   mjtNum linear[3];
   mju_mulMatTVec(linear, rotation, velocity, 3, 3);
-  msg->twist.twist.linear.x = linear[0];
-  msg->twist.twist.linear.y = linear[1];
-  msg->twist.twist.linear.z = linear[2];
-  msg->twist.twist.angular.x = velocity[3];
-  msg->twist.twist.angular.y = velocity[4];
-  msg->twist.twist.angular.z = velocity[5];
+  setXyz(linear, &msg->twist.twist.linear);
+  setXyz(velocity + 3, &msg->twist.twist.angular);
 }
 
 void imuFromSimulation(const mjModel_* model, const mjData_* data, int base_joint,
@@ -160,20 +166,13 @@ void imuFromSimulation(const mjModel_* model, const mjData_* data, int base_join
   mjtNum rotation[9];
   mju_quat2Mat(rotation, quaternion);
   msg->header.frame_id = frames.base;
-  msg->orientation.w = quaternion[0];
-  msg->orientation.x = quaternion[1];
-  msg->orientation.y = quaternion[2];
-  msg->orientation.z = quaternion[3];
-  msg->angular_velocity.x = velocity[3];
-  msg->angular_velocity.y = velocity[4];
-  msg->angular_velocity.z = velocity[5];
+  setQuaternion(quaternion, &msg->orientation);
+  setXyz(velocity + 3, &msg->angular_velocity);
   const Eigen::Vector3d specific =
       world_acceleration - Eigen::Vector3d(model->opt.gravity[0], model->opt.gravity[1], model->opt.gravity[2]);
   mjtNum body[3];  // the specific force in the base frame
   mju_mulMatTVec(body, rotation, specific.data(), 3, 3);
-  msg->linear_acceleration.x = body[0];
-  msg->linear_acceleration.y = body[1];
-  msg->linear_acceleration.z = body[2];
+  setXyz(body, &msg->linear_acceleration);
   msg->orientation_covariance.fill(0.0);
   msg->angular_velocity_covariance.fill(0.0);
   msg->linear_acceleration_covariance.fill(0.0);

@@ -20,6 +20,7 @@
 #include "trpo_ros/core/iteration_outputs.h"
 #include "trpo_ros/ros/parameters.h"
 #include "trpo_ros/ros/policy_conversions.h"
+#include "trpo_ros/sim/deployable_policy.h"
 #include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/experience_bounds.h"
 
@@ -241,17 +242,9 @@ LearnerRos::LearnerRos(ros::NodeHandle node, ros::NodeHandle private_node)
   environment_settings.task = settings_.task;
   environment_settings.task_file = settings_.task_file;
   environment_settings.task_directory = settings_.task_directory;
-  const Environment environment(environment_settings);
-  const Task& task = environment.task();
-  settings_.task = task.name;  // a task file names its own task
-  recipe_.task_definition = task.source_text;
-  recipe_.actuator_names = task.actuators;
-  recipe_.actuator_gear = environment.actuatorGear();
-  recipe_.control_period = environment.dt();
-  recipe_.actuator_joints = environment.actuatorJoints();
-  joint_names_ = task.observationJoints();
-  action_low_ = environment.controlLow();
-  action_high_ = environment.controlHigh();
+  environment_ = std::make_unique<const Environment>(environment_settings);
+  const Environment& environment = *environment_;
+  settings_.task = environment.task().name;  // a task file names its own task
   bounds_ = experienceBounds(environment, settings_.vine.rollout_length);
   run_id_ = newRunId();
 
@@ -463,14 +456,7 @@ void LearnerRos::resumeOrStart() {
 PolicyFileContents LearnerRos::currentPolicy() const { return policyOf(*trainer_); }
 
 PolicyFileContents LearnerRos::policyOf(const Trainer& trainer) const {
-  PolicyFileContents contents = policyFileContents(trainer.policy());
-  contents.task = settings_.task;
-  contents.joint_names = joint_names_;
-  contents.action_low = action_low_;
-  contents.action_high = action_high_;
-  contents.policy_version = trainer.policyVersion();
-  contents.recipe = recipe_;
-  return contents;
+  return deployablePolicy(*environment_, trainer.policy(), trainer.policyVersion());
 }
 
 void LearnerRos::publishPolicy(PolicyFileContents contents) {

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/sim/deployable_policy.h"
+
 namespace trpo_ros {
 namespace {
 
@@ -252,6 +254,14 @@ double Experiment::episodeReturn(Environment* environment, std::uint64_t* steps)
     ++*steps;
     if (r.done()) return total;
   }
+}
+
+PolicyFileContents Experiment::policyFile() const {
+  if (!trainer_) {
+    throw std::invalid_argument("algorithm " + settings_.algorithm +
+                                " searches parameters; it trains no policy to save");
+  }
+  return deployablePolicy(*environment_, trainer_->policy(), trainer_->policyVersion());
 }
 
 double Experiment::evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta) {

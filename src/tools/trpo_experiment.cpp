@@ -8,12 +8,14 @@
 ///
 ///   trpo_experiment --task cartpole --algorithm single_path --seed 0 --out DIR (or --output)
 ///       [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]
-///       [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]
+///       [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE] [--save-policy FILE]
 ///
 /// Writes DIR/progress.csv (the learner's columns plus eval_return), one row per
 /// iteration; while running the file is DIR/progress.csv.partial, renamed when the budget
-/// is spent, so a progress.csv always holds a complete run. Exit 0 on success, 2 on bad
-/// arguments (before anything runs), 1 on a failure during the run.
+/// is spent, so a progress.csv always holds a complete run. --save-policy FILE writes the
+/// trained policy as a policy file (TRPO algorithms), for `./trpo deploy --policy FILE`.
+/// Exit 0 on success, 2 on bad arguments (before anything runs), 1 on a failure during
+/// the run.
 
 #include <sys/stat.h>
 
@@ -45,6 +47,7 @@ constexpr char kUsage[] =
     "usage: trpo_experiment --task TASK --algorithm ALGORITHM --out DIR [--seed N]\n"
     "         [--iterations N | --steps S] [--natural-step X] [--eval-episodes N]\n"
     "         [--eval-every N] [--param KEY=VALUE ...] [--task-file FILE]\n"
+    "         [--save-policy FILE]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
     "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/... or continue_episodes\n"
@@ -74,6 +77,7 @@ int parseCount(const std::string& option, const std::string& text) {
 struct Options {
   ExperimentSettings settings;
   std::string out;
+  std::string policy_file;  ///< --save-policy: the trained policy, as the learner's policy.trpo
 };
 
 Options parse(int argc, char** argv) {
@@ -123,6 +127,8 @@ Options parse(int argc, char** argv) {
     } else if (option == "--task-file") {
       o.settings.task_file = value;
       have_task = true;
+    } else if (option == "--save-policy") {
+      o.policy_file = value;
     } else {
       throw BadArguments("unknown option '" + option + "'");
     }
@@ -140,6 +146,11 @@ Options parse(int argc, char** argv) {
                        joinNames(algorithms));
   }
   if (o.out.empty()) throw BadArguments("--out DIR is required");
+  if (!o.policy_file.empty() &&
+      (o.settings.algorithm == "cem" || o.settings.algorithm == "cma_es")) {
+    throw BadArguments("--save-policy is for the TRPO algorithms (" + o.settings.algorithm +
+                       " searches parameters)");
+  }
   if (iterations > 0 && steps > 0) throw BadArguments("give --iterations or --steps, not both");
   if (natural_step > 0 && o.settings.algorithm != "natural_gradient") {
     throw BadArguments("--natural-step is for --algorithm natural_gradient only");
@@ -203,6 +214,10 @@ int run(const Options& o) {
   if (!csv || std::rename(partial.c_str(), final_path.c_str()) != 0) {
     std::cerr << "trpo_experiment: could not finish " << final_path << std::endl;
     return 1;
+  }
+  if (!o.policy_file.empty()) {
+    trpo_ros::savePolicyFile(o.policy_file, experiment->policyFile());
+    std::cout << "policy saved to " << o.policy_file << std::endl;
   }
   std::printf("final eval_return %.6f after %llu iterations, %llu env steps\n", last_eval,
               static_cast<unsigned long long>(experiment->iteration()),

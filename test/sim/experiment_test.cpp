@@ -117,6 +117,34 @@ TEST(Experiment, CartpoleSinglePathImproves) {
   EXPECT_EQ(fields(experimentProgressLine(rows.back())), 21);
 }
 
+// --save-policy: the trained policy as a policy file that policy_node can deploy, with
+// the task's joints, control range and recipe, and the trained parameters and normaliser.
+TEST(Experiment, PolicyFileDeploysTheTrainedPolicy) {
+  Experiment experiment(cartpole("single_path", 2));
+  ExperimentRow last;
+  while (!experiment.done()) last = experiment.step();
+  const PolicyFileContents file = decodePolicyFile(encodePolicyFile(experiment.policyFile()), "test");
+  EXPECT_EQ(file.task, "cartpole");
+  EXPECT_EQ(file.joint_names, (std::vector<std::string>{"cart_joint", "pole_joint"}));
+  EXPECT_EQ(file.policy_version, 2u);
+  EXPECT_EQ(file.recipe.actuator_names, std::vector<std::string>{"cart_force"});
+  ASSERT_EQ(file.recipe.actuator_gear.size(), 1);
+  EXPECT_EQ(file.recipe.actuator_gear(0), 10.0);
+  EXPECT_DOUBLE_EQ(file.recipe.control_period, 0.02);
+  EXPECT_FALSE(file.recipe.task_definition.empty());
+  ASSERT_EQ(file.action_low.size(), 1);
+  EXPECT_EQ(file.action_low(0), -1.0);
+  EXPECT_EQ(file.action_high(0), 1.0);
+  // The trained parameters: the experiment's evaluation (the same start states every
+  // time) of the file's theta gives the last iteration's evaluation return.
+  const StochasticPolicy deployed = makePolicy(file);
+  EXPECT_EQ(experiment.evaluate(deployed.theta()), last.eval_return);
+  EXPECT_EQ(deployed.normalizer().count(), 2.0 * 4000.0);  // the trained normaliser
+
+  Experiment search(cartpole("cem", 1));
+  EXPECT_THROW(search.policyFile(), std::invalid_argument);
+}
+
 // continue_episodes reaches the sampler: the first batches are the same (both start from
 // a reset), the second differ (one continues the episode the first batch cut, the other
 // resets). 4000 steps end the first batch inside an episode.

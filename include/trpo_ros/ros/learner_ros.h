@@ -104,6 +104,7 @@
 #include "trpo_ros/ros/batch_conversions.h"
 #include "trpo_ros/ros/learner_diagnostics.h"
 #include "trpo_ros/ros/train_action_server.h"
+#include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/training_parameters.h"
 
 namespace trpo_ros {
@@ -215,9 +216,8 @@ class LearnerRos {
 
   LearnerSettings settings_;
   BatchShape shape_;
-  std::vector<std::string> joint_names_;
-  DeploymentRecipe recipe_;  ///< the task file, actuators, gear and period for policy files
-  Eigen::VectorXd action_low_, action_high_;
+  /// The task: its policy files' joints, control range and recipe (deployablePolicy).
+  std::unique_ptr<const Environment> environment_;
   std::string progress_path_, checkpoint_path_, policy_path_;
 
   std::mutex train_mutex_;  ///< one iteration at a time; guards trainer_ and the files

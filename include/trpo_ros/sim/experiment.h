@@ -36,6 +36,7 @@
 
 #include "trpo_ros/core/derivative_free.h"
 #include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 #include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/samplers.h"
@@ -112,6 +113,10 @@ class Experiment {
   int numParameters() const;
   /// Mean undiscounted return of `theta`'s mean-action policy over eval_episodes.
   double evaluate(const Eigen::Ref<const Eigen::VectorXd>& theta);
+  /// The trained policy as the learner's policy.trpo would hold it (deployable_policy.h),
+  /// for policy_node or `./trpo deploy`. TRPO algorithms only.
+  /// @throws std::invalid_argument for cem and cma_es (a search, not one trained policy).
+  PolicyFileContents policyFile() const;
 
  private:
   bool derivativeFree() const;
