@@ -9,7 +9,8 @@
 // recorded worker (as many hosts would, it answers at once) sends a batch of the size
 // asked (sampled once, before the clock starts, with the learner's first policy, then
 // sent again with each request's version, id and run id, its distributions recomputed
-// with that version's policy, as the learner's screening checks), so the learner's whole
+// and its actions redrawn with that version's policy, as the learner's screening checks;
+// the observations and rewards stay the recorded ones), so the learner's whole
 // loop is measured:
 // request, transport, conversion, update, value fit, outputs, policy publication.
 // absorb_steps_per_s = environment steps of iterations 2..K / (stats of iteration K -
@@ -38,6 +39,7 @@
 #include <trpo_ros/TrajectoryBatch.h>
 
 #include "ros_harness.h"
+#include "trpo_ros/core/normal_source.h"
 #include "trpo_ros/ros/batch_conversions.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/sim/samplers.h"
@@ -49,6 +51,7 @@ using bench::fail;
 using bench::secondsSince;
 
 constexpr int kWorkers = 1;
+constexpr std::uint64_t kActionNoiseSeed = 12;  ///< the replayed actions' noise (restamp)
 
 std::vector<int> parseList(const std::string& text) {
   std::vector<int> values;
@@ -191,7 +194,10 @@ class RecordedWorkers {
     }
   }
 
-  /// Replaces msg's behaviour distributions by `policy`'s at its observations.
+  /// Replaces msg's behaviour distributions by `policy`'s at its observations, and its
+  /// actions by draws from them (the same noise every time): the first policy's actions
+  /// become implausible under a policy that has moved (the learner's screening rejects
+  /// an action more than 10 std from the mean), which stopped long runs.
   void restamp(const trpo_ros::StochasticPolicy& policy, trpo_ros::TrajectoryBatch* msg) {
     const Eigen::Index o = msg->observation_size, d = msg->distribution_size, n = msg->num_steps;
     const Eigen::Map<const Eigen::MatrixXd> observations(msg->observations.data(), o, n);
@@ -199,6 +205,13 @@ class RecordedWorkers {
     policy.normalizer().normalizeBatch(observations, &normalized);
     policy.distributions(policy.theta(), normalized, &distributions);
     Eigen::Map<Eigen::MatrixXd>(msg->distributions.data(), d, n) = distributions;
+    const trpo_ros::Distribution& distribution = policy.distribution();
+    Eigen::MatrixXd noise(distribution.noiseSize(), n);
+    trpo_ros::NormalSource(kActionNoiseSeed).fill(noise);
+    Eigen::Map<Eigen::MatrixXd> actions(msg->actions.data(), msg->action_size, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      distribution.sample(distributions.col(i), noise.col(i), actions.col(i));
+    }
   }
 
   void onStats(const trpo_ros::TrainingStats::ConstPtr& msg) {

@@ -6,6 +6,7 @@
 - Every <arg> a launch file declares has doc=; every seed defaults to 0; the default
   output folder of train.launch names the seed (roslaunch's own loader resolves it).
 - A setting out of its range stops training at start-up, naming the key and its value.
+- `./trpo bench learner` runs its 40 iterations at 2048 steps to the BENCH line.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
 """
@@ -121,6 +122,17 @@ class CommandLine(unittest.TestCase):
         self.assertIn("~trpo/fvp_threads must be in [1, 64], got 0", text)
         self.assertIn("training stopped after 0 of 2 iterations", text)
         self.assertFalse((folder / "run" / "checkpoint.bin").exists())
+
+    def test_bench_learner_keeps_its_batches_plausible(self):
+        # The recorded batch is replayed for 40 iterations: its actions were the first
+        # policy's, and the learner's screening rejected them once the policy had moved
+        # (about iteration 20 on hopper), so the benchmark stopped.
+        done = subprocess.run(["rosrun", "trpo_ros", "bench_learner", "--sizes", "2048",
+                               "--iterations", "40"], capture_output=True, text=True,
+                              timeout=600)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+        self.assertRegex(done.stdout.strip().splitlines()[-1],
+                         r"^BENCH learner batch_steps=2048 absorb_steps_per_s=\d+ update_s=")
 
 
 if __name__ == "__main__":
