@@ -91,10 +91,11 @@ void assign(const std::string& key, const std::string& text, std::vector<int>* f
 void assign(const std::string&, const std::string&, StepRule*) {}
 
 // The experiment's own knobs, beside forEachTrainingParameter's: the derivative-free
-// searches' and the samplers' episode continuation.
+// searches', the samplers' episode continuation and their number.
 template <typename Visitor>
 void forEachExperimentParameter(ExperimentSettings* s, Visitor&& visit) {
   visit("continue_episodes", &s->continue_episodes);
+  visit("workers", &s->workers);
   visit("cem/population", &s->cem.population);
   visit("cem/elite_fraction", &s->cem.elite_fraction);
   visit("cem/initial_std", &s->cem.initial_std);
@@ -139,7 +140,7 @@ void setExperimentParameter(const std::string& key, const std::string& value,
   if (!found && std::find(transport.begin(), transport.end(), key) == transport.end()) {
     throw std::invalid_argument("unknown parameter '" + key +
                                 "' (the learner's names, e.g. trpo/max_kl, vine/trunks, or "
-                                "cem/..., cma_es/..., continue_episodes)");
+                                "cem/..., cma_es/..., continue_episodes, workers)");
   }
 }
 
@@ -181,6 +182,11 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
   }
   if (settings_.eval_episodes < 1) throw std::invalid_argument("eval_episodes must be >= 1");
   if (settings_.eval_every < 1) throw std::invalid_argument("eval_every must be >= 1");
+  if (settings_.workers < 1 || (settings_.workers > 1 && settings_.algorithm == "vine") ||
+      settings_.workers > settings_.batch_steps) {
+    throw std::invalid_argument("workers must be >= 1 and at most batch_steps (vine: 1), got " +
+                                std::to_string(settings_.workers));
+  }
 
   EnvironmentSettings environment;
   environment.task = settings_.task;
@@ -188,6 +194,7 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
   environment.task_directory = settings_.task_directory;
   environment.seed = settings_.seed;
   environment_ = std::make_unique<Environment>(environment);
+  const EnvironmentSettings training_environment = environment;
   environment.stream = kEvalStream;
   eval_environment_ = std::make_unique<Environment>(environment);
 
@@ -221,11 +228,18 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
     vine_ = std::make_unique<VineSampler>(environment_.get(), v);
   } else {
     SinglePathSettings p;
-    p.num_steps = settings_.batch_steps;
+    p.num_steps = (settings_.batch_steps + settings_.workers - 1) / settings_.workers;
     p.seed = settings_.seed;
-    p.worker_id = 0;
     p.continue_episodes = settings_.continue_episodes;
-    single_path_ = std::make_unique<SinglePathSampler>(environment_.get(), p);
+    for (int w = 0; w < settings_.workers; ++w) {
+      Environment* worker_environment = environment_.get();
+      if (w > 0) {
+        worker_environments_.push_back(std::make_unique<Environment>(training_environment));
+        worker_environment = worker_environments_.back().get();
+      }
+      p.worker_id = static_cast<std::uint64_t>(w);  // the sampler seeds its environment's streams
+      single_path_.push_back(std::make_unique<SinglePathSampler>(worker_environment, p));
+    }
   }
 }
 
@@ -288,13 +302,15 @@ ExperimentRow Experiment::step() {
 ExperimentRow Experiment::trpoStep() {
   ExperimentRow row;
   const double sample_start = nowSeconds();
-  std::vector<ExperienceBatch> batches(1);
+  std::vector<ExperienceBatch> batches(vine_ ? 1 : single_path_.size());
   StochasticPolicy sampling_policy = trainer_->policy();
-  batches[0].policy_version = trainer_->policyVersion();
+  for (ExperienceBatch& batch : batches) batch.policy_version = trainer_->policyVersion();
   if (vine_) {
     vine_->sample(&sampling_policy, &batches[0]);
   } else {
-    single_path_->sample(&sampling_policy, &batches[0].paths);
+    for (std::size_t w = 0; w < single_path_.size(); ++w) {
+      single_path_[w]->sample(&sampling_policy, &batches[w].paths);
+    }
   }
   row.sampling_seconds = nowSeconds() - sample_start;
   row.result = trainer_->update(batches);

@@ -50,7 +50,7 @@ constexpr char kUsage[] =
     "         [--save-policy FILE]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
-    "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/... or continue_episodes\n"
+    "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/..., continue_episodes or workers\n"
     "       (sim/experiment.h)\n";
 
 using trpo_ros::tools::BadArguments;

@@ -6,10 +6,13 @@
 - Every <arg> a launch file declares has doc=; every seed defaults to 0; the default
   output folder of train.launch names the seed (roslaunch's own loader resolves it).
 - A setting out of its range stops training at start-up, naming the key and its value.
+- Two rollout nodes through the graph train what trpo_experiment's workers=2 trains, bit
+  for bit.
 - `./trpo bench learner` runs its 40 iterations at 2048 steps to the BENCH line.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
 """
+import csv
 import os
 import pathlib
 import shutil
@@ -22,6 +25,7 @@ import xml.etree.ElementTree as ET
 import roslaunch.config
 import roslaunch.xmlloader
 import rostest
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 LAUNCH = ROOT / "launch"
@@ -122,6 +126,50 @@ class CommandLine(unittest.TestCase):
         self.assertIn("~trpo/fvp_threads must be in [1, 64], got 0", text)
         self.assertIn("training stopped after 0 of 2 iterations", text)
         self.assertFalse((folder / "run" / "checkpoint.bin").exists())
+
+    def test_graph_trains_as_the_in_process_run(self):
+        # Two rollout nodes through the ROS graph and trpo_experiment's two in-process
+        # samplers (workers=2) train the same policy, bit for bit: the graph adds the
+        # transport, not another algorithm (the learner orders the batches by worker).
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_graph_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        status, text = train(folder / "graph", "--workers", "2", "--iterations", "3",
+                             "--seed", "3")
+        self.assertEqual(status, 0, text)
+
+        def flat(mapping, prefix=""):
+            for key, value in mapping.items():
+                if isinstance(value, dict):
+                    yield from flat(value, f"{prefix}{key}/")
+                else:
+                    yield f"{prefix}{key}", value
+
+        def setting(value):
+            if isinstance(value, bool):
+                return "true" if value else "false"
+            if isinstance(value, list):
+                return "[" + ", ".join(str(v) for v in value) + "]"
+            return str(value)
+
+        config = yaml.safe_load((ROOT / "config" / "cartpole.yaml").read_text())
+        params = [arg for key, value in flat(config)
+                  for arg in ("--param", f"{key}={setting(value)}")]
+        done = subprocess.run(["rosrun", "trpo_ros", "trpo_experiment", "--task", "cartpole",
+                               "--algorithm", "single_path", "--seed", "3", "--iterations",
+                               "3", "--eval-episodes", "1", "--out", str(folder / "inprocess"),
+                               *params, "--param", "workers=2"],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+
+        def learning(path):  # every column but the times
+            with open(path, newline="") as f:
+                rows = list(csv.DictReader(f))
+            timing = {"wall_seconds", "sampling_seconds", "update_seconds", "eval_return"}
+            return [{k: v for k, v in row.items() if k not in timing} for row in rows]
+
+        graph = learning(folder / "graph" / "progress.csv")
+        self.assertEqual(len(graph), 3)
+        self.assertEqual(graph, learning(folder / "inprocess" / "progress.csv"))
 
     def test_bench_learner_keeps_its_batches_plausible(self):
         # The recorded batch is replayed for 40 iterations: its actions were the first

@@ -68,7 +68,7 @@ std::string errorOf(const std::string& key, const std::string& value) {
 TEST(Experiment, ParameterErrorsNameTheKey) {
   EXPECT_EQ(errorOf("trpo/maxkl", "0.01"),
             "unknown parameter 'trpo/maxkl' (the learner's names, e.g. trpo/max_kl, "
-            "vine/trunks, or cem/..., cma_es/..., continue_episodes)");
+            "vine/trunks, or cem/..., cma_es/..., continue_episodes, workers)");
   EXPECT_EQ(errorOf("gamma", "nan"), "parameter gamma: 'nan' is not a finite number");
   EXPECT_EQ(errorOf("vine/trunks", "2.5"), "parameter vine/trunks: '2.5' is not an integer");
   EXPECT_EQ(errorOf("standardize_advantages", "1"),
@@ -82,7 +82,7 @@ TEST(Experiment, AlgorithmDecidesTheStepRuleAndRunKeysAreIgnored) {
   const ExperimentSettings defaults;
   setExperimentParameter("trpo/step_rule", "natural_gradient", &s);
   EXPECT_EQ(s.trainer.trpo.step_rule, StepRule::kTrpo);
-  for (const char* key : {"seed", "task", "mode", "workers", "max_request_steps"}) {
+  for (const char* key : {"seed", "task", "mode", "max_request_steps"}) {
     setExperimentParameter(key, "7", &s);
   }
   EXPECT_EQ(s.seed, defaults.seed);
@@ -143,6 +143,31 @@ TEST(Experiment, PolicyFileDeploysTheTrainedPolicy) {
 
   Experiment search(cartpole("cem", 1));
   EXPECT_THROW(search.policyFile(), std::invalid_argument);
+}
+
+// workers: the iteration's batch from that many samplers, each of ceil(batch_steps /
+// workers) steps with noise of its own, as the graph's rollout nodes; 1 is one sampler.
+TEST(Experiment, WorkersSampleTheBatchInShares) {
+  ExperimentSettings one = cartpole("single_path", 2);
+  ExperimentSettings two = one;
+  setExperimentParameter("workers", "2", &two);
+  EXPECT_EQ(two.workers, 2);
+  Experiment a(one), b(two), b_again(two);
+  const ExperimentRow a1 = a.step(), b1 = b.step(), b1_again = b_again.step();
+  EXPECT_EQ(b1.result.env_steps, 4000u);  // 2 x 2000
+  EXPECT_EQ(b1.result.batch_env_steps, 4000u);
+  EXPECT_NE(b1.result.mean_return, a1.result.mean_return);  // another sampler's noise
+  EXPECT_EQ(b1.result.mean_return, b1_again.result.mean_return);  // repeatable
+  EXPECT_EQ(b1.result.trpo.surrogate_after, b1_again.result.trpo.surrogate_after);
+
+  ExperimentSettings odd = one;
+  setExperimentParameter("workers", "3", &odd);
+  EXPECT_EQ(Experiment(odd).step().result.env_steps, 3u * 1334u);  // ceil(4000 / 3) each
+  ExperimentSettings vine = cartpole("vine", 1);
+  setExperimentParameter("workers", "2", &vine);
+  EXPECT_THROW(Experiment{vine}, std::invalid_argument);
+  setExperimentParameter("workers", "0", &one);
+  EXPECT_THROW(Experiment{one}, std::invalid_argument);
 }
 
 // continue_episodes reaches the sampler: the first batches are the same (both start from

@@ -59,6 +59,11 @@ struct ExperimentSettings : TrainingParameters {
   /// The samplers' continue_episodes (samplers.h): false starts every batch (every vine
   /// trunk) from a reset, the samplers' behaviour before episodes persisted, to compare.
   bool continue_episodes = true;
+  /// Single path: samplers whose batches make one iteration's, each of
+  /// ceil(batch_steps / workers) steps in an environment and noise streams of its own
+  /// (worker ids 0 .. workers-1), merged in worker order: the training graph's rollout
+  /// nodes when their batches arrive in that order (`./trpo train --workers N`).
+  int workers = 1;
   CemSettings cem;                       ///< cem only
   CmaEsSettings cma_es;                  ///< cma_es only
 };
@@ -71,7 +76,7 @@ const std::vector<std::string>& experimentAlgorithms();
 /// "batch_steps", "gamma", "trpo/max_kl", "vine/trunks", "policy/hidden_sizes", ...;
 /// config/<task>.yaml flattened with '/') or by a derivative-free name ("cem/population",
 /// "cem/elite_fraction", "cem/initial_std", "cem/extra_std", "cem/extra_std_generations",
-/// "cma_es/population", "cma_es/initial_sigma") or "continue_episodes". Values are text
+/// "cma_es/population", "cma_es/initial_sigma"), "continue_episodes" or "workers". Values are text
 /// as in YAML: numbers, true/false, lists "[64, 64]". "trpo/step_rule" and the learner's transport keys
 /// (transportParameterNames()) are accepted and ignored: a run sets them itself.
 /// @throws std::invalid_argument naming the key for an unknown key or a bad value.
@@ -131,7 +136,9 @@ class Experiment {
   std::unique_ptr<Environment> environment_;       ///< training samples / candidate episodes
   std::unique_ptr<Environment> eval_environment_;  ///< evaluation episodes only
   std::unique_ptr<Trainer> trainer_;
-  std::unique_ptr<SinglePathSampler> single_path_;
+  /// Single path: workers 1.. sample in environments of their own (worker 0 in environment_).
+  std::vector<std::unique_ptr<Environment>> worker_environments_;
+  std::vector<std::unique_ptr<SinglePathSampler>> single_path_;  ///< one per worker
   std::unique_ptr<VineSampler> vine_;
   std::unique_ptr<CrossEntropyMethod> cem_;
   std::unique_ptr<CmaEs> cma_es_;
