@@ -50,8 +50,8 @@ constexpr char kUsage[] =
     "         [--save-policy FILE]\n"
     "  ALGORITHM: single_path, vine, natural_gradient, empirical_fisher, max_kl, cem, cma_es\n"
     "  KEY: a learner parameter (config/<task>.yaml, nested keys joined by '/', e.g.\n"
-    "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/..., continue_episodes or workers\n"
-    "       (sim/experiment.h)\n";
+    "       batch_steps, trpo/max_kl, vine/trunks), cem/..., cma_es/..., continue_episodes\n"
+    "       or workers (sim/experiment.h)\n";
 
 using trpo_ros::tools::BadArguments;
 
@@ -228,5 +228,6 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return trpo_ros::tools::toolMain("trpo_experiment", kUsage, [&] { return run(parse(argc, argv)); });
+  return trpo_ros::tools::toolMain("trpo_experiment", kUsage,
+                                   [&] { return run(parse(argc, argv)); });
 }

@@ -384,5 +384,6 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return trpo_ros::tools::toolMain("vine_gradient_check", kUsage, [&] { return run(parse(argc, argv)); });
+  return trpo_ros::tools::toolMain("vine_gradient_check", kUsage,
+                                   [&] { return run(parse(argc, argv)); });
 }
