@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/core/setting_problem.h"
 
 namespace trpo_ros {
 namespace {
@@ -134,11 +134,8 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
       spare_value_function_(value_function_) {}
 
 std::string trainerSettingsProblem(const TrainerSettings& settings) {
-  const auto in_unit_interval = [](const char* name, double value) -> std::string {
-    if (value >= 0.0 && value <= 1.0) return "";
-    std::ostringstream text;
-    text << name << " must be in [0, 1], got " << value;
-    return text.str();
+  const auto in_unit_interval = [](const std::string& name, double value) -> std::string {
+    return value >= 0.0 && value <= 1.0 ? "" : settingProblem(name + " must be in [0, 1]", value);
   };
   std::string problem = in_unit_interval("gamma", settings.gamma);
   if (problem.empty()) problem = in_unit_interval("gae_lambda", settings.gae_lambda);

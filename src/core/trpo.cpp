@@ -1,11 +1,11 @@
 #include "trpo_ros/core/trpo.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "trpo_ros/core/conjugate_gradient.h"
+#include "trpo_ros/core/setting_problem.h"
 
 namespace trpo_ros {
 
@@ -61,11 +61,7 @@ void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& thet
 }  // namespace
 
 std::string trpoSettingsProblem(const TrpoSettings& s) {
-  const auto got = [](const char* rule, double value) {
-    std::ostringstream text;
-    text << rule << ", got " << value;
-    return text.str();
-  };
+  const auto got = settingProblem;
   if (!(s.max_kl > 0.0) || !std::isfinite(s.max_kl)) return got("max_kl must be > 0", s.max_kl);
   if (s.cg_iterations < 1) return got("cg_iterations must be >= 1", s.cg_iterations);
   if (!(s.cg_residual_tol >= 0.0)) return got("cg_residual_tol must be >= 0", s.cg_residual_tol);
@@ -74,7 +70,7 @@ std::string trpoSettingsProblem(const TrpoSettings& s) {
     return got("fvp_subsample must be in (0, 1]", s.fvp_subsample);
   }
   if (s.fvp_threads < 1 || s.fvp_threads > kMaxFvpThreads) {
-    return got(("fvp_threads must be in [1, " + std::to_string(kMaxFvpThreads) + "]").c_str(),
+    return got("fvp_threads must be in [1, " + std::to_string(kMaxFvpThreads) + "]",
                s.fvp_threads);
   }
   if (!(s.backtrack_ratio > 0.0 && s.backtrack_ratio < 1.0)) {

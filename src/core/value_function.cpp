@@ -4,9 +4,10 @@
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "trpo_ros/core/setting_problem.h"
 
 namespace trpo_ros {
 namespace {
@@ -39,11 +40,7 @@ void checkSettings(const ValueFunctionSettings& s) {
 }  // namespace
 
 std::string valueFunctionSettingsProblem(const ValueFunctionSettings& s) {
-  const auto got = [](const char* rule, double value) {
-    std::ostringstream text;
-    text << rule << ", got " << value;
-    return text.str();
-  };
+  const auto got = settingProblem;
   for (int h : s.hidden_sizes) {
     if (h < 1) return got("hidden_sizes entries must be >= 1", h);
   }
