@@ -187,6 +187,14 @@ int run(const Options& o) {
     throw BadArguments(error.what());
   }
   makeDirectories(o.out);
+  if (!o.policy_file.empty()) {
+    // Refused before training rather than after it: the folder the policy goes to.
+    const std::filesystem::path folder =
+        std::filesystem::absolute(o.policy_file).parent_path();
+    if (!std::filesystem::is_directory(folder)) {
+      throw BadArguments("--save-policy " + o.policy_file + ": no folder " + folder.string());
+    }
+  }
   const std::string partial = o.out + "/progress.csv.partial";
   const std::string final_path = o.out + "/progress.csv";
   std::ofstream csv(partial, std::ios::trunc);

@@ -8,6 +8,7 @@
 - A setting out of its range stops training at start-up, naming the key and its value.
 - Two rollout nodes through the graph train what trpo_experiment's workers=2 trains, bit
   for bit.
+- trpo_experiment refuses --save-policy into a missing folder before it trains.
 - `./trpo bench learner` runs its 40 iterations at 2048 steps to the BENCH line.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
@@ -170,6 +171,18 @@ class CommandLine(unittest.TestCase):
         graph = learning(folder / "graph" / "progress.csv")
         self.assertEqual(len(graph), 3)
         self.assertEqual(graph, learning(folder / "inprocess" / "progress.csv"))
+
+    def test_save_policy_to_a_missing_folder_is_refused_before_training(self):
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_save_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        done = subprocess.run(["rosrun", "trpo_ros", "trpo_experiment", "--task", "cartpole",
+                               "--algorithm", "single_path", "--iterations", "500", "--out",
+                               str(folder / "run"), "--save-policy",
+                               str(folder / "missing" / "policy.trpo")],
+                              capture_output=True, text=True, timeout=120)
+        self.assertEqual(done.returncode, 2, done.stdout + done.stderr)
+        self.assertIn(f"no folder {folder / 'missing'}", done.stderr)
+        self.assertFalse((folder / "run" / "progress.csv.partial").exists())
 
     def test_bench_learner_keeps_its_batches_plausible(self):
         # The recorded batch is replayed for 40 iterations: its actions were the first
