@@ -247,6 +247,8 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
     returns = []
 
     def record(msg):
+        if episodes and len(returns) >= episodes:
+            return  # the simulator runs on until the launch is stopped: not asked for
         returns.append(msg.data)
         if on_return:
             on_return(len(returns), msg.data)
@@ -274,7 +276,7 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
             time.sleep(0.2)
     finally:
         stop(launch)
-    return returns[:episodes] if episodes else returns
+    return returns
 
 
 def evaluate(task, policy, episodes, log_path, task_file=""):

@@ -103,6 +103,17 @@ class ProcessLifecycle(unittest.TestCase):
             self.assertIn("checksum mismatch", output)
             self.assertNotIn("waiting for a policy", output)
 
+    def test_deploy_prints_the_episodes_asked_for(self):
+        # As fast as possible the simulator ends more episodes while the launch stops;
+        # --episodes 2 prints two.
+        run = self.script("deploy", "--policy", str(self.good), "--episodes", "2",
+                          "--realtime-factor", "0")
+        output, _ = run.communicate(timeout=120)
+        self.assertEqual(run.returncode, 0, output)
+        printed = [line for line in output.splitlines() if line.startswith("episode ")]
+        self.assertEqual(len(printed), 2, output)
+        self.assertTrue(printed[0].startswith("episode 1: return 500.00"), output)
+
     def test_deploy_launch_ends_on_a_corrupted_policy_file(self):
         for path, problem in ((self.flipped, "checksum mismatch"), (self.truncated, "truncated")):
             start = time.time()
