@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -36,7 +37,12 @@ constexpr std::uint64_t kValueFunctionStream = 1;
 constexpr std::uint64_t kFisherStream = 2;
 
 constexpr std::array<std::uint8_t, 8> kCheckpointMagic = {'T', 'R', 'P', 'O', 'C', 'K', 'P', 'T'};
+// Version 1: without reward statistics (written when rewards are not normalised, so those
+// checkpoints stay as they were); version 2 appends them.
 constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint32_t kCheckpointVersionRewards = 2;
+// Workers with a running return in a checkpoint (a bound for reading).
+constexpr std::uint32_t kMaxCheckpointWorkers = 1u << 16;
 // Policy theta plus value-function theta and two Adam moments, 8 bytes each, and a
 // margin for everything else.
 constexpr std::size_t kMaxCheckpointBytes =
@@ -131,6 +137,7 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
       policy_(architecture, seed),
       value_function_(architecture.observation_size, settings.value_function,
                       deriveSeed(seed, kValueFunctionStream, 0)),
+      reward_normalizer_(settings.reward_normalization),
       spare_value_function_(value_function_) {}
 
 std::string trainerSettingsProblem(const TrainerSettings& settings) {
@@ -147,6 +154,7 @@ std::string trainerSettingsProblem(const TrainerSettings& settings) {
     problem = valueFunctionSettingsProblem(settings.value_function);
     if (!problem.empty()) problem = "value_function/" + problem;
   }
+  if (problem.empty()) problem = rewardNormalizerSettingsProblem(settings.reward_normalization);
   return problem;
 }
 
@@ -184,6 +192,9 @@ void Trainer::checkBatches(const std::vector<ExperienceBatch>& batches, bool* vi
     const VineBatch& v = b.vine;
     if ((v.numStates() > 0) != *vine) {
       batchError(i, "mixes vine and single-path batches in one update");
+    }
+    if (*vine && settings_.reward_normalization.enabled) {
+      batchError(i, "is vine; reward_normalization is for single path only");
     }
     if (*vine) {
       const int s = v.numStates();
@@ -243,12 +254,14 @@ IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
   const std::uint64_t iteration = iteration_, env_steps = env_steps_;
   const Eigen::VectorXd theta = policy_.theta();
   const ObservationNormalizer normalizer = policy_.normalizer();
+  const RewardNormalizer reward_normalizer = reward_normalizer_;
   IterationResult result = updatePolicy(batches);
   try {
     fitValueFunction(&result);
   } catch (...) {
     // All or nothing, as before the split: the policy step is undone too.
     policy_.normalizer() = normalizer;
+    reward_normalizer_ = reward_normalizer;
     policy_.setTheta(theta);
     policy_version_ = policy_version;
     iteration_ = iteration;
@@ -270,11 +283,13 @@ IterationResult Trainer::updatePolicy(const std::vector<ExperienceBatch>& batche
   // The checks above catch bad data; should anything later still throw (say, settings
   // trpoUpdate rejects), the trainer is put back as it was.
   const ObservationNormalizer normalizer = policy_.normalizer();
+  const RewardNormalizer reward_normalizer = reward_normalizer_;
   const Eigen::VectorXd theta = policy_.theta();
   try {
     return step(batches, vine, start);
   } catch (...) {
     policy_.normalizer() = normalizer;
+    reward_normalizer_ = reward_normalizer;
     policy_.setTheta(theta);
     value_fit_pending_ = false;
     throw;
@@ -324,6 +339,8 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     checkStateFinite();  // names the normaliser, before anything else goes non-finite
   }
   const ObservationNormalizer& normalizer = policy_.normalizer();
+  const bool scale_rewards = !vine && settings_.reward_normalization.enabled;
+  if (scale_rewards) reward_normalizer_.normalize(batches, &scaled_rewards_);
 
   // The surrogate batch: every batch's states, normalised, in batch order.
   TrpoBatch batch;
@@ -344,8 +361,10 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
 
   Eigen::MatrixXd normalized, normalized_final;
   Eigen::VectorXd values, final_values, advantages, targets;
+  PathBatch scaled;  // a batch with its rewards normalised, when they are
   int state_offset = 0, sample_offset = 0;
-  for (const ExperienceBatch& b : batches) {
+  for (std::size_t i = 0; i < batches.size(); ++i) {
+    const ExperienceBatch& b = batches[i];
     if (vine) {
       const VineBatch& v = b.vine;
       const int s = v.numStates();
@@ -358,7 +377,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
       sample_offset += s * k;
       continue;
     }
-    const PathBatch& p = b.paths;
+    if (scale_rewards) {
+      scaled = b.paths;
+      scaled.rewards = scaled_rewards_[i];
+    }
+    const PathBatch& p = scale_rewards ? scaled : b.paths;
     const int n = p.numSteps();
     if (n == 0) continue;
     normalizer.normalizeBatch(p.observations, &normalized);
@@ -447,8 +470,9 @@ std::vector<std::uint8_t> Trainer::checkpointBytes() const {
                                 std::to_string(iteration_) + " is still pending");
   }
   BinaryWriter w;
+  const bool rewards = settings_.reward_normalization.enabled;
   w.raw(kCheckpointMagic.data(), kCheckpointMagic.size());
-  w.u32(kCheckpointVersion);
+  w.u32(rewards ? kCheckpointVersionRewards : kCheckpointVersion);
   writeArchitecture(architecture_, &w);
   w.u64(seed_);
   w.u32(policy_version_);
@@ -472,6 +496,17 @@ std::vector<std::uint8_t> Trainer::checkpointBytes() const {
   w.f64(v.target_std);
   w.u64(v.fits);
   w.u64(v.seed);
+  if (rewards) {
+    const RunningMeanStd& statistics = reward_normalizer_.statistics();
+    w.f64(statistics.mean);
+    w.f64(statistics.var);
+    w.f64(statistics.count);
+    w.u32(static_cast<std::uint32_t>(reward_normalizer_.returns().size()));
+    for (const auto& entry : reward_normalizer_.returns()) {
+      w.string(entry.first);
+      w.f64(entry.second);
+    }
+  }
   w.crc();
   return w.bytes();
 }
@@ -487,9 +522,17 @@ void Trainer::loadCheckpointBytes(const std::vector<std::uint8_t>& bytes,
   r.raw("magic", magic.data(), magic.size());
   if (magic != kCheckpointMagic) r.fail("not a trpo_ros trainer checkpoint (wrong magic bytes)");
   const std::uint32_t version = r.u32("format version");
-  if (version != kCheckpointVersion) {
+  if (version != kCheckpointVersion && version != kCheckpointVersionRewards) {
     r.fail("unsupported checkpoint version " + std::to_string(version) + " (this build reads " +
-           std::to_string(kCheckpointVersion) + ")");
+           std::to_string(kCheckpointVersion) + " and " +
+           std::to_string(kCheckpointVersionRewards) + ")");
+  }
+  const bool rewards = version == kCheckpointVersionRewards;
+  if (rewards != settings_.reward_normalization.enabled) {
+    r.fail(rewards ? "the checkpoint was trained with reward_normalization/enabled true, this "
+                     "trainer has it false"
+                   : "the checkpoint was trained without reward normalisation, this trainer "
+                     "has reward_normalization/enabled true");
   }
   PolicyArchitecture a;
   a.distribution = r.string("distribution name", PolicyFileLimits::kMaxString);
@@ -523,21 +566,40 @@ void Trainer::loadCheckpointBytes(const std::vector<std::uint8_t>& bytes,
   v.target_std = r.f64("value target std");
   v.fits = r.u64("value fits");
   v.seed = r.u64("value seed");
+  RunningMeanStd reward_statistics;
+  std::map<std::string, double> running_returns;
+  if (rewards) {
+    reward_statistics.mean = r.f64("reward statistics mean");
+    reward_statistics.var = r.f64("reward statistics var");
+    reward_statistics.count = r.f64("reward statistics count");
+    const std::uint32_t workers = r.u32("reward workers");
+    if (workers > kMaxCheckpointWorkers) {
+      r.fail(std::to_string(workers) + " workers with running returns, at most " +
+             std::to_string(kMaxCheckpointWorkers));
+    }
+    for (std::uint32_t i = 0; i < workers; ++i) {
+      const std::string worker = r.string("reward worker name", PolicyFileLimits::kMaxString);
+      running_returns[worker] = r.f64("running return");
+    }
+  }
   r.checkCrc();
   r.expectEnd();
 
   // Build the new state aside, so that any rejection leaves *this unchanged.
   StochasticPolicy policy = policy_;
   ValueFunction value_function = value_function_;
+  RewardNormalizer reward_normalizer = reward_normalizer_;
   try {
     policy.setTheta(theta);
     policy.normalizer().setMoments(count, mean, m2);
     value_function.setState(v);
+    if (rewards) reward_normalizer.setState(reward_statistics, running_returns);
   } catch (const std::invalid_argument& e) {
     r.fail(e.what());
   }
   policy_ = std::move(policy);
   value_function_ = std::move(value_function);
+  reward_normalizer_ = std::move(reward_normalizer);
   value_fit_pending_ = false;
   seed_ = seed;
   policy_version_ = policy_version;

@@ -145,6 +145,7 @@ ExperienceBatch fromMsg(const trpo_ros::TrajectoryBatch& msg) {
   const int ni = static_cast<int>(n);
   ExperienceBatch batch;
   batch.policy_version = msg.policy_version;
+  batch.worker = msg.worker;
   PathBatch& p = batch.paths;
   p.observations = toMatrix(msg.observations, static_cast<int>(obs), ni);
   p.actions = toMatrix(msg.actions, static_cast<int>(act), ni);

@@ -230,6 +230,8 @@ LearnerSettings LearnerRos::readSettings(const ros::NodeHandle& private_node) {
           "~vine/q_values / actions_per_state (the rollout set) must not exceed the trunk "
           "states, trunks x trunk_length");
   for (int h : s.policy.hidden_sizes) require(h >= 1, "~policy/hidden_sizes entries must be >= 1");
+  require(s.mode == "single_path" || !s.trainer.reward_normalization.enabled,
+          "~reward_normalization/enabled is for mode single_path only");
   const std::string trainer_problem = trainerSettingsProblem(s.trainer);
   require(trainer_problem.empty(), "~" + trainer_problem);
   p.warnUnread();

@@ -218,6 +218,14 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
     return;
   }
   settings_.trainer.trpo.step_rule = stepRuleOf(settings_.algorithm);
+  if (settings_.trainer.reward_normalization.enabled &&
+      (settings_.algorithm == "vine" || !settings_.continue_episodes)) {
+    // The running returns follow each worker's episodes from batch to batch.
+    throw std::invalid_argument(
+        "reward_normalization/enabled true needs single-path sampling with continue_episodes "
+        "true (algorithm " + settings_.algorithm + ", continue_episodes " +
+        (settings_.continue_episodes ? "true" : "false") + ")");
+  }
   trainer_ = std::make_unique<Trainer>(a, settings_.trainer, settings_.seed);
   if (settings_.algorithm == "vine") {
     VineSettings v = settings_.vine;
@@ -306,7 +314,10 @@ ExperimentRow Experiment::trpoStep() {
   const double sample_start = nowSeconds();
   std::vector<ExperienceBatch> batches(vine_ ? 1 : single_path_.size());
   StochasticPolicy sampling_policy = trainer_->policy();
-  for (ExperienceBatch& batch : batches) batch.policy_version = trainer_->policyVersion();
+  for (std::size_t w = 0; w < batches.size(); ++w) {
+    batches[w].policy_version = trainer_->policyVersion();
+    batches[w].worker = std::to_string(w);  // worker ids, as the samplers' streams
+  }
   if (vine_) {
     vine_->sample(&sampling_policy, &batches[0]);
   } else {

@@ -554,6 +554,150 @@ TEST(Trainer, FiniteButAbsurdBatchChangesNothing) {
   EXPECT_EQ(trainer.checkpointBytes(), reference.checkpointBytes());
 }
 
+// --- Reward normalisation (reward_normalizer.h) ------------------------------------------
+
+TrainerSettings rewardSettings() {
+  TrainerSettings s = smallSettings();
+  s.reward_normalization.enabled = true;
+  return s;
+}
+
+ExperienceBatch workerBatch(const Trainer& trainer, Balance* task, int steps,
+                            const std::string& worker) {
+  ExperienceBatch batch = singlePathBatch(trainer, task, steps);
+  batch.worker = worker;
+  return batch;
+}
+
+// The trainer's GAE and value targets see exactly the normaliser's rewards: a trainer
+// with the option on equals, bit for bit, one with it off fed the rewards a separate
+// RewardNormalizer made of the same batches. (Balance's 30-step episodes are cut by every
+// batch, so the running returns carry over from one iteration to the next.)
+TEST(Trainer, RewardNormalizationFeedsTheScaledRewards) {
+  Trainer on(balanceArchitecture(), rewardSettings(), 3);
+  Trainer off(balanceArchitecture(), smallSettings(), 3);
+  RewardNormalizer reference(rewardSettings().reward_normalization);
+  Balance task1(4), task2(5);
+  for (int i = 0; i < 4; ++i) {
+    std::vector<ExperienceBatch> batches = {workerBatch(on, &task1, 250, "w0"),
+                                            workerBatch(on, &task2, 170, "w1")};
+    std::vector<Eigen::VectorXd> scaled;
+    reference.normalize(batches, &scaled);
+    std::vector<ExperienceBatch> scaled_batches = batches;
+    for (std::size_t b = 0; b < batches.size(); ++b) {
+      EXPECT_FALSE(bitEqual(scaled[b], batches[b].paths.rewards));
+      scaled_batches[b].paths.rewards = scaled[b];
+    }
+    const IterationResult r_on = on.update(batches);
+    const IterationResult r_off = off.update(scaled_batches);
+    EXPECT_EQ(r_on.mean_return, r_off.mean_return);  // reported in task units, unscaled
+    EXPECT_EQ(r_on.value_loss, r_off.value_loss);
+    EXPECT_TRUE(bitEqual(on.policy().theta(), off.policy().theta())) << "iteration " << i;
+    EXPECT_TRUE(bitEqual(on.valueFunction().theta(), off.valueFunction().theta()));
+  }
+  EXPECT_EQ(on.rewardNormalizer().statistics().var, reference.statistics().var);
+  EXPECT_EQ(on.rewardNormalizer().returns(), reference.returns());
+  EXPECT_GT(on.rewardNormalizer().statistics().count, 4 * 250.0);
+}
+
+// Off (the default) is the trainer of before: its other reward keys change nothing, the
+// checkpoint keeps format version 1, and batches need no worker name.
+TEST(Trainer, RewardNormalizationOffChangesNothing) {
+  TrainerSettings other = smallSettings();
+  other.reward_normalization.gamma = 0.5;
+  other.reward_normalization.clip = 1.0;
+  Trainer a(balanceArchitecture(), smallSettings(), 6);
+  Trainer b(balanceArchitecture(), other, 6);
+  Balance task1(7), task2(7);
+  for (int i = 0; i < 3; ++i) {
+    a.update({singlePathBatch(a, &task1, 200)});
+    b.update({singlePathBatch(b, &task2, 200)});
+  }
+  const std::vector<std::uint8_t> bytes = a.checkpointBytes();
+  EXPECT_EQ(bytes, b.checkpointBytes());
+  ASSERT_GT(bytes.size(), 12u);
+  EXPECT_EQ(bytes[8] | bytes[9] << 8 | bytes[10] << 16 | bytes[11] << 24, 1);  // version
+  EXPECT_EQ(a.rewardNormalizer().statistics().count, 1e-4);  // never updated
+  EXPECT_TRUE(a.rewardNormalizer().returns().empty());
+}
+
+TEST_F(TrainerCheckpointTest, RewardNormalizationResumesBitIdentical) {
+  Trainer a(balanceArchitecture(), rewardSettings(), 7);
+  Balance task1(8), task2(9);
+  const auto batches = [&] {
+    return std::vector<ExperienceBatch>{workerBatch(a, &task1, 300, "rollout_0"),
+                                        workerBatch(a, &task2, 200, "rollout_1")};
+  };
+  for (int i = 0; i < 3; ++i) a.update(batches());
+  const std::string path = folder_ + "/a.ckpt";
+  a.saveCheckpoint(path);
+
+  Trainer b(balanceArchitecture(), rewardSettings(), 12345);
+  b.loadCheckpoint(path);
+  expectSameState(a, b);
+  const RunningMeanStd& sa = a.rewardNormalizer().statistics();
+  const RunningMeanStd& sb = b.rewardNormalizer().statistics();
+  EXPECT_EQ(sa.mean, sb.mean);
+  EXPECT_EQ(sa.var, sb.var);
+  EXPECT_EQ(sa.count, sb.count);
+  EXPECT_DOUBLE_EQ(sa.count, 1e-4 + 3 * (300 + 200));  // one value per worker and step
+  ASSERT_EQ(a.rewardNormalizer().returns().size(), 2u);
+  EXPECT_EQ(a.rewardNormalizer().returns(), b.rewardNormalizer().returns());
+  // A cut episode's running return is carried (Balance's 30-step episodes end in the
+  // middle of each 300- and 200-step batch).
+  EXPECT_NE(a.rewardNormalizer().returns().at("rollout_0"), 0.0);
+
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<ExperienceBatch> next = batches();
+    const IterationResult ra = a.update(next);
+    const IterationResult rb = b.update(next);
+    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
+    EXPECT_EQ(ra.value_loss, rb.value_loss);
+    expectSameState(a, b);
+  }
+  a.saveCheckpoint(folder_ + "/b.ckpt");
+  b.saveCheckpoint(folder_ + "/c.ckpt");
+  EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
+
+  // A checkpoint with reward statistics is refused by a trainer without them, and the
+  // other way round, naming the key.
+  Trainer off(balanceArchitecture(), smallSettings(), 7);
+  try {
+    off.loadCheckpoint(path);
+    ADD_FAILURE() << "a trainer without reward normalisation loaded its checkpoint";
+  } catch (const PolicyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("reward_normalization/enabled true"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(off.iteration(), 0u);
+  off.update({singlePathBatch(off, &task1, 100)});
+  off.saveCheckpoint(folder_ + "/c.ckpt");
+  try {
+    b.loadCheckpoint(folder_ + "/c.ckpt");
+    ADD_FAILURE() << "loaded a checkpoint without reward statistics";
+  } catch (const PolicyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("without reward normalisation"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(b.iteration(), 6u);
+}
+
+TEST(Trainer, RewardNormalizationRefusesWhatItCannotFollow) {
+  Trainer trainer(balanceArchitecture(), rewardSettings(), 1);
+  Balance task(2);
+  trainer.update({workerBatch(trainer, &task, 200, "w")});
+  const RunningMeanStd before = trainer.rewardNormalizer().statistics();
+  const std::vector<std::uint8_t> bytes = trainer.checkpointBytes();
+  expectUpdateThrows(&trainer, {workerBatch(trainer, &task, 200, "")}, "names no worker");
+  EXPECT_EQ(trainer.rewardNormalizer().statistics().var, before.var);
+  EXPECT_EQ(trainer.checkpointBytes(), bytes);
+
+  TrainerSettings bad = rewardSettings();
+  bad.reward_normalization.clip = -1.0;
+  EXPECT_EQ(trainerSettingsProblem(bad), "reward_normalization/clip must be > 0 and finite, got -1");
+  EXPECT_THROW(Trainer(balanceArchitecture(), bad, 1), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace trpo_ros
 

@@ -4,6 +4,7 @@
 /// column (Drake's convention); the same layout travels in trpo_ros/TrajectoryBatch.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -43,6 +44,9 @@ struct VineBatch {
 /// What one worker sends for one policy version.
 struct ExperienceBatch {
   std::uint32_t policy_version = 0;
+  /// The worker that sampled it (TrajectoryBatch.worker): its batches continue one stream
+  /// of episodes, which reward normalisation follows (reward_normalizer.h).
+  std::string worker;
   PathBatch paths;  ///< trunk paths (vine) or all data (single path)
   VineBatch vine;   ///< empty in single-path mode
 };

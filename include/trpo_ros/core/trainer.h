@@ -12,6 +12,9 @@
 ///     holds between it and (theta_old, normaliser_new). The behaviour policy was
 ///     (theta_old, normaliser_old); IterationResult::behaviour_kl reports how far the
 ///     normaliser change alone moved it (baselines' trpo_mpi makes the same choice).
+///     With reward_normalization enabled (single path), the batches' rewards are then
+///     scaled by the running return statistics, updated with these rewards first
+///     (RewardNormalizer::normalize); steps 2 and 4 see only the scaled rewards.
 ///  2. Single path: V at every observation and at each segment's final observation;
 ///     GAE(gamma, lambda) advantages (estimators.h), standardised if asked; the value
 ///     targets are the TD(lambda) returns A + V. Vine: the branch returns Q of each
@@ -22,7 +25,8 @@
 ///     this batch (modular_rl's order: advantages never use a V fitted to their own data).
 ///
 /// Checkpoints hold the complete state (policy, exact normaliser moments, value function
-/// with its Adam state, counters, seed): a trainer restored from one makes bit-identical
+/// with its Adam state, counters, seed, and the reward statistics with every worker's
+/// running return when rewards are normalised): a trainer restored from one makes bit-identical
 /// updates to one that never stopped. All randomness is derived from (seed, iteration).
 
 #include <chrono>
@@ -34,6 +38,7 @@
 
 #include "trpo_ros/core/batch.h"
 #include "trpo_ros/core/policy.h"
+#include "trpo_ros/core/reward_normalizer.h"
 #include "trpo_ros/core/trpo.h"
 #include "trpo_ros/core/value_function.h"
 
@@ -50,6 +55,10 @@ struct TrainerSettings {
   /// Merge each batch into the observation statistics. When false the normaliser keeps
   /// its initial state: the identity, still clipped at architecture.observation_clip.
   bool normalize_observations = true;
+  /// Single path: rewards divided by the running std of a discounted return and clipped
+  /// before GAE and the value targets (sb3's VecNormalize; reward_normalizer.h). Reported
+  /// episode returns stay in task units. Off by default.
+  RewardNormalizerSettings reward_normalization;
 };
 
 /// The first setting out of its range, named by its config key with its value
@@ -115,6 +124,8 @@ class Trainer {
   /// The current policy (theta and normaliser): what workers should sample with next.
   const StochasticPolicy& policy() const { return policy_; }
   const ValueFunction& valueFunction() const { return value_function_; }
+  /// The reward statistics (they change only when settings().reward_normalization.enabled).
+  const RewardNormalizer& rewardNormalizer() const { return reward_normalizer_; }
   const TrainerSettings& settings() const { return settings_; }
   /// Version of policy(): 0 initially, +1 per update (also when the step was rejected:
   /// the normaliser still changed).
@@ -152,6 +163,8 @@ class Trainer {
   std::uint64_t seed_;
   StochasticPolicy policy_;
   ValueFunction value_function_;
+  RewardNormalizer reward_normalizer_;
+  std::vector<Eigen::VectorXd> scaled_rewards_;  ///< per batch, when rewards are normalised
   std::uint32_t policy_version_ = 0;
   std::uint64_t iteration_ = 0;
   std::uint64_t env_steps_ = 0;

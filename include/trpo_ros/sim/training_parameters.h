@@ -35,8 +35,9 @@ struct TrainingParameters {
   /// samplers.h, the paper's Table 2). gamma, seed and worker_id are not knobs: a run
   /// sets them from gamma and its own seed and worker.
   VineSettings vine;
-  /// gamma, gae_lambda, standardize_advantages, normalize_observations, trpo/...,
-  /// value_function/... (defaults of trainer.h and trpo.h).
+  /// gamma, gae_lambda, standardize_advantages, normalize_observations,
+  /// reward_normalization/..., trpo/..., value_function/... (defaults of trainer.h,
+  /// reward_normalizer.h and trpo.h).
   TrainerSettings trainer;
 };
 
@@ -66,6 +67,9 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
   visit("gae_lambda", &t.gae_lambda);
   visit("standardize_advantages", &t.standardize_advantages);
   visit("normalize_observations", &t.normalize_observations);
+  visit("reward_normalization/enabled", &t.reward_normalization.enabled);
+  visit("reward_normalization/gamma", &t.reward_normalization.gamma);
+  visit("reward_normalization/clip", &t.reward_normalization.clip);
 
   // The one knob that is not a number: a name in the config (trpo, natural_gradient,
   // empirical_fisher, max_kl). The learner parses it (parseStepRule, learner_ros.cpp);
