@@ -6,10 +6,18 @@
 
 Each LABEL=GLOB names one curve: the run folders matching GLOB (one per seed) are
 read from their progress.csv, put on a common env-step grid, and plotted as the mean
-over seeds with a band of one standard deviation. The table gives, per curve, the seeds,
-the env steps reached, and the mean +- std over seeds of the final training return
-(mean of the last --last iterations of each run) and, where the run has one, of the
-evaluation return (evaluation.txt written by ./trpo train).
+over seeds with a band of one standard deviation (--spread band), every seed as a thin
+line (--spread seeds) or both (the default); --reference VALUE=LABEL draws a labelled
+horizontal line, e.g. a published result:
+
+    plot_runs.py --out w.png --reference "4502=sb3-contrib TRPO, 3 seeds" --below 3000 \
+        "default=runs/walker2d-base-s*" "reward normalisation=runs/walker2d-rn-s*"
+
+The table gives, per curve, the seeds, the env steps reached, and the mean +- std over
+seeds of the final training return (mean of the last --last iterations of each run)
+and, where the run has one, of the evaluation return (the first number of its
+evaluation.txt, as ./trpo train and trpo_experiment's final line write it), with the
+median and, with --below X, the number of runs that evaluate below X.
 """
 import argparse
 import glob
@@ -42,6 +50,28 @@ def interpolate(curve, grid):
     return out
 
 
+def evaluation(folder):
+    """The first number in FOLDER/evaluation.txt, or None without one."""
+    e = pathlib.Path(folder) / "evaluation.txt"
+    if not e.is_file():
+        return None
+    for token in e.read_text().split():
+        try:
+            return float(token)
+        except ValueError:
+            continue
+    return None
+
+
+def reference(spec):
+    """VALUE=LABEL of --reference as (value, label)."""
+    value, _, label = spec.partition("=")
+    try:
+        return float(value), label or value
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--reference wants VALUE=LABEL, got '{spec}'")
+
+
 def mean_std(values):
     if not values:
         return float("nan"), float("nan")
@@ -56,20 +86,27 @@ def main(argv):
     p.add_argument("--title", default="")
     p.add_argument("--ylabel", default="mean episode return")
     p.add_argument("--last", type=int, default=5, help="iterations averaged for the final value")
+    p.add_argument("--spread", choices=("band", "seeds", "both"), default="both",
+                   help="over seeds: mean with a +-1 std band, every seed thinly, or both")
+    p.add_argument("--reference", type=reference, action="append", default=[],
+                   metavar="VALUE=LABEL", help="a labelled horizontal line (repeatable)")
+    p.add_argument("--below", type=float, help="count the runs that evaluate below this")
     args = p.parse_args(argv)
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4), dpi=100)
-    print("| curve | seeds | env steps | final training return | evaluation return |")
-    print("|---|---|---|---|---|")
+    below = f" below {args.below:g} |" if args.below is not None else ""
+    print("| curve | seeds | env steps | final training return | evaluation return | median |"
+          + below)
+    print("|---|---|---|---|---|---|" + ("---|" if below else ""))
     for spec in args.curves:
         label, _, pattern = spec.partition("=")
         folders = sorted(glob.glob(pattern))
         curves = [c for c in (load(f) for f in folders) if c]
         if not curves:
-            print(f"| {label} | 0 | - | no runs match {pattern} | - |")
+            print(f"| {label} | 0 | - | no runs match {pattern} | - | - |" + (" - |" if below else ""))
             continue
         end = min(c[-1][0] for c in curves)
         grid = [end * i / 100 for i in range(101)]
@@ -81,17 +118,25 @@ def main(argv):
                 m, s = mean_std(vals)
                 xs.append(x); mean.append(m); lo.append(m - s); hi.append(m + s)
         line, = ax.plot(xs, mean, label=f"{label} ({len(curves)} seeds)")
-        ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2)
+        if args.spread in ("band", "both"):
+            ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2)
+        if args.spread in ("seeds", "both") and len(curves) > 1:
+            for c in curves:
+                ax.plot([x for x, _ in c], [y for _, y in c], color=line.get_color(),
+                        linewidth=0.5, alpha=0.35)
         finals = [statistics.fmean(y for _, y in c[-args.last:]) for c in curves]
-        evals = []
-        for f in folders:
-            e = pathlib.Path(f) / "evaluation.txt"
-            if e.is_file():
-                evals.append(float(e.read_text().split()[0]))
+        evals = [e for e in (evaluation(f) for f in folders) if e is not None]
         fm, fs = mean_std(finals)
         em, es = mean_std(evals)
         ev = f"{em:.1f} ± {es:.1f} ({len(evals)})" if evals else "-"
-        print(f"| {label} | {len(curves)} | {int(end):,} | {fm:.1f} ± {fs:.1f} | {ev} |")
+        median = f"{statistics.median(evals):.1f}" if evals else "-"
+        count = ""
+        if below:
+            count = f" {sum(e < args.below for e in evals)} of {len(evals)} |" if evals else " - |"
+        print(f"| {label} | {len(curves)} | {int(end):,} | {fm:.1f} ± {fs:.1f} | {ev} | {median} |"
+              + count)
+    for value, text in args.reference:
+        ax.axhline(value, color="black", linestyle="--", linewidth=1.0, label=text)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(args.ylabel)
     ax.set_title(args.title)

@@ -187,6 +187,46 @@ TEST(Experiment, ContinueEpisodesFalseStartsEveryBatchFromAReset) {
   EXPECT_NE(a2.result.mean_return, b2.result.mean_return);
 }
 
+// reward_normalization/... reach the trainer: on, the same batches train another policy
+// (the rewards it fits are scaled) with the same reported returns of the first iteration;
+// what it cannot follow (vine, batches that reset, a bad clip) is refused at start, by name.
+TEST(Experiment, RewardNormalizationIsAnOptionRefusedWhereItCannotWork) {
+  ExperimentSettings off = cartpole("single_path", 2);
+  setExperimentParameter("workers", "2", &off);
+  ExperimentSettings on = off;
+  setExperimentParameter("reward_normalization/enabled", "true", &on);
+  setExperimentParameter("reward_normalization/gamma", "0.95", &on);
+  setExperimentParameter("reward_normalization/clip", "5", &on);
+  EXPECT_TRUE(on.trainer.reward_normalization.enabled);
+  EXPECT_EQ(on.trainer.reward_normalization.gamma, 0.95);
+  EXPECT_EQ(on.trainer.reward_normalization.clip, 5.0);
+  Experiment a(off), b(on);
+  const ExperimentRow a1 = a.step(), b1 = b.step();
+  EXPECT_EQ(a1.result.mean_return, b1.result.mean_return);  // same data, task units
+  EXPECT_NE(a1.result.trpo.surrogate_after, b1.result.trpo.surrogate_after);
+  EXPECT_GT(b1.result.mean_return, 1.0);
+
+  const auto startError = [](const ExperimentSettings& s) -> std::string {
+    try {
+      Experiment experiment(s);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ExperimentSettings vine = cartpole("vine", 1);
+  setExperimentParameter("reward_normalization/enabled", "true", &vine);
+  EXPECT_NE(startError(vine).find("reward_normalization/enabled true needs single-path"),
+            std::string::npos);
+  ExperimentSettings reset = on;
+  setExperimentParameter("continue_episodes", "false", &reset);
+  EXPECT_NE(startError(reset).find("continue_episodes false"), std::string::npos);
+  ExperimentSettings bad_clip = on;
+  setExperimentParameter("reward_normalization/clip", "0", &bad_clip);
+  EXPECT_NE(startError(bad_clip).find("reward_normalization/clip must be > 0"), std::string::npos)
+      << startError(bad_clip);
+}
+
 TEST(Experiment, VineCountsItsBranchSteps) {
   Experiment experiment(cartpole("vine", 1));
   const ExperimentRow row = experiment.step();

@@ -1,0 +1,41 @@
+#!/bin/bash
+# In-process walker2d with 2 workers (trpo_experiment --param workers=2: the default
+# ./trpo train bit for bit), every knob of config/walker2d.yaml but those given, 1M steps,
+# 5 mean-action evaluation episodes at the end; the command of
+# docs/runs/walker2d-inproc-r9/run.sh, from a frozen binary and config:
+#   run.sh FROZEN LABEL SEED [KEY=VALUE ...]
+# FROZEN: a folder with trpo_experiment, its libtrpo_*.so and the task's config yaml
+# (TASK=hopper|swimmer|walker2d, default walker2d). Writes runs/<task>-r11-LABEL-sSEED/
+# and copies its progress.csv and evaluation to docs/runs/walker2d-reward-norm-r11/.
+cd "$(dirname "$0")/../../.."  # the repository
+frozen=$(readlink -f "$1"); label=$2; seed=$3; shift 3
+task=${TASK:-walker2d}
+params=$(/usr/bin/python3 - "$frozen/$task.yaml" "$@" <<'PY'
+import sys, yaml
+def flat(d, p=""):
+    for k, v in d.items():
+        if isinstance(v, dict): yield from flat(v, p + k + "/")
+        else: yield p + k, v
+skip = {"timeout", "max_request_steps", "iterations"}
+over = dict(a.split("=", 1) for a in sys.argv[2:])
+out = []
+for k, v in flat(yaml.safe_load(open(sys.argv[1]))):
+    if k in skip: continue
+    v = over.pop(k, v)
+    if isinstance(v, bool): v = "true" if v else "false"
+    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
+    out.append(f"--param {k}={v}")
+out += [f"--param {k}={v}" for k, v in over.items()]
+print(" ".join(out))
+PY
+)
+mkdir -p runs
+out=runs/$task-r11-$label-s$seed
+./trpo env bash -c "LD_LIBRARY_PATH=$frozen:\$LD_LIBRARY_PATH exec $frozen/trpo_experiment \
+  --task $task --algorithm single_path --seed $seed --out $out --steps 1000000 \
+  --eval-episodes 5 --eval-every 1000000 --save-policy $out/policy.trpo $params" > $out.log 2>&1
+dest=docs/runs/walker2d-reward-norm-r11/$task-$label-s$seed
+mkdir -p $dest
+cp $out/progress.csv $dest/
+tail -1 $out.log > $dest/evaluation.txt
+echo "$(date +%T) $task $label s$seed $(tail -1 $out.log)"
