@@ -389,9 +389,16 @@ void LearnerRos::resumeOrStart() {
                                               << " was made with these settings");
     } else {
       const std::map<std::string, std::string> recorded = readRunSettings(settings_path);
+      // A knob newer than the run's settings.yaml, at its default, is no difference.
+      const auto defaults = runSettings(LearnerSettings());
       std::string differences;
       for (const auto& [key, value] : run) {
         const auto it = recorded.find(key);
+        if (it == recorded.end() &&
+            std::find(defaults.begin(), defaults.end(), std::make_pair(key, value)) !=
+                defaults.end()) {
+          continue;
+        }
         const std::string before = it == recorded.end() ? "(not recorded)" : it->second;
         if (before != value) {
           differences += (differences.empty() ? "" : ", ") + key + " " + before + " (now " +

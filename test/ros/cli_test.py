@@ -116,6 +116,42 @@ class CommandLine(unittest.TestCase):
         self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 4)
         self.assertIn("seed: 1", (out / "settings.yaml").read_text())
 
+    def test_reward_normalization_at_start_and_on_resume(self):
+        # A run folder from before the reward_normalization knobs existed (its
+        # settings.yaml lacks them) resumes without asking while they are at their
+        # defaults; switching them on for that checkpoint is refused by name, as is a
+        # bad value at start-up.
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_reward_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        out = folder / "run"
+        status, text = train(out, "--seed", "0", "--iterations", "1")
+        self.assertEqual(status, 0, text)
+        settings = out / "settings.yaml"
+        lines = settings.read_text().splitlines(keepends=True)
+        self.assertTrue(any(line.startswith("reward_normalization/enabled: ") for line in lines))
+        settings.write_text("".join(l for l in lines if not l.startswith("reward_normalization/")))
+        status, text = train(out, "--seed", "0", "--iterations", "2")
+        self.assertEqual(status, 0, text)
+        self.assertEqual(len((out / "progress.csv").read_text().splitlines()), 3)
+
+        base = (ROOT / "config" / "cartpole.yaml").read_text()
+        self.assertIn("  enabled: false ", base)
+        enabled = folder / "cartpole_rewards.yaml"
+        enabled.write_text(base.replace("  enabled: false ", "  enabled: true "))
+        checkpoint = (out / "checkpoint.bin").read_bytes()
+        status, text = train(out, "--seed", "0", "--iterations", "3", "--config", str(enabled),
+                             "--resume")
+        self.assertNotEqual(status, 0, text)
+        self.assertIn("trained without reward normalisation", text)
+        self.assertEqual((out / "checkpoint.bin").read_bytes(), checkpoint)
+
+        bad = folder / "cartpole_clip.yaml"
+        bad.write_text(base.replace("  clip: 10.0 ", "  clip: 0.0 "))
+        status, text = train(folder / "bad", "--iterations", "2", "--config", str(bad))
+        self.assertNotEqual(status, 0, text)
+        self.assertIn("~reward_normalization/clip must be > 0 and finite, got 0", text)
+        self.assertFalse((folder / "bad" / "checkpoint.bin").exists())
+
     def test_bad_setting_is_refused_by_name(self):
         # At start-up, naming the key and its value; not after failed iterations.
         folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_bad_setting_"))
