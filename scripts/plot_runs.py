@@ -4,7 +4,7 @@
     plot_runs.py --out docs/hopper.png --title Hopper \
         "single path=runs/hopper-sp-s*" "vine=runs/hopper-vine-s*"
 
-Each LABEL=GLOB names one curve: the run folders matching GLOB (one per seed) are
+Each LABEL=GLOB[,GLOB...] names one curve: the run folders matching (one per seed) are
 read from their progress.csv, put on a common env-step grid, and plotted as the mean
 over seeds with a band of one standard deviation (--spread band), every seed as a thin
 line (--spread seeds) or both (the default); --reference VALUE=LABEL draws a labelled
@@ -51,15 +51,17 @@ def interpolate(curve, grid):
 
 
 def evaluation(folder):
-    """The first number in FOLDER/evaluation.txt, or None without one."""
-    e = pathlib.Path(folder) / "evaluation.txt"
-    if not e.is_file():
-        return None
-    for token in e.read_text().split():
-        try:
-            return float(token)
-        except ValueError:
+    """The first number in FOLDER/evaluation.txt (./trpo train's) or else FOLDER/final.txt
+    (trpo_experiment's final line), or None without either."""
+    for name in ("evaluation.txt", "final.txt"):
+        e = pathlib.Path(folder) / name
+        if not e.is_file():
             continue
+        for token in e.read_text().split():
+            try:
+                return float(token)
+            except ValueError:
+                continue
     return None
 
 
@@ -81,7 +83,7 @@ def mean_std(values):
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("curves", nargs="+", help="LABEL=GLOB")
+    p.add_argument("curves", nargs="+", help="LABEL=GLOB[,GLOB...]")
     p.add_argument("--out", required=True, help="PNG file")
     p.add_argument("--title", default="")
     p.add_argument("--ylabel", default="mean episode return")
@@ -103,7 +105,7 @@ def main(argv):
     print("|---|---|---|---|---|---|" + ("---|" if below else ""))
     for spec in args.curves:
         label, _, pattern = spec.partition("=")
-        folders = sorted(glob.glob(pattern))
+        folders = sorted(f for p in pattern.split(",") for f in glob.glob(p))
         curves = [c for c in (load(f) for f in folders) if c]
         if not curves:
             print(f"| {label} | 0 | - | no runs match {pattern} | - | - |" + (" - |" if below else ""))

@@ -51,6 +51,8 @@ class PlotRuns(unittest.TestCase):
                     2: "4000"}[seed]
             write_run(self.dir / f"a-s{seed}", returns, text)
         write_run(self.dir / "b-s0", [50.0] * 50, None)
+        write_run(self.dir / "c-s0", [10.0] * 50, None)
+        (self.dir / "c-s0" / "final.txt").write_text("final eval_return 12.5 after 50 iterations\n")
 
     def tearDown(self):
         self.tmp.cleanup()
@@ -69,6 +71,11 @@ class PlotRuns(unittest.TestCase):
         b = [c.strip() for c in rows[2].split("|")[1:-1]]
         self.assertEqual(b[4:], ["-", "-", "-"])
         self.assertIn("no runs match", rows[3])
+        # Several globs make one curve; final.txt stands in for evaluation.txt.
+        table = plot(self.dir / "u.png", f"a and c={self.dir}/a-s0,{self.dir}/c-s*")
+        ac = [c.strip() for c in table.splitlines()[2].split("|")[1:-1]]
+        self.assertEqual(ac[1], "2")
+        self.assertEqual(ac[4:], ["506.2 ± 698.3 (2)", "506.2"])
 
     def test_reference_line_is_drawn_at_its_value(self):
         runs = f"a={self.dir}/a-s*"
