@@ -11,3 +11,15 @@ float64[] mocap_pos           # 3 * nmocap
 float64[] mocap_quat          # 4 * nmocap
 uint64[] rng_state            # the task's random number generator (reset noise)
 uint32 episode_step           # environment steps since the last reset
+# A task's sim-to-real terms and observation memory (config/tasks.md); empty / 0 without:
+float64[] observation         # the observation as given to the policy (noisy, with memory)
+float64[] randomization       # this episode's model draws, in the task's term order
+uint32 action_delay_steps     # MuJoCo steps a command waits before it acts
+float64[] queued_commands     # commands given, not yet acting: nu each, oldest first
+uint32[] command_due_steps    # MuJoCo step (since reset) at which each queued command acts
+float64[] pd_targets          # position mode: the PD targets in effect (m or rad)
+float64[] observation_history # remembered observation frames, newest first
+float64[] last_action         # the last command, in action units
+uint32[] push_next            # per perturbation term: MuJoCo step of its next push
+uint32[] push_remaining       # per perturbation term: MuJoCo steps its push still acts
+float64[] push_force          # per perturbation term: its force (N, world x, y, z)

@@ -34,6 +34,17 @@ SimState toMsg(const SimSnapshot& state) {
   msg.mocap_quat = state.mocap_quat;
   msg.rng_state = state.rng_state;
   msg.episode_step = state.episode_step;
+  msg.observation = state.observation;
+  msg.randomization = state.randomization;
+  msg.action_delay_steps = state.action_delay_steps;
+  msg.queued_commands = state.queued_commands;
+  msg.command_due_steps = state.command_due_steps;
+  msg.pd_targets = state.pd_targets;
+  msg.observation_history = state.observation_history;
+  msg.last_action = state.last_action;
+  msg.push_next = state.push_next;
+  msg.push_remaining = state.push_remaining;
+  msg.push_force = state.push_force;
   return msg;
 }
 
@@ -48,6 +59,13 @@ SimSnapshot fromMsg(const SimState& msg) {
   checkFinite(msg.qacc_warmstart, "qacc_warmstart");
   checkFinite(msg.mocap_pos, "mocap_pos");
   checkFinite(msg.mocap_quat, "mocap_quat");
+  checkFinite(msg.observation, "observation");
+  checkFinite(msg.randomization, "randomization");
+  checkFinite(msg.queued_commands, "queued_commands");
+  checkFinite(msg.pd_targets, "pd_targets");
+  checkFinite(msg.observation_history, "observation_history");
+  checkFinite(msg.last_action, "last_action");
+  checkFinite(msg.push_force, "push_force");
   if (msg.rng_state.size() != static_cast<std::size_t>(Rng::kStateWords)) {
     throw std::invalid_argument("SimState message: rng_state has " +
                                 std::to_string(msg.rng_state.size()) + " words, expected " +
@@ -65,6 +83,17 @@ SimSnapshot fromMsg(const SimState& msg) {
   state.mocap_quat = msg.mocap_quat;
   state.rng_state = msg.rng_state;
   state.episode_step = msg.episode_step;
+  state.observation = msg.observation;
+  state.randomization = msg.randomization;
+  state.action_delay_steps = msg.action_delay_steps;
+  state.queued_commands = msg.queued_commands;
+  state.command_due_steps = msg.command_due_steps;
+  state.pd_targets = msg.pd_targets;
+  state.observation_history = msg.observation_history;
+  state.last_action = msg.last_action;
+  state.push_next = msg.push_next;
+  state.push_remaining = msg.push_remaining;
+  state.push_force = msg.push_force;
   return state;
 }
 

@@ -95,17 +95,31 @@ std::string actuatorXml(const Task& task) {
 }  // namespace
 
 Environment::Environment(const EnvironmentSettings& settings)
-    : task_(resolveTask(settings.task, settings.task_file, settings.task_directory)),
+    : task_(settings.task_definition ? *settings.task_definition
+                                     : resolveTask(settings.task, settings.task_file, settings.task_directory)),
       rng_(settings.seed, settings.stream) {
+  if (settings.nominal) task_.robustness = Robustness();
   load();
   try {
     bindModel();
+    robust_ = !task_.robustness.empty() || task_.hasObservationMemory();
+    if (robust_) {
+      randomization_ = DomainRandomization(task_, model_);
+      sensor_noise_ = ObservationNoise(task_);
+      delay_ = CommandDelay(task_.robustness.action_delay, model_->nu, model_->opt.timestep, task_.frame_skip);
+      pushes_ = PushSchedule(task_, model_);
+      history_ = ObservationHistory(task_);
+    }
   } catch (...) {
     mj_deleteData(data_);
     mj_deleteModel(model_);
     throw;
   }
   observation_.resize(task_.observationSize());
+  clean_observation_.resize(task_.observationSize());
+  noise_sample_.resize(task_.observationSize());
+  command_.resize(task_.controlSize());
+  due_command_.resize(task_.controlSize());
   action_control_.resize(task_.controlSize());
   noise_.resize(std::max(model_->nq, model_->nv));
   dt_ = task_.frame_skip * model_->opt.timestep;
@@ -383,6 +397,8 @@ void Environment::bindModel() {
 }
 
 void Environment::reset() {
+  // The model first: mj_setConst (after mass terms) works in data_, which is reset next.
+  if (robust_) randomization_.draw(&rng_, model_, data_);
   mj_resetData(model_, data_);
   const ResetNoise& p = task_.position_noise;
   const ResetNoise& v = task_.velocity_noise;
@@ -408,6 +424,11 @@ void Environment::reset() {
   if (task_.action_mode == ActionMode::kPosition) {
     for (int a = 0; a < model_->nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
   }
+  if (robust_) {
+    delay_.reset(&rng_);
+    pushes_.reset(&rng_);
+    history_.clear();
+  }
   updateObservation();
 }
 
@@ -421,7 +442,9 @@ void Environment::applyPd() {
     const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
     const double q = data_->qpos[pd_qpos_[static_cast<std::size_t>(a)]];
     const double qd = data_->qvel[pd_dof_[static_cast<std::size_t>(a)]];
-    const double tau = gains.stiffness * (targets_[a] - q) - gains.damping * qd;
+    const double kp = randomization_.empty() ? gains.stiffness : gains.stiffness * randomization_.stiffnessScale(a);
+    const double kd = randomization_.empty() ? gains.damping : gains.damping * randomization_.dampingScale(a);
+    const double tau = kp * (targets_[a] - q) - kd * qd;
     data_->ctrl[a] = std::clamp(tau / pd_gear_[static_cast<std::size_t>(a)], actuator_low_[a], actuator_high_[a]);
   }
 }
@@ -436,15 +459,15 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
     throw std::invalid_argument("Environment::stepControl: non-finite control");
   }
   const bool position = task_.action_mode == ActionMode::kPosition;
-  if (position) {
-    for (int a = 0; a < model_->nu; ++a) {
-      const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
-      targets_[a] = gains.default_position + gains.scale * std::clamp(control[a], -1.0, 1.0);
-    }
+  // The clamped command (control_low/high are [-1, 1] in position mode): in effect now, or
+  // after the episode's action delay.
+  for (int a = 0; a < model_->nu; ++a) command_[a] = std::clamp(control[a], control_low_[a], control_high_[a]);
+  if (history_.active()) history_.setLastCommand(command_);
+  const std::int64_t first_substep = static_cast<std::int64_t>(episode_step_) * task_.frame_skip;
+  if (delay_.enabled()) {
+    delay_.give(first_substep, command_);
   } else {
-    for (int a = 0; a < model_->nu; ++a) {
-      data_->ctrl[a] = std::clamp(control[a], control_low_[a], control_high_[a]);
-    }
+    applyCommand(command_);
   }
   const std::size_t terms = task_.reward_terms.size();
   for (std::size_t t = 0; t < terms; ++t) {
@@ -455,11 +478,12 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   }
   double impact = 0.0;
   double control_cost = 0.0;
+  // A delayed command may change the controls within the step: |u|^2 is then averaged.
+  const bool varying = position || delay_.enabled();
   for (int k = 0; k < task_.frame_skip; ++k) {
-    if (position) {
-      applyPd();
-      control_cost += this->control().squaredNorm();
-    }
+    if (robust_) disturb(first_substep + k);
+    if (position) applyPd();
+    if (varying) control_cost += this->control().squaredNorm();
     mj_step(model_, data_);
     if (watches_impacts_) impact += impactNow();
   }
@@ -468,7 +492,7 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   if (reads_body_positions_) updateBodyPoses();
   impact /= task_.frame_skip;
   // Effort mode applies one control for the whole step; position mode averages |u|^2.
-  control_cost = position ? control_cost / task_.frame_skip : this->control().squaredNorm();
+  control_cost = varying ? control_cost / task_.frame_skip : this->control().squaredNorm();
   ++episode_step_;
   updateObservation();
 
@@ -585,10 +609,40 @@ void Environment::updateInputs() {
   }
 }
 
+void Environment::applyCommand(const Eigen::Ref<const Eigen::VectorXd>& command) {
+  if (task_.action_mode == ActionMode::kPosition) {
+    for (int a = 0; a < model_->nu; ++a) {
+      const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
+      targets_[a] = gains.default_position + gains.scale * command[a];
+    }
+  } else {
+    for (int a = 0; a < model_->nu; ++a) data_->ctrl[a] = command[a];
+  }
+}
+
+void Environment::disturb(std::int64_t now) {
+  if (delay_.enabled() && delay_.due(now, due_command_)) applyCommand(due_command_);
+  if (!pushes_.empty()) pushes_.apply(now, &rng_, model_, data_);
+}
+
 void Environment::updateObservation() {
   updateInputs();
-  task_.observe(binding_, inputs_, observation_);
-  inputs_.observation = observation_.data();
+  if (!robust_) {
+    task_.observe(binding_, inputs_, observation_);
+    inputs_.observation = observation_.data();
+    return;
+  }
+  // Bounds read the true state; the policy reads noisy sensors and its memory.
+  task_.observe(binding_, inputs_, clean_observation_);
+  inputs_.observation = clean_observation_.data();
+  if (sensor_noise_.empty()) {
+    observation_ = clean_observation_;
+  } else {
+    noise_sample_.setZero();
+    sensor_noise_.draw(&rng_, noise_sample_);
+    task_.observe(binding_, inputs_, noise_sample_, observation_);
+  }
+  if (history_.active()) history_.complete(observation_);
 }
 
 bool Environment::isTerminal() const { return task_.terminated(binding_, inputs_); }
@@ -617,6 +671,28 @@ void Environment::snapshot(SimSnapshot* state) const {
   copyOut(data_->mocap_quat, 4 * model_->nmocap, &state->mocap_quat);
   state->rng_state.assign(rng_.state().begin(), rng_.state().end());
   state->episode_step = static_cast<std::uint32_t>(episode_step_);
+  if (!robust_) {
+    for (std::vector<double>* field : {&state->observation, &state->randomization, &state->queued_commands,
+                                       &state->pd_targets, &state->observation_history, &state->last_action,
+                                       &state->push_force}) {
+      field->clear();
+    }
+    state->action_delay_steps = 0;
+    state->command_due_steps.clear();
+    state->push_next.clear();
+    state->push_remaining.clear();
+    return;
+  }
+  state->observation.assign(observation_.data(), observation_.data() + observation_.size());
+  state->randomization = randomization_.draws();
+  delay_.saveState(&state->action_delay_steps, &state->queued_commands, &state->command_due_steps);
+  if (task_.action_mode == ActionMode::kPosition) {
+    state->pd_targets.assign(targets_.data(), targets_.data() + targets_.size());
+  } else {
+    state->pd_targets.clear();
+  }
+  history_.saveState(&state->observation_history, &state->last_action);
+  pushes_.saveState(&state->push_next, &state->push_remaining, &state->push_force);
 }
 
 void Environment::restore(const SimSnapshot& state) {
@@ -657,6 +733,44 @@ void Environment::restore(const SimSnapshot& state) {
     throw std::invalid_argument("SimState.episode_step: " + std::to_string(state.episode_step) +
                                 " exceeds the episode limit " + std::to_string(task_.episode_limit));
   }
+  // Sim-to-real state: checked on copies, committed with the rest.
+  const std::int64_t now = static_cast<std::int64_t>(state.episode_step) * task_.frame_skip;
+  CommandDelay delay = delay_;
+  PushSchedule pushes = pushes_;
+  ObservationHistory history = history_;
+  if (robust_) {
+    checkField("observation", state.observation, task_.observationSize(), "the task's observation");
+    randomization_.check(state.randomization);
+    delay.restoreState(state.action_delay_steps, state.queued_commands, state.command_due_steps, now);
+    if (task_.action_mode == ActionMode::kPosition) {
+      checkField("pd_targets", state.pd_targets, model_->nu, "nu, position mode");
+    } else if (!state.pd_targets.empty()) {
+      throw std::invalid_argument("SimState.pd_targets: set, but the task is in effort mode");
+    }
+    history.restoreState(state.observation_history, state.last_action);
+    pushes.restoreState(state.push_next, state.push_remaining, state.push_force, now);
+  } else {
+    const std::pair<const char*, bool> fields[] = {
+        {"observation", !state.observation.empty()},
+        {"randomization", !state.randomization.empty()},
+        {"action_delay_steps", state.action_delay_steps != 0},
+        {"queued_commands", !state.queued_commands.empty()},
+        {"command_due_steps", !state.command_due_steps.empty()},
+        {"pd_targets", !state.pd_targets.empty()},
+        {"observation_history", !state.observation_history.empty()},
+        {"last_action", !state.last_action.empty()},
+        {"push_next", !state.push_next.empty()},
+        {"push_remaining", !state.push_remaining.empty()},
+        {"push_force", !state.push_force.empty()}};
+    for (const auto& field : fields) {
+      if (field.second) {
+        throw std::invalid_argument(std::string("SimState.") + field.first + ": set, but task '" + task_.name +
+                                    "' has no sim-to-real terms or observation memory");
+      }
+    }
+  }
+  // The drawn model first: mj_setConst works in data_, which is overwritten next.
+  if (robust_) randomization_.apply(state.randomization, model_, data_);
 
   data_->time = state.time;
   std::copy(state.qpos.begin(), state.qpos.end(), data_->qpos);
@@ -671,11 +785,28 @@ void Environment::restore(const SimSnapshot& state) {
   mju_zero(data_->xfrc_applied, 6 * model_->nbody);
   rng_ = rng;
   episode_step_ = static_cast<int>(state.episode_step);
+  if (robust_) {
+    delay_ = std::move(delay);
+    pushes_ = std::move(pushes);
+    history_ = std::move(history);
+    pushes_.write(data_);
+    if (task_.action_mode == ActionMode::kPosition) {
+      for (int a = 0; a < model_->nu; ++a) targets_[a] = state.pd_targets[static_cast<std::size_t>(a)];
+    }
+  }
   // mj_forward makes the derived quantities (positions, contacts) consistent, but it also
   // overwrites the warm start with the new qacc; the next mj_step must see the saved one.
   runKeepingQuaternions(mj_forward);
   std::copy(state.qacc_warmstart.begin(), state.qacc_warmstart.end(), data_->qacc_warmstart);
-  updateObservation();
+  if (!robust_) {
+    updateObservation();
+    return;
+  }
+  // The observation as it was given: its noise was drawn once, its memory already holds it.
+  updateInputs();
+  task_.observe(binding_, inputs_, clean_observation_);
+  inputs_.observation = clean_observation_.data();
+  std::copy(state.observation.begin(), state.observation.end(), observation_.data());
 }
 
 void Environment::updateBodyPoses() { runKeepingQuaternions(mj_kinematics); }

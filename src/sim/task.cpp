@@ -68,6 +68,7 @@ inline double valueOf(Quantity quantity, int index, const TaskInputs& in) {
     case Quantity::kBaseTilt: return in.base_tilt;
     case Quantity::kContactForce: return in.contact_forces[index];
     case Quantity::kObservation: return in.observation[index];
+    case Quantity::kLastAction: return 0.0;  // ObservationHistory writes it
   }
   return 0.0;
 }
@@ -143,12 +144,19 @@ Task makeTask(const std::string& name, const std::string& task_directory) {
 
 bool Task::readsOnlyJoints() const {
   for (const ObservationEntry& entry : observation) {
-    if (!isJointQuantity(entry.quantity)) return false;
+    // The last command is the controller's own: no sensor needed.
+    if (!isJointQuantity(entry.quantity) && entry.quantity != Quantity::kLastAction) return false;
   }
   for (const HealthyBound& bound : healthy) {
     if (!isJointQuantity(bound.quantity) && bound.quantity != Quantity::kObservation) return false;
   }
   return true;
+}
+
+bool Task::hasObservationMemory() const {
+  return std::any_of(observation.begin(), observation.end(), [](const ObservationEntry& entry) {
+    return entry.lag > 0 || entry.quantity == Quantity::kLastAction;
+  });
 }
 
 std::vector<std::string> Task::observationJoints() const {
@@ -185,6 +193,17 @@ void Task::observe(const JointBinding& binding, const TaskInputs& inputs,
     const ObservationEntry& entry = observation[i];
     const double value = valueOf(entry.quantity, binding.observation[i], inputs);
     out[static_cast<Eigen::Index>(i)] = std::clamp(value, -entry.clip, entry.clip);
+  }
+}
+
+void Task::observe(const JointBinding& binding, const TaskInputs& inputs,
+                   const Eigen::Ref<const Eigen::VectorXd>& noise,
+                   Eigen::Ref<Eigen::VectorXd> out) const {
+  for (std::size_t i = 0; i < observation.size(); ++i) {
+    const ObservationEntry& entry = observation[i];
+    const auto e = static_cast<Eigen::Index>(i);
+    const double value = valueOf(entry.quantity, binding.observation[i], inputs) + noise[e];
+    out[e] = std::clamp(value, -entry.clip, entry.clip);
   }
 }
 

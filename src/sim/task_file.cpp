@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "task_file_reader.h"
+
 namespace trpo_ros {
 
 namespace {
@@ -28,140 +30,11 @@ std::string stemOf(const std::string& path) {
   return dot == std::string::npos ? file : file.substr(0, dot);
 }
 
-// Checks one YAML document and reports problems as "task file 'F': KEY: PROBLEM".
-class Reader {
- public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
-    throw TaskFileError("task file '" + path_ + "': " + (key.empty() ? "" : key + ": ") + problem);
-  }
-
-  void requireMap(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsMap()) fail(key, "expected a map of keys, got " + describe(node));
-  }
-  void requireSequence(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) fail(key, "expected a list, got " + describe(node));
-  }
-
-  // Unknown keys are errors (a typo would otherwise silently keep a default).
-  void checkKeys(const YAML::Node& node, const std::string& key,
-                 const std::vector<std::string>& allowed) const {
-    for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
-      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-        fail(child(key, name), "unknown key; valid keys here: " + joinNames(allowed));
-      }
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& key, const std::string& name) const {
-    const YAML::Node node = map[name];
-    if (!node) fail(child(key, name), "missing (required)");
-    return node;
-  }
-
-  std::string string(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, "expected a name (text), got " + describe(node));
-    const std::string value = node.as<std::string>();
-    if (value.empty()) fail(key, "empty name");
-    return value;
-  }
-
-  std::string choice(const YAML::Node& node, const std::string& key,
-                     const std::vector<std::string>& valid) const {
-    const std::string value = string(node, key);
-    if (std::find(valid.begin(), valid.end(), value) == valid.end()) {
-      fail(key, "'" + value + "' is not one of: " + joinNames(valid));
-    }
-    return value;
-  }
-
-  std::vector<std::string> strings(const YAML::Node& node, const std::string& key) const {
-    requireSequence(node, key);
-    if (node.size() == 0) fail(key, "empty list");
-    std::vector<std::string> values;
-    for (std::size_t i = 0; i < node.size(); ++i) values.push_back(string(node[i], index(key, i)));
-    return values;
-  }
-
-  // A number; infinities only where `allow_infinite` (ranges, clips). NaN never.
-  double number(const YAML::Node& node, const std::string& key, bool allow_infinite = false) const {
-    if (!node.IsScalar()) fail(key, "expected a number, got " + describe(node));
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a number, got '" + node.as<std::string>() + "'");
-    }
-    if (std::isnan(value)) fail(key, "not a number (NaN)");
-    if (std::isinf(value) && !allow_infinite) fail(key, "must be finite, got " + node.as<std::string>());
-    return value;
-  }
-
-  double positive(const YAML::Node& node, const std::string& key, bool allow_infinite = false) const {
-    const double value = number(node, key, allow_infinite);
-    if (!(value > 0.0)) fail(key, "must be > 0, got " + node.as<std::string>());
-    return value;
-  }
-
-  double nonNegative(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (value < 0.0) fail(key, "must be >= 0, got " + node.as<std::string>());
-    return value;
-  }
-
-  int integer(const YAML::Node& node, const std::string& key, int minimum) const {
-    const double value = number(node, key);
-    if (value != std::floor(value) || value < minimum || value > 1e9) {
-      fail(key, "expected an integer >= " + std::to_string(minimum) + ", got " +
-                    node.as<std::string>());
-    }
-    return static_cast<int>(value);
-  }
-
-  bool boolean(const YAML::Node& node, const std::string& key) const {
-    bool value = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
-      fail(key, "expected true or false, got " + describe(node));
-    }
-    return value;
-  }
-
-  // [low, high] with low < high; .inf / -.inf for no limit.
-  std::pair<double, double> range(const YAML::Node& node, const std::string& key) const {
-    requireSequence(node, key);
-    if (node.size() != 2) fail(key, "expected [low, high], got " + std::to_string(node.size()) + " entries");
-    const double low = number(node[0], index(key, 0), true);
-    const double high = number(node[1], index(key, 1), true);
-    if (!(low < high)) fail(key, "low must be < high, got [" + node[0].as<std::string>() + ", " +
-                                     node[1].as<std::string>() + "]");
-    return {low, high};
-  }
-
-  static std::string child(const std::string& key, const std::string& name) {
-    return key.empty() ? name : key + "." + name;
-  }
-  static std::string index(const std::string& key, std::size_t i) {
-    return key + "[" + std::to_string(i) + "]";
-  }
-
-  const std::string& path() const { return path_; }
-
- private:
-  static std::string describe(const YAML::Node& node) {
-    if (!node || node.IsNull()) return "nothing";
-    if (node.IsSequence()) return "a list";
-    if (node.IsMap()) return "a map";
-    return "'" + node.as<std::string>() + "'";
-  }
-
-  std::string path_;
-};
+using task_file::Reader;
 
 const std::vector<std::string> kObservationTypes = {
     "joint_position",       "joint_velocity", "base_height", "base_orientation",
-    "base_linear_velocity", "base_angular_velocity", "base_tilt", "contact_force"};
+    "base_linear_velocity", "base_angular_velocity", "base_tilt", "contact_force", "last_action"};
 const std::vector<std::string> kHealthyTypes = {
     "joint_position",        "joint_velocity", "base_height", "base_tilt",
     "base_linear_velocity",  "base_angular_velocity", "observation"};
@@ -195,10 +68,13 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
     r.requireMap(item, k);
     const std::string type = r.choice(r.required(item, k, "type"), k + ".type", kObservationTypes);
     const double clip = item["clip"] ? r.positive(item["clip"], k + ".clip", true) : kInf;
+    // history: N = this entry's values now and at the N - 1 previous steps, newest first.
+    const int history = item["history"] ? r.integer(item["history"], k + ".history", 1) : 1;
+    const std::size_t first = task->observation.size();
     ObservationEntry entry;
     entry.clip = clip;
     if (type == "joint_position" || type == "joint_velocity") {
-      r.checkKeys(item, k, {"type", "joints", "clip"});
+      r.checkKeys(item, k, {"type", "joints", "clip", "history"});
       entry.quantity = type == "joint_position" ? Quantity::kJointPosition : Quantity::kJointVelocity;
       const std::vector<std::string> joints = r.strings(r.required(item, k, "joints"), k + ".joints");
       for (std::size_t j = 0; j < joints.size(); ++j) {
@@ -207,12 +83,12 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
         task->observation.push_back(entry);
       }
     } else if (type == "base_height" || type == "base_tilt") {
-      r.checkKeys(item, k, {"type", "clip"});
+      r.checkKeys(item, k, {"type", "clip", "history"});
       entry.quantity = type == "base_height" ? Quantity::kBaseHeight : Quantity::kBaseTilt;
       entry.key = k;
       task->observation.push_back(entry);
     } else if (type == "base_orientation") {
-      r.checkKeys(item, k, {"type", "form", "clip"});
+      r.checkKeys(item, k, {"type", "form", "clip", "history"});
       const std::string form =
           r.choice(r.required(item, k, "form"), k + ".form", {"quaternion", "gravity"});
       entry.quantity = form == "quaternion" ? Quantity::kBaseQuaternion : Quantity::kBaseGravity;
@@ -222,7 +98,7 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
         task->observation.push_back(entry);
       }
     } else if (type == "base_linear_velocity" || type == "base_angular_velocity") {
-      r.checkKeys(item, k, {"type", "axes", "clip"});
+      r.checkKeys(item, k, {"type", "axes", "clip", "history"});
       entry.quantity = type == "base_linear_velocity" ? Quantity::kBaseLinearVelocity
                                                       : Quantity::kBaseAngularVelocity;
       entry.key = k;
@@ -230,8 +106,16 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
         entry.component = axis;
         task->observation.push_back(entry);
       }
+    } else if (type == "last_action") {
+      r.checkKeys(item, k, {"type", "clip", "history"});
+      entry.quantity = Quantity::kLastAction;
+      entry.key = k;
+      for (int a = 0; a < task->controlSize(); ++a) {
+        entry.component = a;
+        task->observation.push_back(entry);
+      }
     } else {  // contact_force
-      r.checkKeys(item, k, {"type", "bodies", "axes", "clip"});
+      r.checkKeys(item, k, {"type", "bodies", "axes", "clip", "history"});
       entry.quantity = Quantity::kContactForce;
       const std::vector<std::string> bodies = r.strings(r.required(item, k, "bodies"), k + ".bodies");
       const std::vector<int> axes = axesOf(r, item, k);
@@ -246,6 +130,14 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
           entry.component = axis;
           task->observation.push_back(entry);
         }
+      }
+    }
+    const std::size_t last = task->observation.size();
+    for (int lag = 1; lag < history; ++lag) {
+      for (std::size_t e = first; e < last; ++e) {
+        ObservationEntry lagged = task->observation[e];
+        lagged.lag = lag;
+        task->observation.push_back(lagged);
       }
     }
   }
@@ -324,6 +216,11 @@ void readTermination(const Reader& r, const YAML::Node& node, Task* task) {
       if (bound.component >= task->observationSize()) {
         r.fail(k + ".index", std::to_string(bound.component) + " is past the observation's " +
                                  std::to_string(task->observationSize()) + " entries");
+      }
+      const ObservationEntry& observed = task->observation[static_cast<std::size_t>(bound.component)];
+      if (observed.lag > 0 || observed.quantity == Quantity::kLastAction) {
+        r.fail(k + ".index", "entry " + std::to_string(bound.component) + " (" + observed.key +
+                                 ") is a past value or the last action; a bound reads a current state");
       }
       std::tie(bound.low, bound.high) = r.range(r.required(item, k, "range"), k + ".range");
     }
@@ -481,7 +378,8 @@ Task parseTaskFile(const std::string& text, const std::string& path, bool requir
   }
   r.requireMap(root, "");
   r.checkKeys(root, "", {"name", "description", "model", "base_joint", "frame_skip", "episode_limit",
-                         "action", "observation", "reward", "termination", "reset"});
+                         "action", "observation", "reward", "termination", "reset",
+                         "randomization", "observation_noise", "action_delay", "perturbation"});
   Task task;
   task.source_file = path;
   task.source_text = text;
@@ -513,6 +411,7 @@ Task parseTaskFile(const std::string& text, const std::string& path, bool requir
     if (reset["position"]) task.position_noise = readNoise(r, reset["position"], "reset.position");
     if (reset["velocity"]) task.velocity_noise = readNoise(r, reset["velocity"], "reset.velocity");
   }
+  task_file::readRobustness(r, root, &task);
   return task;
 }
 

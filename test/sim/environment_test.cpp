@@ -28,6 +28,11 @@ EnvironmentSettings settingsFor(const std::string& task, std::uint64_t seed = 1)
     settings.task.clear();
     settings.task_file = std::string(TRPO_SOURCE_DIR) + "/robots/ant/ant.yaml";
   }
+  // Every sim-to-real knob at once (test/sim/data): planar and floating base.
+  if (task == "hopper_sim_to_real" || task == "ant_sim_to_real") {
+    settings.task.clear();
+    settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/sim/data/" + task + ".yaml";
+  }
   return settings;
 }
 
@@ -203,7 +208,11 @@ TEST(Environment, ObservationFromJointStateEqualsTheSimulators) {
     vel << env.jointVelocities().reverse(), -42.0;
     Eigen::VectorXd obs;
     env.task().observationFromJoints(names, pos, vel, &obs);
-    EXPECT_EQ(obs, env.observation());
+    // Sensor noise and memory are not the joint state's (observation_history_test, policy_node).
+    EXPECT_EQ(obs, env.noiselessObservation());
+    if (env.task().robustness.empty() && !env.task().hasObservationMemory()) {
+      EXPECT_EQ(obs, env.observation());
+    }
   }
 }
 
@@ -457,7 +466,10 @@ TEST(Environment, CartPoleFailsAtTwelveDegreesOrTheTrackEnd) {
 TEST(Environment, RestoreReplaysBitIdentically) {
   // The ant (robots/ant) has a free joint, whose quaternion MuJoCo normalises in place,
   // and a forward reward on a body position, which mj_step leaves one substep old.
-  for (const std::string task : {"cartpole", "swimmer", "hopper", "walker2d_paper", "ant"}) {
+  // The *_sim_to_real tasks add a randomised model, sensor noise, action delay, pushes,
+  // the last action and history: all part of the state.
+  for (const std::string task : {"cartpole", "swimmer", "hopper", "walker2d_paper", "ant",
+                                 "hopper_sim_to_real", "ant_sim_to_real"}) {
     SCOPED_TRACE(task);
     Environment env(settingsFor(task, 5));
     for (const Eigen::VectorXd& action : randomActions(env, 30, 1)) {
@@ -492,6 +504,42 @@ TEST(Environment, RestoreReplaysBitIdentically) {
     EXPECT_EQ(again.rng_state, saved.rng_state);
     EXPECT_EQ(again.time, saved.time);
     EXPECT_EQ(again.episode_step, saved.episode_step);
+    EXPECT_EQ(again.observation, saved.observation);
+    EXPECT_EQ(again.randomization, saved.randomization);
+    EXPECT_EQ(again.action_delay_steps, saved.action_delay_steps);
+    EXPECT_EQ(again.queued_commands, saved.queued_commands);
+    EXPECT_EQ(again.command_due_steps, saved.command_due_steps);
+    EXPECT_EQ(again.observation_history, saved.observation_history);
+    EXPECT_EQ(again.last_action, saved.last_action);
+    EXPECT_EQ(again.push_next, saved.push_next);
+    EXPECT_EQ(again.push_remaining, saved.push_remaining);
+    EXPECT_EQ(again.push_force, saved.push_force);
+  }
+}
+
+// Every state of a randomised, noisy, delayed, pushed episode restores exactly: a restored
+// copy steps on bit for bit, through resets (new draws) and pushes.
+TEST(Environment, SimToRealStateRestoresAtEveryStep) {
+  for (const std::string task : {"hopper_sim_to_real", "ant_sim_to_real"}) {
+    SCOPED_TRACE(task);
+    Environment env(settingsFor(task, 11));
+    Environment other(settingsFor(task, 12));
+    const auto actions = randomActions(env, 400, 8);
+    int resets = 0;
+    for (std::size_t i = 0; i < actions.size(); ++i) {
+      other.restore(env.snapshot());
+      ASSERT_EQ(other.observation(), env.observation()) << "step " << i;
+      const StepResult a = env.step(actions[i]);
+      const StepResult b = other.step(actions[i]);
+      ASSERT_EQ(a.reward, b.reward) << "step " << i;
+      ASSERT_EQ(other.observation(), env.observation()) << "step " << i;
+      ASSERT_EQ(other.snapshot().qpos, env.snapshot().qpos) << "step " << i;
+      if (a.done()) {
+        env.reset();
+        ++resets;
+      }
+    }
+    EXPECT_GT(resets, 1);
   }
 }
 
@@ -615,6 +663,72 @@ TEST(Environment, RestoreValidatesEveryFieldAndChangesNothingOnError) {
   bad = good;
   bad.episode_step = 1001;
   expectRejected(bad, "episode_step");
+  // A task without sim-to-real terms has none of their state.
+  bad = good;
+  bad.randomization = {1.0};
+  expectRejected(bad, "randomization");
+  bad = good;
+  bad.last_action = {0.0, 0.0, 0.0};
+  expectRejected(bad, "last_action: set, but task 'hopper' has no sim-to-real terms");
+}
+
+TEST(Environment, RestoreRefusesImpossibleSimToRealStateAndChangesNothing) {
+  Environment env(settingsFor("hopper_sim_to_real", 3));
+  for (int i = 0; i < 20; ++i) env.step(Eigen::Vector3d(0.3, -0.2, 0.1));
+  const SimSnapshot good = env.snapshot();
+  ASSERT_FALSE(good.queued_commands.empty() && good.action_delay_steps > 0);
+  const auto expectRejected = [&](SimSnapshot bad, const std::string& field) {
+    const std::string message = messageOf<std::invalid_argument>([&] { env.restore(bad); });
+    EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
+    const SimSnapshot now = env.snapshot();
+    EXPECT_EQ(now.qpos, good.qpos) << field;
+    EXPECT_EQ(now.randomization, good.randomization) << field;
+    EXPECT_EQ(now.observation, good.observation) << field;
+    EXPECT_EQ(now.observation_history, good.observation_history) << field;
+    EXPECT_EQ(now.push_next, good.push_next) << field;
+  };
+  SimSnapshot bad = good;
+  bad.randomization[0] = 0.0;  // a mass scale of 0
+  expectRejected(bad, "randomization[0] (randomization[0])");
+  bad = good;
+  bad.randomization[0] = -1.0;
+  expectRejected(bad, "randomization[0]");
+  bad = good;
+  bad.randomization[4] = -100.0;  // the torso's added mass: no mass left
+  expectRejected(bad, "randomization[4]");
+  bad = good;
+  bad.randomization.pop_back();
+  expectRejected(bad, "randomization");
+  bad = good;
+  bad.observation.pop_back();
+  expectRejected(bad, "observation");
+  bad = good;
+  bad.observation[3] = NAN;
+  expectRejected(bad, "observation");
+  bad = good;
+  bad.action_delay_steps = 1000;
+  expectRejected(bad, "action_delay_steps");
+  bad = good;
+  bad.queued_commands.push_back(0.0);
+  expectRejected(bad, "queued_commands");
+  bad = good;
+  bad.observation_history.pop_back();
+  expectRejected(bad, "observation_history");
+  bad = good;
+  bad.last_action.push_back(0.0);
+  expectRejected(bad, "last_action");
+  bad = good;
+  bad.push_next[0] = 0;  // already past
+  expectRejected(bad, "push_next[0]");
+  bad = good;
+  bad.push_force.pop_back();
+  expectRejected(bad, "push_next / push_remaining / push_force");
+  bad = good;
+  bad.push_remaining[1] = 1000;
+  expectRejected(bad, "push_remaining[1]");
+  bad = good;
+  bad.pd_targets = {0.0, 0.0, 0.0};
+  expectRejected(bad, "pd_targets");
 }
 
 }  // namespace

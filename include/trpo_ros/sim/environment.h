@@ -6,12 +6,16 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "trpo_ros/sim/disturbances.h"
+#include "trpo_ros/sim/domain_randomization.h"
+#include "trpo_ros/sim/observation_history.h"
 #include "trpo_ros/sim/random.h"
 #include "trpo_ros/sim/sim_state.h"
 #include "trpo_ros/sim/task.h"
@@ -29,13 +33,21 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Which task to simulate: a task file, or a task name resolved in a folder of them.
+/// Which task to simulate: a task file, a task name resolved in a folder of them, or a
+/// Task in memory.
 struct EnvironmentSettings {
   std::string task = "cartpole";  ///< task name: <task_directory>/<task>.yaml
   std::string task_file;          ///< explicit task file; overrides task and task_directory
   std::string task_directory;     ///< folder of <name>.yaml; empty: defaultTaskDirectory()
   std::uint64_t seed = 0;         ///< reset-noise generator seed
   std::uint64_t stream = 0;       ///< reset-noise stream, e.g. the worker id
+  /// A task in memory (e.g. a file's task with one randomisation term fixed, low == high):
+  /// used instead of task / task_file when set. Its names are bound as a file's are.
+  std::optional<Task> task_definition;
+  /// Nominal evaluation: the task's randomization, observation_noise, action_delay and
+  /// perturbation are off (the model as loaded, exact sensors, commands acting at once, no
+  /// pushes); the observation keeps its last_action and history entries.
+  bool nominal = false;
 };
 
 /// Outcome of one environment step.
@@ -71,7 +83,10 @@ class Environment {
 
   /// New episode: qpos = qpos0 + noise, qvel = noise (task().position_noise and
   /// velocity_noise, free and ball quaternions renormalised), time 0, controls 0, episode
-  /// step 0, drawn from the environment's generator.
+  /// step 0, drawn from the environment's generator. A task with sim-to-real terms first
+  /// draws its model (randomization), then the reset noise, the action delay, the push
+  /// schedule and the first observation's noise, in that order; a task without draws
+  /// nothing more.
   void reset();
   /// Re-seeds the reset-noise generator (the next reset() uses it).
   void seed(std::uint64_t seed, std::uint64_t stream = 0) { rng_.seed(seed, stream); }
@@ -87,7 +102,9 @@ class Environment {
   /// non-finite entry.
   StepResult stepControl(const Eigen::Ref<const Eigen::VectorXd>& control);
 
-  /// Observation of the current state (observationSize()), computed by Task::observe.
+  /// Observation of the current state (observationSize()) as the policy sees it: computed by
+  /// Task::observe with the sensor noise of observation_noise, completed by the
+  /// ObservationHistory (last_action, history).
   const Eigen::VectorXd& observation() const { return observation_; }
   /// True when the current state ends the episode (a violated bound that terminates).
   bool isTerminal() const;
@@ -129,8 +146,15 @@ class Environment {
   const std::vector<std::string>& actuatorJoints() const { return actuator_joints_; }
   /// The actuator controls last applied (clamped), controlSize().
   Eigen::Map<const Eigen::VectorXd> control() const;
-  /// Position mode: the PD targets of the last step (m or rad, actuator order).
+  /// Position mode: the PD targets in effect (m or rad, actuator order).
   const Eigen::VectorXd& positionTargets() const { return targets_; }
+  /// The observation without sensor noise and memory (what `type: observation` healthy
+  /// bounds read); equal to observation() for a task with neither.
+  const Eigen::VectorXd& noiselessObservation() const { return robust_ ? clean_observation_ : observation_; }
+  /// This episode's model draws (DomainRandomization, SimSnapshot::randomization order).
+  const std::vector<double>& randomizationDraws() const { return randomization_.draws(); }
+  /// This episode's action delay, in MuJoCo steps (0 without action_delay).
+  int actionDelaySteps() const { return delay_.delaySteps(); }
 
   /// Snapshot of everything that determines the future (sim_state.h).
   SimSnapshot snapshot() const;
@@ -139,8 +163,11 @@ class Environment {
   /// Restores a snapshot. @throws std::invalid_argument, naming the field, if the task
   /// differs, a size does not fit the model, an entry is not finite, a free or ball
   /// joint's quaternion is not of norm 1 (within kQuaternionNormTolerance), the
-  /// generator state is invalid, or episode_step exceeds the episode limit. Nothing is
-  /// changed when it throws. The state is kept as saved, to the last bit.
+  /// generator state is invalid, or episode_step exceeds the episode limit; for a task with
+  /// sim-to-real terms or observation memory, if a draw is impossible (a scale <= 0, a
+  /// mass <= 0), the observation, queued commands, pushes or history do not fit the task
+  /// (and for one without, if any of those fields is set). Nothing is changed when it
+  /// throws. The state is kept as saved, to the last bit.
   void restore(const SimSnapshot& state);
   static constexpr double kQuaternionNormTolerance = 1e-3;
 
@@ -165,6 +192,10 @@ class Environment {
   void contactForces(const int* bodies, std::size_t count, double* out) const;
   /// Position mode: actuator controls of the PD law at the current state.
   void applyPd();
+  /// Puts a clamped command in effect: the controls (effort mode) or the PD targets.
+  void applyCommand(const Eigen::Ref<const Eigen::VectorXd>& command);
+  /// Before MuJoCo step `now` of the episode: delayed commands due, pushes.
+  void disturb(std::int64_t now);
   /// Runs a MuJoCo stage (mj_forward, mj_kinematics) for its derived quantities only:
   /// MuJoCo normalises the quaternions of qpos and mocap_quat in place, which would make
   /// a restored state differ in the last bit from the same state reached by stepping.
@@ -211,6 +242,18 @@ class Environment {
   Eigen::VectorXd action_control_;  ///< scratch: command of the action being stepped
   Eigen::VectorXd observation_;
   Eigen::VectorXd noise_;           ///< scratch: normal reset noise, max(nq, nv)
+  /// Sim-to-real terms and observation memory (robustness_spec.h); all empty for a task
+  /// without them, which then runs the code paths and draws of a task before them.
+  DomainRandomization randomization_;
+  ObservationNoise sensor_noise_;
+  CommandDelay delay_;
+  PushSchedule pushes_;
+  ObservationHistory history_;
+  bool robust_ = false;
+  Eigen::VectorXd clean_observation_;  ///< without noise and memory (bounds read it)
+  Eigen::VectorXd noise_sample_;       ///< scratch: this observation's sensor noise
+  Eigen::VectorXd command_;            ///< scratch: the clamped command of a step
+  Eigen::VectorXd due_command_;        ///< scratch: a delayed command taking effect
   Rng rng_;
   int episode_step_ = 0;
   double dt_ = 0.0;

@@ -7,7 +7,9 @@
 ///
 /// Observation: a list of scalar entries, each one quantity (joint position or velocity,
 /// base height, a component of the base orientation, gravity direction, linear or angular
-/// velocity, base tilt, or of a body's contact force), clipped to [-clip, clip].
+/// velocity, base tilt, or of a body's contact force, or the previous step's command),
+/// clipped to [-clip, clip]; with `history: N` a file entry also holds its values of the
+/// N - 1 previous environment steps (ObservationEntry::lag, filled by ObservationHistory).
 ///
 /// Reward of one environment step (dt = frame_skip * timestep seconds): the sum, in file
 /// order, of its terms, each weight x value for gains (forward_velocity, alive_bonus) and
@@ -27,6 +29,8 @@
 
 #include <Eigen/Core>
 
+#include "trpo_ros/sim/robustness_spec.h"
+
 namespace trpo_ros {
 
 /// A scalar the task reads from the simulation (or, deployed, from sensors).
@@ -41,6 +45,10 @@ enum class Quantity {
   kBaseTilt,              ///< angle between the base z axis and world z (rad, in [0, pi])
   kContactForce,          ///< contact force on a named body, world frame, component 0..2 (N)
   kObservation,           ///< healthy bounds only: observation entry `component`
+  /// The command of the previous environment step, component = actuator index, in action
+  /// units (the clamped control; position mode the clamped action); 0 before the first.
+  /// Task::observe writes 0: ObservationHistory (observation_history.h) fills it.
+  kLastAction,
 };
 
 /// True for the quantities that need a free-joint base.
@@ -53,6 +61,10 @@ struct ObservationEntry {
   int component = 0;  ///< vector component (base and contact quantities)
   double clip = std::numeric_limits<double>::infinity();
   std::string key;    ///< where the task file declares it, e.g. "observation[1].joints[2]"
+  /// Environment steps back (0 = now): the value the entry of the same key with lag 0 had
+  /// `lag` observations ago (`history:`). Task::observe writes the current value:
+  /// ObservationHistory replaces it.
+  int lag = 0;
 };
 
 /// The episode stays healthy while low < value < high (NaN is unhealthy).
@@ -167,6 +179,8 @@ struct Task {
   /// Discrete tasks: the action vector (controls, or position-mode actions) of each index;
   /// empty: continuous, the action is that vector itself.
   std::vector<Eigen::VectorXd> discrete_controls;
+  /// Randomised model, observation noise, action delay and pushes (robustness_spec.h).
+  Robustness robustness;
 
   bool isDiscrete() const { return !discrete_controls.empty(); }
   int numActions() const { return static_cast<int>(discrete_controls.size()); }
@@ -177,6 +191,9 @@ struct Task {
   /// True when the observation and bounds read only joint positions and velocities (a
   /// sensor_msgs/JointState holds all the task needs).
   bool readsOnlyJoints() const;
+  /// True when the observation holds last_action or lagged (history) entries: the
+  /// environment and a deployed controller then run an ObservationHistory.
+  bool hasObservationMemory() const;
 
   /// Joints the observation reads, in first-use order (what PolicyParams.joint_names and
   /// a deployed controller's JointState must provide).
@@ -190,6 +207,11 @@ struct Task {
 
   /// Observation (observationSize(), written in place). Allocates nothing.
   void observe(const JointBinding& binding, const TaskInputs& inputs,
+               Eigen::Ref<Eigen::VectorXd> observation) const;
+  /// Same with additive sensor noise (observationSize(), the entries' units) added to each
+  /// value before it is clipped: the simulator's noisy sensor.
+  void observe(const JointBinding& binding, const TaskInputs& inputs,
+               const Eigen::Ref<const Eigen::VectorXd>& noise,
                Eigen::Ref<Eigen::VectorXd> observation) const;
   /// Same from joint positions and velocities alone (readsOnlyJoints() tasks).
   void observe(const JointBinding& binding, const Eigen::Ref<const Eigen::VectorXd>& positions,
