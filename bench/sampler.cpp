@@ -1,4 +1,4 @@
-// ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]
+// ./trpo bench sampler [--task T | --task-file FILE] [--steps N] [--repeats R] [--policy FILE]
 //
 // Environment steps per second on one thread, measured side by side in one run:
 //   raw      mj_step x frame skip, nothing else, replaying a sampler batch: its random
@@ -8,6 +8,14 @@
 //   sampler  SinglePathSampler with the policy in the loop
 //            (observation, policy, sampling, reward, termination, resets);
 //   vine     VineSampler (trunks + branches), simulator steps per second.
+// A task with sim-to-real terms (randomization, observation_noise, action_delay,
+// perturbation; config/tasks.md) also runs
+//   nominal  the same sampler on the same task with those terms off
+//            (EnvironmentSettings::nominal), same policy and seed,
+// and sim_to_real_cost = 1 - sampler / nominal is what the draws at reset, the sensor
+// noise, the delay queue and the pushes cost (the motion differs too: pushes and other
+// masses change contacts). The raw loop replays on the model as last drawn, without delay
+// or pushes; start states are read from the (noisy) observation.
 // The policy is a fresh 64-64 one (random actions: the start of a training), or with
 // --policy a trained policy file's, whose motion (contacts, a robot that stays up) costs
 // the physics more per step.
@@ -16,6 +24,7 @@
 // thread's CPU time (CLOCK_THREAD_CPUTIME_ID), so time spent descheduled while other
 // processes run does not count; wall-clock rates are printed beside them.
 // Last line: BENCH sampler task=<T> raw_steps_per_s=<x> sampler_steps_per_s=<x> ratio=<x>
+// [nominal_steps_per_s=<x> sim_to_real_cost=<x>]
 
 #include <mujoco/mujoco.h>
 
@@ -25,6 +34,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,7 +73,7 @@ struct Rate {
 };
 
 [[noreturn]] void usage(const char* problem) {
-  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]\n",
+  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T | --task-file FILE] [--steps N] [--repeats R] [--policy FILE]\n",
                problem);
   std::exit(2);
 }
@@ -75,6 +85,7 @@ int main(int argc, char** argv) {
   int steps = 20000;
   int repeats = 3;
   std::string policy_file;
+  std::string task_file;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
@@ -84,6 +95,8 @@ int main(int argc, char** argv) {
       steps = std::atoi(argv[++i]);
     } else if (arg == "--repeats") {
       repeats = std::atoi(argv[++i]);
+    } else if (arg == "--task-file") {
+      task_file = argv[++i];
     } else if (arg == "--policy") {
       policy_file = argv[++i];
     } else {
@@ -99,11 +112,22 @@ int main(int argc, char** argv) {
     } catch (const std::exception& error) {
       usage(error.what());
     }
-    task = contents.task;
+    if (task_file.empty()) task = contents.task;
   }
   trpo_ros::EnvironmentSettings settings;
   settings.task = task;
-  trpo_ros::Environment env(settings);
+  settings.task_file = task_file;
+  trpo_ros::EnvironmentSettings nominal_settings = settings;
+  nominal_settings.nominal = true;
+  std::unique_ptr<trpo_ros::Environment> made;
+  try {
+    made = std::make_unique<trpo_ros::Environment>(settings);
+  } catch (const std::exception& error) {
+    usage(error.what());
+  }
+  trpo_ros::Environment& env = *made;
+  task = env.task().name;
+  const bool robust = !env.task().robustness.empty();
   if (policy_file.empty()) {
     contents.architecture.distribution = env.isDiscrete() ? "categorical" : "gaussian";
     contents.architecture.observation_size = env.observationSize();
@@ -117,6 +141,12 @@ int main(int argc, char** argv) {
   trpo_ros::SinglePathSettings path_settings;
   path_settings.num_steps = steps;
   trpo_ros::SinglePathSampler sampler(&env, path_settings);
+  std::unique_ptr<trpo_ros::Environment> nominal_env;
+  std::unique_ptr<trpo_ros::SinglePathSampler> nominal_sampler;
+  if (robust) {
+    nominal_env = std::make_unique<trpo_ros::Environment>(nominal_settings);
+    nominal_sampler = std::make_unique<trpo_ros::SinglePathSampler>(nominal_env.get(), path_settings);
+  }
   trpo_ros::PathBatch batch;
   sampler.sample(&policy, &batch);  // warm-up; its controls and episodes drive the raw loop
   Eigen::MatrixXd controls(env.controlSize(), steps);
@@ -141,6 +171,7 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < task_definition.observation.size(); ++i) {
       const trpo_ros::ObservationEntry& entry = task_definition.observation[i];
       const bool position = entry.quantity == trpo_ros::Quantity::kJointPosition;
+      if (entry.lag > 0 || (!position && entry.quantity != trpo_ros::Quantity::kJointVelocity)) continue;
       const int joint = mj_name2id(env.model(), mjOBJ_JOINT, entry.name.c_str());
       const int index = position ? env.model()->jnt_qposadr[joint] : env.model()->jnt_dofadr[joint];
       (position ? start_qpos : start_qvel)(index, t) = batch.observations(static_cast<Eigen::Index>(i), t);
@@ -165,7 +196,8 @@ int main(int argc, char** argv) {
   Eigen::VectorXd distribution(policy.distributionSize()), action(policy.actionSize());
   double best_policy_us = 1e30;
 
-  Rate raw, sampled, vine_rate;
+  Rate raw, sampled, vine_rate, nominal;
+  trpo_ros::PathBatch nominal_batch;
   for (int r = 0; r < repeats; ++r) {
     {
       const Stopwatch watch;
@@ -184,6 +216,11 @@ int main(int argc, char** argv) {
       const Stopwatch watch;
       sampler.sample(&policy, &batch);
       sampled.add(batch.numSteps(), watch);
+    }
+    if (robust) {
+      const Stopwatch watch;
+      nominal_sampler->sample(&policy, &nominal_batch);
+      nominal.add(nominal_batch.numSteps(), watch);
     }
     {
       const Stopwatch watch;
@@ -209,7 +246,15 @@ int main(int argc, char** argv) {
   std::printf("vine sampler (%d trunks x %d, %d states x %d branches x %d steps): %.0f simulator steps per CPU s (%.0f per wall s)\n",
               vine_settings.num_trunks, vine_settings.trunk_length, vine.numStates(),
               vine_settings.actions_per_state, vine_settings.rollout_length, vine_rate.cpu, vine_rate.wall);
-  std::printf("BENCH sampler task=%s raw_steps_per_s=%.0f sampler_steps_per_s=%.0f ratio=%.3f\n",
+  if (robust) {
+    std::printf("nominal sampler (the same task, sim-to-real terms off): %.0f env steps per CPU s (%.0f per wall s)\n",
+                nominal.cpu, nominal.wall);
+  }
+  std::printf("BENCH sampler task=%s raw_steps_per_s=%.0f sampler_steps_per_s=%.0f ratio=%.3f",
               task.c_str(), raw.cpu, sampled.cpu, ratio);
+  if (robust) {
+    std::printf(" nominal_steps_per_s=%.0f sim_to_real_cost=%.3f", nominal.cpu, 1.0 - sampled.cpu / nominal.cpu);
+  }
+  std::printf("\n");
   return 0;
 }

@@ -249,6 +249,7 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   }
   if (settings_.control_rate > 0.0) controller->period = 1.0 / settings_.control_rate;
   controller->observation.resize(task.observationSize());
+  controller->history = ObservationHistory(task);
   controller->action.resize(controller->policy->actionSize());
   controller->control.resize(task.controlSize());
 
@@ -500,13 +501,23 @@ void PolicyRos::answer(const sensor_msgs::JointState& msg) {
   // Seconds until the next control instant: more than half a period early means this
   // state falls between two instants (decimated); more than two periods early means the
   // clock jumped back, and a state more than a period late restarts the schedule.
-  if (stamp != last_command_stamp_) {  // else the same state again: answer it again
+  const bool again = stamp == last_command_stamp_;
+  if (!again) {  // else the same state again: answer it again
     const double early = next_command_ - stamp;
     const bool scheduled = next_command_ != 0.0 && early <= 2.0 * period;
     if (scheduled && early > 0.5 * period) return;
     next_command_ = (scheduled && early > -period ? next_command_ : stamp) + period;
   }
   last_command_stamp_ = stamp;
+  ObservationHistory& history = controller_->history;
+  if (history.active()) {
+    // The state answered again is completed as the first time: its memory is not advanced.
+    if (again) {
+      history.repeat(controller_->observation);
+    } else {
+      history.complete(controller_->observation);
+    }
+  }
   if (!computeControl()) {
     ++non_finite_actions_;
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, "controller",
@@ -514,6 +525,7 @@ void PolicyRos::answer(const sensor_msgs::JointState& msg) {
     return;
   }
   ++commands_;
+  if (history.active()) history.setLastCommand(controller_->control);
   publishControl(controller_->control);
 }
 
@@ -534,6 +546,8 @@ void PolicyRos::onWatchdog(const ros::TimerEvent&) {
   }
   next_command_ = 0.0;
   controller_->control.setZero();
+  // The last action the robot got: zero (position mode: action 0, the default pose).
+  if (controller_->history.active()) controller_->history.setLastCommand(controller_->control);
   ++zero_commands_;
   publishControl(controller_->control);
 }

@@ -92,6 +92,7 @@
 #include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/control_conversions.h"
+#include "trpo_ros/sim/observation_history.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -175,6 +176,9 @@ class PolicyRos {
     /// The task's binding to the last joint-state layout.
     JointStateBinding joint_state_binding;
     BaseStateNeeds base_needs;  ///< base-state messages the observation reads
+    /// last_action and history entries (observation_history.h): built from the joint
+    /// states answered and the commands published, as the simulator builds them.
+    ObservationHistory history;
   };
 
   /// One base-state message stream.
