@@ -196,6 +196,8 @@ Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings)
   environment_ = std::make_unique<Environment>(environment);
   const EnvironmentSettings training_environment = environment;
   environment.stream = kEvalStream;
+  // Evaluations run the nominal model: sim-to-real terms are for training (config/tasks.md).
+  environment.nominal = true;
   eval_environment_ = std::make_unique<Environment>(environment);
 
   PolicyArchitecture& a = settings_.policy;

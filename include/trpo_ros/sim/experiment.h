@@ -25,7 +25,9 @@
 /// undiscounted return of the current policy's mean action (TRPO: the trained policy;
 /// CEM/CMA: the search mean) over eval_episodes episodes from resets of a separate
 /// environment whose reset noise is re-seeded identically every iteration, so successive
-/// evaluations start from the same states.
+/// evaluations start from the same states. It runs the task's nominal model
+/// (EnvironmentSettings::nominal: a task's randomization, observation noise, action delay
+/// and pushes are for training).
 
 #include <cstdint>
 #include <memory>
