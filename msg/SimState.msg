@@ -23,3 +23,5 @@ float64[] last_action         # the last command, in action units
 uint32[] push_next            # per perturbation term: MuJoCo step of its next push
 uint32[] push_remaining       # per perturbation term: MuJoCo steps its push still acts
 float64[] push_force          # per perturbation term: its force (N, world x, y, z)
+uint32 observation_delay_steps  # environment steps the sensors' readings lag
+float64[] delayed_readings    # the readings kept for that (observation size each), newest first

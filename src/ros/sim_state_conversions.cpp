@@ -45,6 +45,8 @@ SimState toMsg(const SimSnapshot& state) {
   msg.push_next = state.push_next;
   msg.push_remaining = state.push_remaining;
   msg.push_force = state.push_force;
+  msg.observation_delay_steps = state.observation_delay_steps;
+  msg.delayed_readings = state.delayed_readings;
   return msg;
 }
 
@@ -66,6 +68,7 @@ SimSnapshot fromMsg(const SimState& msg) {
   checkFinite(msg.observation_history, "observation_history");
   checkFinite(msg.last_action, "last_action");
   checkFinite(msg.push_force, "push_force");
+  checkFinite(msg.delayed_readings, "delayed_readings");
   if (msg.rng_state.size() != static_cast<std::size_t>(Rng::kStateWords)) {
     throw std::invalid_argument("SimState message: rng_state has " +
                                 std::to_string(msg.rng_state.size()) + " words, expected " +
@@ -94,6 +97,8 @@ SimSnapshot fromMsg(const SimState& msg) {
   state.push_next = msg.push_next;
   state.push_remaining = msg.push_remaining;
   state.push_force = msg.push_force;
+  state.observation_delay_steps = msg.observation_delay_steps;
+  state.delayed_readings = msg.delayed_readings;
   return state;
 }
 

@@ -179,6 +179,75 @@ void CommandDelay::restoreState(std::uint32_t delay_steps, const std::vector<dou
   }
 }
 
+ObservationDelay::ObservationDelay(const DelayRange& range, int size, double dt)
+    : enabled_(range.enabled), range_(range), dt_(dt) {
+  if (!enabled_) return;
+  if (!(range.low >= 0.0 && range.low <= range.high && std::isfinite(range.high))) {
+    throw std::invalid_argument("observation_delay: needs finite 0 <= low <= high");
+  }
+  max_delay_steps_ = static_cast<int>(std::lround(range.high / dt));
+  readings_ = Eigen::MatrixXd::Zero(size, max_delay_steps_ + 1);
+}
+
+void ObservationDelay::reset(Rng* rng) {
+  if (!enabled_) return;
+  delay_steps_ = static_cast<int>(std::lround(rng->uniform(range_.low, range_.high) / dt_));
+  delay_steps_ = std::min(delay_steps_, max_delay_steps_);
+  head_ = 0;
+  count_ = 0;
+}
+
+void ObservationDelay::delay(Eigen::Ref<Eigen::VectorXd> reading) {
+  const int columns = max_delay_steps_ + 1;
+  head_ = (head_ + columns - 1) % columns;
+  readings_.col(head_) = reading;
+  count_ = std::min(count_ + 1, columns);
+  // The reading delaySteps() steps old, or the oldest kept (the episode's first).
+  const int age = std::min(delay_steps_, count_ - 1);
+  reading = readings_.col((head_ + age) % columns);
+}
+
+void ObservationDelay::saveState(std::uint32_t* delay_steps, std::vector<double>* readings) const {
+  *delay_steps = static_cast<std::uint32_t>(delay_steps_);
+  readings->clear();
+  const int columns = max_delay_steps_ + 1;
+  for (int k = 0; k < count_; ++k) {
+    const int column = (head_ + k) % columns;
+    readings->insert(readings->end(), readings_.col(column).data(),
+                     readings_.col(column).data() + readings_.rows());
+  }
+}
+
+void ObservationDelay::restoreState(std::uint32_t delay_steps, const std::vector<double>& readings) {
+  if (!enabled_) {
+    if (delay_steps != 0 || !readings.empty()) {
+      throw std::invalid_argument("SimState.observation_delay_steps / delayed_readings: the task has no observation_delay");
+    }
+    return;
+  }
+  if (static_cast<int>(delay_steps) > max_delay_steps_) {
+    throw std::invalid_argument("SimState.observation_delay_steps: " + std::to_string(delay_steps) +
+                                " steps, past the task's observation_delay of " +
+                                std::to_string(max_delay_steps_));
+  }
+  const std::size_t size = static_cast<std::size_t>(readings_.rows());
+  const std::size_t columns = static_cast<std::size_t>(max_delay_steps_) + 1;
+  if (size == 0 || readings.empty() || readings.size() % size != 0 || readings.size() / size > columns) {
+    throw std::invalid_argument("SimState.delayed_readings: " + std::to_string(readings.size()) +
+                                " values, expected 1 to " + std::to_string(columns) + " readings of " +
+                                std::to_string(size));
+  }
+  if (!allFinite(readings)) throw std::invalid_argument("SimState.delayed_readings: non-finite entry");
+  delay_steps_ = static_cast<int>(delay_steps);
+  head_ = 0;
+  count_ = static_cast<int>(readings.size() / size);
+  for (int k = 0; k < count_; ++k) {
+    for (std::size_t i = 0; i < size; ++i) {
+      readings_(static_cast<Eigen::Index>(i), k) = readings[static_cast<std::size_t>(k) * size + i];
+    }
+  }
+}
+
 PushSchedule::PushSchedule(const Task& task, const mjModel* model) : timestep_(model->opt.timestep) {
   for (const PushTerm& term : task.robustness.perturbation) {
     Push push;

@@ -107,6 +107,8 @@ Environment::Environment(const EnvironmentSettings& settings)
       randomization_ = DomainRandomization(task_, model_);
       sensor_noise_ = ObservationNoise(task_);
       delay_ = CommandDelay(task_.robustness.action_delay, model_->nu, model_->opt.timestep, task_.frame_skip);
+      observation_delay_ = ObservationDelay(task_.robustness.observation_delay, task_.observationSize(),
+                                            task_.frame_skip * model_->opt.timestep);
       pushes_ = PushSchedule(task_, model_);
       history_ = ObservationHistory(task_);
     }
@@ -427,6 +429,7 @@ void Environment::reset() {
   if (robust_) {
     delay_.reset(&rng_);
     pushes_.reset(&rng_);
+    observation_delay_.reset(&rng_);
     history_.clear();
   }
   updateObservation();
@@ -642,6 +645,7 @@ void Environment::updateObservation() {
     sensor_noise_.draw(&rng_, noise_sample_);
     task_.observe(binding_, inputs_, noise_sample_, observation_);
   }
+  if (observation_delay_.enabled()) observation_delay_.delay(observation_);
   if (history_.active()) history_.complete(observation_);
 }
 
@@ -674,10 +678,11 @@ void Environment::snapshot(SimSnapshot* state) const {
   if (!robust_) {
     for (std::vector<double>* field : {&state->observation, &state->randomization, &state->queued_commands,
                                        &state->pd_targets, &state->observation_history, &state->last_action,
-                                       &state->push_force}) {
+                                       &state->push_force, &state->delayed_readings}) {
       field->clear();
     }
     state->action_delay_steps = 0;
+    state->observation_delay_steps = 0;
     state->command_due_steps.clear();
     state->push_next.clear();
     state->push_remaining.clear();
@@ -686,6 +691,7 @@ void Environment::snapshot(SimSnapshot* state) const {
   state->observation.assign(observation_.data(), observation_.data() + observation_.size());
   state->randomization = randomization_.draws();
   delay_.saveState(&state->action_delay_steps, &state->queued_commands, &state->command_due_steps);
+  observation_delay_.saveState(&state->observation_delay_steps, &state->delayed_readings);
   if (task_.action_mode == ActionMode::kPosition) {
     state->pd_targets.assign(targets_.data(), targets_.data() + targets_.size());
   } else {
@@ -736,12 +742,14 @@ void Environment::restore(const SimSnapshot& state) {
   // Sim-to-real state: checked on copies, committed with the rest.
   const std::int64_t now = static_cast<std::int64_t>(state.episode_step) * task_.frame_skip;
   CommandDelay delay = delay_;
+  ObservationDelay observation_delay = observation_delay_;
   PushSchedule pushes = pushes_;
   ObservationHistory history = history_;
   if (robust_) {
     checkField("observation", state.observation, task_.observationSize(), "the task's observation");
     randomization_.check(state.randomization);
     delay.restoreState(state.action_delay_steps, state.queued_commands, state.command_due_steps, now);
+    observation_delay.restoreState(state.observation_delay_steps, state.delayed_readings);
     if (task_.action_mode == ActionMode::kPosition) {
       checkField("pd_targets", state.pd_targets, model_->nu, "nu, position mode");
     } else if (!state.pd_targets.empty()) {
@@ -761,7 +769,9 @@ void Environment::restore(const SimSnapshot& state) {
         {"last_action", !state.last_action.empty()},
         {"push_next", !state.push_next.empty()},
         {"push_remaining", !state.push_remaining.empty()},
-        {"push_force", !state.push_force.empty()}};
+        {"push_force", !state.push_force.empty()},
+        {"observation_delay_steps", state.observation_delay_steps != 0},
+        {"delayed_readings", !state.delayed_readings.empty()}};
     for (const auto& field : fields) {
       if (field.second) {
         throw std::invalid_argument(std::string("SimState.") + field.first + ": set, but task '" + task_.name +
@@ -787,6 +797,7 @@ void Environment::restore(const SimSnapshot& state) {
   episode_step_ = static_cast<int>(state.episode_step);
   if (robust_) {
     delay_ = std::move(delay);
+    observation_delay_ = std::move(observation_delay);
     pushes_ = std::move(pushes);
     history_ = std::move(history);
     pushes_.write(data_);

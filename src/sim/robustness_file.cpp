@@ -234,6 +234,14 @@ void readRobustness(const Reader& r, const YAML::Node& root, Task* task) {
     if (delay.low < 0.0) r.fail("action_delay", "a delay must be >= 0 s, got low " + std::to_string(delay.low));
     delay.enabled = true;
   }
+  if (root["observation_delay"]) {
+    DelayRange& delay = task->robustness.observation_delay;
+    std::tie(delay.low, delay.high) = r.closedRange(root["observation_delay"], "observation_delay");
+    if (delay.low < 0.0) {
+      r.fail("observation_delay", "a delay must be >= 0 s, got low " + std::to_string(delay.low));
+    }
+    delay.enabled = true;
+  }
   if (root["perturbation"]) readPerturbation(r, root["perturbation"], task);
 }
 

@@ -379,7 +379,8 @@ Task parseTaskFile(const std::string& text, const std::string& path, bool requir
   r.requireMap(root, "");
   r.checkKeys(root, "", {"name", "description", "model", "base_joint", "frame_skip", "episode_limit",
                          "action", "observation", "reward", "termination", "reset",
-                         "randomization", "observation_noise", "action_delay", "perturbation"});
+                         "randomization", "observation_noise", "action_delay", "observation_delay",
+                         "perturbation"});
   Task task;
   task.source_file = path;
   task.source_text = text;

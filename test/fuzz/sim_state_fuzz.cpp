@@ -2,7 +2,7 @@
 // throw std::invalid_argument (leaving the simulation as it was) or restore a state
 // that steps without error. The first byte picks the nominal hopper or a hopper with every
 // sim-to-real term and observation memory (test/sim/data/hopper_sim_to_real.yaml: model
-// draws, delay queue, pushes, history), whose fields are then fuzzed too.
+// draws, delay queues, pushes, history), whose fields are then fuzzed too.
 #include <cstdint>
 
 #include "fuzz_input.h"
@@ -58,6 +58,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   msg.push_remaining.resize(in.length(before.push_remaining.size()));
   for (auto& steps : msg.push_remaining) steps = in.u8() % 8;
   msg.push_force = in.doubles(before.push_force.size());
+  msg.observation_delay_steps = in.u8() < 200 ? before.observation_delay_steps : in.u32();
+  msg.delayed_readings = in.doubles(before.delayed_readings.size());
   try {
     environment->restore(fromMsg(msg));
   } catch (const std::invalid_argument&) {

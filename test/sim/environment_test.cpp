@@ -514,6 +514,8 @@ TEST(Environment, RestoreReplaysBitIdentically) {
     EXPECT_EQ(again.push_next, saved.push_next);
     EXPECT_EQ(again.push_remaining, saved.push_remaining);
     EXPECT_EQ(again.push_force, saved.push_force);
+    EXPECT_EQ(again.observation_delay_steps, saved.observation_delay_steps);
+    EXPECT_EQ(again.delayed_readings, saved.delayed_readings);
   }
 }
 
@@ -729,6 +731,12 @@ TEST(Environment, RestoreRefusesImpossibleSimToRealStateAndChangesNothing) {
   bad = good;
   bad.pd_targets = {0.0, 0.0, 0.0};
   expectRejected(bad, "pd_targets");
+  bad = good;
+  bad.delayed_readings.pop_back();
+  expectRejected(bad, "delayed_readings");
+  bad = good;
+  bad.observation_delay_steps = 100;
+  expectRejected(bad, "observation_delay_steps");
 }
 
 }  // namespace

@@ -87,6 +87,7 @@ observation_noise:
   - {type: joint_velocity, joints: [thigh_joint], scale: 0.1, distribution: normal}
   - {index: 0, scale: 0.005}
 action_delay: [0.0, 0.02]
+observation_delay: [0.008, 0.016]
 perturbation:
   - {type: velocity, body: torso, axes: [x, z], range: [-0.5, 0.5], interval: [2, 4]}
   - {type: force, body: foot, range: [-20, 20], interval: [1, 1], duration: 0.1}
@@ -111,6 +112,8 @@ perturbation:
   EXPECT_EQ(r.observation_noise[2].index, 0);
   EXPECT_TRUE(r.action_delay.enabled);
   EXPECT_EQ(r.action_delay.high, 0.02);
+  EXPECT_TRUE(r.observation_delay.enabled);
+  EXPECT_EQ(r.observation_delay.low, 0.008);
   ASSERT_EQ(r.perturbation.size(), 2u);
   EXPECT_EQ(r.perturbation[0].axes, (std::vector<int>{0, 2}));
   EXPECT_EQ(r.perturbation[1].kind, PushKind::kForce);
@@ -179,6 +182,8 @@ TEST(RobustnessFile, RefusesMistakesNamingFileKeyAndChoices) {
   expectMentions(parseError("observation_noise:\n  - {scale: 1}\n"), {"observation_noise[0]", "type", "index"});
   expectMentions(parseError("action_delay: [0.02, 0.01]\n"), {"action_delay", "low must be <= high"});
   expectMentions(parseError("action_delay: [-0.01, 0.01]\n"), {"action_delay", ">= 0"});
+  expectMentions(parseError("observation_delay: [0.02, 0.01]\n"), {"observation_delay", "low must be <= high"});
+  expectMentions(parseError("observation_delay: 0.01\n"), {"observation_delay", "expected a list"});
   expectMentions(parseError("perturbation:\n  - {type: kick, body: torso, range: [0, 1], interval: [1, 2]}\n"),
                  {"perturbation[0].type", "velocity, force"});
   expectMentions(parseError("perturbation:\n  - {type: velocity, body: torso, axes: [w], range: [0, 1], "

@@ -137,6 +137,22 @@ TEST(SimToReal, ADelayedCommandActsThatManyMuJoCoStepsLater) {
   }
 }
 
+TEST(SimToReal, ADelayedObservationIsTheReadingOfKStepsBefore) {
+  // hopper dt = 0.008 s: 16 ms = 2 environment steps. The last action is not delayed.
+  const Task task = hopperWith("observation_delay: [0.016, 0.016]\n", "  - {type: last_action}\n");
+  Environment env(inMemory(task));
+  ASSERT_EQ(env.observationDelaySteps(), 2);
+  std::vector<Eigen::VectorXd> readings = {env.noiselessObservation().head(11)};
+  EXPECT_EQ(Eigen::VectorXd(env.observation().head(11)), readings[0]);
+  for (int i = 1; i < 30; ++i) {
+    const Eigen::Vector3d command(0.2 * std::sin(i), 0.3, -0.1);
+    env.step(command);
+    readings.push_back(env.noiselessObservation().head(11));
+    EXPECT_EQ(Eigen::VectorXd(env.observation().head(11)), readings[static_cast<std::size_t>(std::max(0, i - 2))]) << i;
+    EXPECT_EQ(Eigen::VectorXd(env.observation().tail(3)), Eigen::VectorXd(command)) << i;
+  }
+}
+
 TEST(SimToReal, DelaysAreDrawnPerEpisodeWithinTheRange) {
   Environment env(inMemory(hopperWith("action_delay: [0.0, 0.02]\n")));
   std::vector<int> seen(11, 0);

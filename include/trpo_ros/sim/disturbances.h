@@ -80,6 +80,40 @@ class CommandDelay {
   int count_ = 0;
 };
 
+/// observation_delay: the policy reads the sensors of k = round(d / dt) environment steps
+/// before (drawn per episode, d ~ U(low, high) s, dt the environment step): a stale
+/// reading, noise included. Before the episode has k steps, its first reading. The
+/// observation's memory (last_action, history) is the controller's and is not delayed.
+class ObservationDelay {
+ public:
+  ObservationDelay() = default;
+  /// @param size observation entries; @param dt environment step (s).
+  ObservationDelay(const DelayRange& range, int size, double dt);
+  bool enabled() const { return enabled_; }
+  int delaySteps() const { return delay_steps_; }
+  /// Episode start: draws the delay, forgets the readings.
+  void reset(Rng* rng);
+  /// Records this step's reading and replaces it with the one delaySteps() steps older.
+  void delay(Eigen::Ref<Eigen::VectorXd> reading);
+  /// SimSnapshot form: the delay (environment steps) and the readings kept, newest first
+  /// (size values each).
+  void saveState(std::uint32_t* delay_steps, std::vector<double>* readings) const;
+  /// @throws std::invalid_argument naming the SimState field: a delay past the range's,
+  /// a reading count that is not a whole number of readings or more than kept, a
+  /// non-finite value.
+  void restoreState(std::uint32_t delay_steps, const std::vector<double>& readings);
+
+ private:
+  bool enabled_ = false;
+  DelayRange range_;
+  double dt_ = 0.0;
+  int delay_steps_ = 0;
+  int max_delay_steps_ = 0;
+  Eigen::MatrixXd readings_;  ///< size x (max delay + 1): a ring, column head_ the newest
+  int head_ = 0;
+  int count_ = 0;             ///< readings kept (at most max delay + 1)
+};
+
 /// perturbation: pushes on bodies at random intervals. A velocity push of dv (m/s, per
 /// listed world axis) is the force m dv / timestep on the body for one MuJoCo step, m the
 /// mass of the body's subtree in the model as drawn (an unconstrained subtree gains dv); a force push holds a

@@ -85,8 +85,8 @@ class Environment {
   /// velocity_noise, free and ball quaternions renormalised), time 0, controls 0, episode
   /// step 0, drawn from the environment's generator. A task with sim-to-real terms first
   /// draws its model (randomization), then the reset noise, the action delay, the push
-  /// schedule and the first observation's noise, in that order; a task without draws
-  /// nothing more.
+  /// schedule, the observation delay and the first observation's noise, in that order; a
+  /// task without draws nothing more.
   void reset();
   /// Re-seeds the reset-noise generator (the next reset() uses it).
   void seed(std::uint64_t seed, std::uint64_t stream = 0) { rng_.seed(seed, stream); }
@@ -155,6 +155,8 @@ class Environment {
   const std::vector<double>& randomizationDraws() const { return randomization_.draws(); }
   /// This episode's action delay, in MuJoCo steps (0 without action_delay).
   int actionDelaySteps() const { return delay_.delaySteps(); }
+  /// This episode's observation delay, in environment steps (0 without observation_delay).
+  int observationDelaySteps() const { return observation_delay_.delaySteps(); }
 
   /// Snapshot of everything that determines the future (sim_state.h).
   SimSnapshot snapshot() const;
@@ -247,6 +249,7 @@ class Environment {
   DomainRandomization randomization_;
   ObservationNoise sensor_noise_;
   CommandDelay delay_;
+  ObservationDelay observation_delay_;
   PushSchedule pushes_;
   ObservationHistory history_;
   bool robust_ = false;

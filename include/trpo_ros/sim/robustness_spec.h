@@ -1,10 +1,11 @@
 #pragma once
 /// @file robustness_spec.h
 /// What a task file says about the world not being its model (config/tasks.md, keys
-/// `randomization`, `observation_noise`, `action_delay`, `perturbation`), as plain data
-/// that Task carries. Every draw is made by the Environment from its own seeded generator
-/// (domain_randomization.h, disturbances.h) and is part of its SimSnapshot; a task with
-/// none of these keys draws nothing and simulates exactly as without them.
+/// `randomization`, `observation_noise`, `action_delay`, `observation_delay`,
+/// `perturbation`), as plain data that Task carries. Every draw is made by the Environment
+/// from its own seeded generator (domain_randomization.h, disturbances.h) and is part of
+/// its SimSnapshot; a task with none of these keys draws nothing and simulates exactly as
+/// without them.
 
 #include <string>
 #include <vector>
@@ -95,11 +96,13 @@ struct Robustness {
   std::vector<RandomizationTerm> randomization;
   std::vector<ObservationNoiseTerm> observation_noise;
   DelayRange action_delay;  ///< s: the command takes effect round(d / timestep) MuJoCo steps later
+  /// s: the policy reads the sensors of round(d / dt) environment steps before
+  DelayRange observation_delay;
   std::vector<PushTerm> perturbation;
 
   bool empty() const {
     return randomization.empty() && observation_noise.empty() && !action_delay.enabled &&
-           perturbation.empty();
+           !observation_delay.enabled && perturbation.empty();
   }
 };
 

@@ -34,6 +34,8 @@ struct SimSnapshot {
   std::vector<std::uint32_t> push_next;       ///< per perturbation term: MuJoCo step of the next push
   std::vector<std::uint32_t> push_remaining;  ///< per term: MuJoCo steps its push still acts
   std::vector<double> push_force;       ///< per term: its force (N, world x, y, z)
+  std::uint32_t observation_delay_steps = 0;  ///< environment steps the sensors' readings lag
+  std::vector<double> delayed_readings; ///< the readings kept for that, newest first
 };
 
 }  // namespace trpo_ros

@@ -41,6 +41,7 @@ observation_noise:
   - {type: joint_position, scale: 0.01}
   - {type: joint_velocity, scale: 0.15, distribution: normal}
 action_delay: [0.0, 0.02]
+observation_delay: [0.0, 0.024]
 perturbation:
   - {type: velocity, body: torso, axes: [x, z], range: [-0.5, 0.5], interval: [0.2, 0.5]}
   - {type: force, body: thigh, axes: [x], range: [-30, 30], interval: [0.1, 0.3], duration: 0.01}
