@@ -28,7 +28,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
-import rosrun  # noqa: E402
+import launch_process  # noqa: E402
 
 CONTROLLER_LAUNCH = """<launch>
   <include file="$(find trpo_ros)/launch/sim.launch"><arg name="task" value="{task}"/></include>
@@ -53,7 +53,7 @@ def node_pids(launches):
     pids = {}
     for launch in launches:
         # A worker started again with rosrun is the launched process itself.
-        for pid in [launch.pid] + rosrun.descendants(launch.pid):
+        for pid in [launch.pid] + launch_process.descendants(launch.pid):
             try:
                 with open(f"/proc/{pid}/cmdline", "rb") as f:
                     args = f.read().decode(errors="replace").split("\0")
@@ -66,7 +66,7 @@ def node_pids(launches):
 
 
 def returns(progress):
-    return [float(r["mean_return"]) for r in rosrun.read_csv(progress)]
+    return [float(r["mean_return"]) for r in launch_process.read_csv(progress)]
 
 
 def main(argv):
@@ -86,9 +86,9 @@ def main(argv):
 
     out = pathlib.Path(args.out or tempfile.mkdtemp(prefix="trpo_soak_"))
     out.mkdir(parents=True, exist_ok=True)
-    env = rosrun.private_master_env()
+    env = launch_process.private_master_env()
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
-    rosrun.stop_on_signals()
+    launch_process.stop_on_signals()
     log = open(out / "soak.log", "w")
     launches = []
     rng = random.Random(1)
@@ -102,7 +102,7 @@ def main(argv):
         import rosgraph
         while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
             if time.time() > deadline or train.poll() is not None:
-                rosrun.fail(f"train.launch did not start; see {out / 'soak.log'}")
+                launch_process.fail(f"train.launch did not start; see {out / 'soak.log'}")
             time.sleep(0.2)
         launch_file = out / "controller.launch"
         launch_file.write_text(CONTROLLER_LAUNCH.format(task=args.task))
@@ -119,7 +119,7 @@ def main(argv):
         progress = out / "train" / "progress.csv"
         while len(returns(progress)) < 1:
             if train.poll() is not None:
-                rosrun.fail(f"training ended early; see {out / 'soak.log'}")
+                launch_process.fail(f"training ended early; see {out / 'soak.log'}")
             time.sleep(0.5)
         time.sleep(2.0)
         watched = ["learner", "controller", "simulator"]
@@ -130,7 +130,7 @@ def main(argv):
         kills = bad = republished = 0
         while time.time() - start < args.seconds:
             if train.poll() is not None:
-                rosrun.fail(f"training ended during the soak; see {out / 'soak.log'}")
+                launch_process.fail(f"training ended during the soak; see {out / 'soak.log'}")
             if time.time() >= next_kill:
                 worker = f"rollout_{rng.randrange(args.workers)}"
                 pid = node_pids(launches).get(worker)
@@ -175,7 +175,7 @@ def main(argv):
         rows = returns(progress)
     finally:
         for launch in reversed(launches):
-            rosrun.stop(launch)
+            launch_process.stop(launch)
         log.close()
     first, last = rows[0], max(rows[-5:])
     print(f"soak: {args.seconds:.0f} s, {len(rows)} iterations, {kills} worker kills, "

@@ -8,7 +8,7 @@ import signal
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import rosrun  # noqa: E402
+import launch_process  # noqa: E402
 
 
 def main(argv):
@@ -27,34 +27,34 @@ def main(argv):
 
     policy = pathlib.Path(args.policy).resolve()
     if not policy.is_file():
-        rosrun.fail(f"policy file not found: {policy}")
-    recorded = rosrun.policy_task(policy)
+        launch_process.fail(f"policy file not found: {policy}")
+    recorded = launch_process.policy_task(policy)
     task = args.task or recorded
     if args.task_file:
         args.task_file = str(pathlib.Path(args.task_file).resolve())
-        task = args.task or rosrun.task_file_name(args.task_file)
-    elif task not in rosrun.known_tasks():
-        rosrun.fail(f"unknown task '{task}'; known tasks: {', '.join(rosrun.known_tasks())} "
+        task = args.task or launch_process.task_file_name(args.task_file)
+    elif task not in launch_process.known_tasks():
+        launch_process.fail(f"unknown task '{task}'; known tasks: {', '.join(launch_process.known_tasks())} "
                     "(or give --task-file)")
     if task != recorded:
-        rosrun.fail(f"{policy.name} is a policy for task '{recorded}', not '{task}'")
+        launch_process.fail(f"{policy.name} is a policy for task '{recorded}', not '{task}'")
     if args.realtime_factor < 0:
-        rosrun.fail("--realtime-factor must be >= 0")
+        launch_process.fail("--realtime-factor must be >= 0")
     if args.episodes < 0 or args.seed < 0:
-        rosrun.fail("--episodes and --seed must be >= 0")
+        launch_process.fail("--episodes and --seed must be >= 0")
 
     # A user's own master (ROS_MASTER_URI) is used, so rviz or a robot can join.
     env = dict(os.environ)
     print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
-    rosrun.stop_on_signals()
+    launch_process.stop_on_signals()
     try:
-        rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
+        launch_process.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
                       realtime_factor=args.realtime_factor, seed=args.seed,
                       task_file=args.task_file,
                       on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
     except KeyboardInterrupt as interrupt:
         # Ctrl-C is how a deploy without --episodes ends; another signal is a stop from outside.
-        status = rosrun.exit_status(interrupt)
+        status = launch_process.exit_status(interrupt)
         return 0 if status == 128 + signal.SIGINT and not args.episodes else status
     return 0
 

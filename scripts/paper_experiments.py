@@ -42,7 +42,7 @@ import yaml
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import plot_runs  # noqa: E402  (mean_std, interpolate)
-import rosrun  # noqa: E402  (read_csv)
+import launch_process  # noqa: E402  (read_csv)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOCS_RUNS = ROOT / "docs" / "runs" / "paper"
@@ -288,7 +288,7 @@ def run_all(names, binary, jobs, labels=None):
 
 
 def load(folder):
-    rows = rosrun.read_csv(folder / "progress.csv")
+    rows = launch_process.read_csv(folder / "progress.csv")
     return [(int(r["iteration"]), float(r["env_steps"]), float(r["eval_return"]),
              float(r["mean_return"])) for r in rows]
 

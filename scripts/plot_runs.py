@@ -18,11 +18,11 @@ import statistics
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import rosrun  # noqa: E402
+import launch_process  # noqa: E402
 
 
 def load(folder):
-    rows = rosrun.read_csv(pathlib.Path(folder) / "progress.csv")
+    rows = launch_process.read_csv(pathlib.Path(folder) / "progress.csv")
     return [(float(r["env_steps"]), float(r["mean_return"])) for r in rows
             if r["mean_return"] not in ("nan", "")]
 

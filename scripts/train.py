@@ -16,7 +16,7 @@ import time
 import yaml
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import rosrun  # noqa: E402  (this folder's helpers)
+import launch_process  # noqa: E402  (this folder's helpers)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -25,7 +25,7 @@ def parse_args(argv):
     p = argparse.ArgumentParser(prog="./trpo train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="hopper", help="task name (default hopper); one of: "
-                   + ", ".join(rosrun.known_tasks()))
+                   + ", ".join(launch_process.known_tasks()))
     p.add_argument("--task-file", help="a task file (YAML, config/tasks.md) to train instead of "
                    "--task; the task is the name it declares")
     p.add_argument("--mode", default="single_path", choices=["single_path", "vine"])
@@ -53,29 +53,29 @@ def check_args(args):
     """Stops with a clear message before anything starts."""
     if args.task_file:
         args.task_file = str(pathlib.Path(args.task_file).resolve())
-        args.task = rosrun.task_file_name(args.task_file)
+        args.task = launch_process.task_file_name(args.task_file)
     else:
         args.task_file = ""
-        tasks = rosrun.known_tasks()
+        tasks = launch_process.known_tasks()
         if args.task not in tasks:
-            rosrun.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)} "
+            launch_process.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)} "
                         "(or give --task-file)")
-    config = pathlib.Path(args.config) if args.config else rosrun.default_config(args.task)
+    config = pathlib.Path(args.config) if args.config else launch_process.default_config(args.task)
     if not config.is_file():
-        rosrun.fail(f"config file not found: {config}")
+        launch_process.fail(f"config file not found: {config}")
     try:
         params = yaml.safe_load(config.read_text()) or {}
     except yaml.YAMLError as err:
-        rosrun.fail(f"config file {config} is not valid YAML: {err}")
+        launch_process.fail(f"config file {config} is not valid YAML: {err}")
     if not isinstance(params, dict):
-        rosrun.fail(f"config file {config} must hold a mapping of parameters")
+        launch_process.fail(f"config file {config} must hold a mapping of parameters")
     if args.workers < 1:
-        rosrun.fail("--workers must be at least 1")
+        launch_process.fail("--workers must be at least 1")
     if args.steps is not None and args.steps <= 0 or args.iterations is not None and args.iterations <= 0:
-        rosrun.fail("--steps and --iterations must be positive")
-    out = pathlib.Path(args.output) if args.output else rosrun.RUNS / (
+        launch_process.fail("--steps and --iterations must be positive")
+    out = pathlib.Path(args.output) if args.output else launch_process.RUNS / (
         f"{datetime.datetime.now():%Y%m%d-%H%M%S}-{args.task}-{args.mode}-s{args.seed}")
-    rosrun.check_writable(out)
+    launch_process.check_writable(out)
     return config.resolve(), params, out.resolve()
 
 
@@ -89,7 +89,7 @@ def iterations_for(args, params):
         batch = (int(vine.get("trunks", 0)) * int(vine.get("trunk_length", 0))
                  + int(vine.get("q_values", 0)) * int(vine.get("rollout_length", 0)))
     if batch <= 0:
-        rosrun.fail("the config gives no steps per iteration (batch_steps, or vine sizes); "
+        launch_process.fail("the config gives no steps per iteration (batch_steps, or vine sizes); "
                     "give --iterations")
     steps = args.steps if args.steps else float(params.get("total_steps", 1e6))
     return max(1, int(round(steps / batch)))
@@ -99,14 +99,14 @@ def follow_progress(progress, launch, iterations, start):
     """Prints a line per new row of progress.csv until the launch exits."""
     printed = 0
     while True:
-        rows = rosrun.read_csv(progress)
+        rows = launch_process.read_csv(progress)
         for row in rows[printed:]:
             it = int(row["iteration"])
             elapsed = time.time() - start
             eta = elapsed / max(it, 1) * max(iterations - it, 0)
             print(f"iter {it:4d}/{iterations}  steps {int(float(row['env_steps'])):>9,d}  "
                   f"return {float(row['mean_return']):9.2f}  kl {float(row['kl']):.4f}  "
-                  f"elapsed {rosrun.clock(elapsed)}  eta {rosrun.clock(eta)}", flush=True)
+                  f"elapsed {launch_process.clock(elapsed)}  eta {launch_process.clock(eta)}", flush=True)
         printed = len(rows)
         if launch.poll() is not None:
             return printed
@@ -121,14 +121,14 @@ def main(argv):
     source = f" (task file {args.task_file})" if args.task_file else ""
     print(f"trpo train: task {args.task}{source}, mode {args.mode}, {iterations} iterations, "
           f"{args.workers} workers, seed {args.seed}, config {config}\n  output {out}", flush=True)
-    env = rosrun.private_master_env()
+    env = launch_process.private_master_env()
     launch_args = [f"task:={args.task}", f"task_file:={args.task_file}", f"mode:={args.mode}",
                    f"workers:={args.workers}",
                    f"iterations:={iterations}", f"output:={out}", f"seed:={args.seed}",
                    f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true",
                    f"resume:={'true' if args.resume else 'false'}"]
     start = time.time()
-    rosrun.stop_on_signals()
+    launch_process.stop_on_signals()
     with open(out / "train.log", "w") as log:
         # roslaunch starts its own master on the private port of ROS_MASTER_URI.
         launch = subprocess.Popen(["roslaunch", "trpo_ros", "train.launch"] + launch_args,
@@ -139,28 +139,28 @@ def main(argv):
         except KeyboardInterrupt as interrupt:
             print(f"\ninterrupted ({interrupt}): stopping the training graph (the last "
                   "checkpoint is kept)", flush=True)
-            rosrun.stop(launch)
-            return rosrun.exit_status(interrupt)
+            launch_process.stop(launch)
+            return launch_process.exit_status(interrupt)
         finally:
-            rosrun.stop(launch)
+            launch_process.stop(launch)
     if launch.returncode != 0 or done < iterations:
-        for line in rosrun.errors(out / "train.log"):
+        for line in launch_process.errors(out / "train.log"):
             print(line, file=sys.stderr)
         print(f"training stopped after {done} of {iterations} iterations "
               f"(roslaunch exit {launch.returncode}); see {out / 'train.log'}", file=sys.stderr)
         return 1
-    print(f"trained in {rosrun.clock(time.time() - start)}")
-    rosrun.plot_curve(out / "progress.csv", out / "learning_curve.png",
+    print(f"trained in {launch_process.clock(time.time() - start)}")
+    launch_process.plot_curve(out / "progress.csv", out / "learning_curve.png",
                       f"{args.task} ({args.mode}, seed {args.seed})")
-    policy = rosrun.policy_file(out)
+    policy = launch_process.policy_file(out)
     print(f"wrote {out / 'progress.csv'}, {policy}, {out / 'learning_curve.png'}")
     if args.eval_episodes > 0:
         try:
-            returns = rosrun.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log",
+            returns = launch_process.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log",
                                       task_file=args.task_file)
         except KeyboardInterrupt as interrupt:
             print(f"\ninterrupted ({interrupt}) during the evaluation", flush=True)
-            return rosrun.exit_status(interrupt)
+            return launch_process.exit_status(interrupt)
         mean = sum(returns) / len(returns)
         print(f"evaluation episodes: {', '.join(f'{r:.1f}' for r in returns)}")
         (out / "evaluation.txt").write_text(

@@ -155,7 +155,7 @@ def checks(runner, install, home, case):
         f"share/{PACKAGE}/cmake/{PACKAGE}Config.cmake "
         f"lib/{PACKAGE}/simulator_node lib/{PACKAGE}/rollout_node lib/{PACKAGE}/learner_node "
         f"lib/{PACKAGE}/policy_node lib/{PACKAGE}/trpo_experiment lib/{PACKAGE}/train.py "
-        f"lib/{PACKAGE}/deploy.py lib/{PACKAGE}/rosrun.py; do "
+        f"lib/{PACKAGE}/deploy.py lib/{PACKAGE}/launch_process.py; do "
         f"test -e {shlex.quote(str(install))}/$f || {{ echo missing $f; exit 1; }}; done; "
         f"python3 -c 'from trpo_ros.msg import TrainingStats, PolicyParams; "
         f"from trpo_ros.srv import Update, Step; print(TrainingStats._type)'; "

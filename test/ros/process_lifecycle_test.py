@@ -26,7 +26,7 @@ from catkin.find_in_workspaces import find_in_workspaces
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(PACKAGE / "scripts"))
-import rosrun  # noqa: E402  (descendants(): the same /proc walk the scripts use)
+import launch_process  # noqa: E402  (descendants(): the same /proc walk the scripts use)
 
 
 def executable(name):
@@ -124,7 +124,7 @@ class ProcessLifecycle(unittest.TestCase):
             try:
                 output, _ = launch.communicate(timeout=90)
             finally:
-                rosrun.stop(launch)
+                launch_process.stop(launch)
             self.assertLess(time.time() - start, 90.0)
             self.assertIn("policy file rejected", output)
             self.assertIn(str(path), output)
@@ -135,7 +135,7 @@ class ProcessLifecycle(unittest.TestCase):
         """Waits for `ready`, then sends `sig` to `run` and checks that it exits with
         128 + sig and leaves none of the processes it had started alive."""
         self.assertTrue(wait_for(ready, 120.0), f"{what} did not start")
-        tree = rosrun.descendants(run.pid)
+        tree = launch_process.descendants(run.pid)
         names = " | ".join(command_line(pid) for pid in tree)
         self.assertTrue(any("roslaunch" in command_line(pid) for pid in tree), names)
         run.send_signal(sig)
@@ -155,14 +155,14 @@ class ProcessLifecycle(unittest.TestCase):
             out = self.tmp / f"train_{sig.name}"
             run = self.script("train", "--task", "cartpole", "--iterations", "100000",
                               "--workers", "2", "--out", str(out), "--eval-episodes", "0")
-            self.stop_and_check(run, sig, lambda: len(rosrun.read_csv(out / "progress.csv")) > 0,
+            self.stop_and_check(run, sig, lambda: len(launch_process.read_csv(out / "progress.csv")) > 0,
                                 f"./trpo train ({sig.name})")
 
     def test_deploy_stops_its_graph_on_sigterm(self):
         run = self.script("deploy", "--policy", str(self.good))
 
         def running():
-            names = [command_line(pid) for pid in rosrun.descendants(run.pid)]
+            names = [command_line(pid) for pid in launch_process.descendants(run.pid)]
             return (any("policy_node" in n for n in names)
                     and any("simulator_node" in n for n in names))
         self.stop_and_check(run, signal.SIGTERM, running, "./trpo deploy")
