@@ -6,14 +6,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Eigen's vectorised kernels are most of the update's speed, so the build is for the CPU
-# it runs on (-march=native: AVX2/AVX-512 and FMA where the machine has them). `./trpo
-# bench update` measured the hopper policy step 46-56 -> 16 ms and the value fit 27 -> 7
-# ms at 2048 samples (AVX-512 host). The price: a build runs only on CPUs like the one
-# that built it, and fixed-seed results differ between CPUs in the last bits (FMA
-# rounding). TRPO_NATIVE=0 ./trpo setup builds for any x86-64 (a build shared by hosts
-# with different CPUs); its results are the same on every such host.
-option(TRPO_NATIVE "Build for this machine's CPU (-march=native)" ON)
+# A portable build by default (any x86-64), as a catkin package is: a workspace or binary
+# package built on one machine may run on a robot computer with another CPU. TRPO_NATIVE
+# builds for the building machine's CPU (-march=native: AVX2/AVX-512 and FMA where it
+# has them), where Eigen's vectorised kernels make the update several times faster
+# (docs/results.md, `./trpo bench update`); `./trpo setup` turns it on for its own
+# workspace. A native build runs only on CPUs like the one that built it, and its
+# fixed-seed results differ from the portable build's in the last bits (FMA rounding).
+option(TRPO_NATIVE "Build for this machine's CPU (-march=native)" OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(TRPO_NATIVE)
   string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=native")
@@ -79,15 +79,16 @@ file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
 
-# Layer 1: trpo_core, Eigen only. Its include path deliberately holds no ROS folder,
-# and check_core_includes fails the build if a core file includes anything else.
+# Layer 1: trpo_core, Eigen and the standard library. Its include path deliberately holds
+# no ROS folder, and check_core_includes fails the build if a core file includes a header
+# that cmake/check_core_includes.cmake does not allow.
 add_library(trpo_core ${CORE_SOURCES})
 target_include_directories(trpo_core PUBLIC include)
 target_link_libraries(trpo_core PUBLIC Eigen3::Eigen)
 add_custom_target(check_core_includes ALL
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_core_includes.cmake
-  COMMENT "Checking that trpo_core includes no ROS header")
+  COMMENT "Checking trpo_core's includes")
 add_dependencies(trpo_core check_core_includes)
 
 # Layer 2: trpo_sim, MuJoCo, no ROS.

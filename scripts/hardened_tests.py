@@ -1,21 +1,26 @@
 #!/usr/bin/python3
-"""Runs the hardened builds (test/fuzz/CMakeLists.txt): the core and sim gtests under
-AddressSanitizer + UndefinedBehaviorSanitizer (g++), and each libFuzzer target (clang-16,
-also under ASan + UBSan) for a set time
-on its corpus (test/fuzz/corpus/<target>) and regression inputs
-(test/fuzz/regressions/<target>: every crash ever found, kept so it stays fixed).
+"""Builds and runs the hardened builds (test/fuzz/CMakeLists.txt): each libFuzzer target
+(clang-16, ASan + UBSan) for a set time on its corpus (test/fuzz/corpus/<target>) and
+regression inputs (test/fuzz/regressions/<target>: every crash ever found, kept so it
+stays fixed), or the core and sim gtests under AddressSanitizer +
+UndefinedBehaviorSanitizer (g++).
 
 Usage:
-  hardened_tests.py --build DIR [--gtest-build DIR] --results DIR [--fuzz-seconds N]
-                    [--only fuzz|gtest] [--target NAME]
-  hardened_tests.py --results DIR --build-failed LOG
-Each gtest writes its JUnit XML into --results; each fuzz run writes one JUnit test case
-(fuzz.<target>), failed with the sanitizer's or libFuzzer's report, so scripts/
-test_summary.py counts them with the other tests. A crashing input is saved in
---results/<target>/ (copy it into test/fuzz/regressions/<target>/ once fixed).
+  hardened_tests.py fuzz --workspace WS --results DIR [--seconds N] [TARGET]
+  hardened_tests.py sanitize --workspace WS --results DIR
+The build goes to WS/hardened (fuzz, which needs the catkin build's generated messages
+in WS/devel) or WS/sanitize, its log beside it (WS/hardened.log, WS/sanitize.log); one
+build at a time (./trpo fuzz and ./trpo test may overlap). A failed build is recorded as
+a failed test (DIR/hardened_build.xml). Each gtest writes its JUnit XML into DIR
+(hardened_NAME.xml; a sanitizer abort before gtest writes it is recorded under that
+name, after it as hardened_NAME_sanitizer.xml); each fuzz run writes one JUnit test case
+(DIR/fuzz_<target>.xml), failed with the sanitizer's or libFuzzer's report, so
+scripts/test_summary.py counts them with the other tests. A crashing input is saved in
+DIR/<target>/ (copy it into test/fuzz/regressions/<target>/ once fixed).
 Exit status: non-zero if anything failed.
 """
 import argparse
+import fcntl
 import os
 import pathlib
 import shutil
@@ -23,6 +28,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import xml.etree.ElementTree as ET
 import xml.sax.saxutils as saxutils
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -63,8 +69,13 @@ def run_gtest(build, results, name):
     if not ok:
         report = (run.stdout + run.stderr)[-6000:]
         print(report, flush=True)
-        # A sanitizer abort leaves no (or a partial) XML: record the failure itself.
-        junit(results / f"hardened_{name}_sanitizer.xml", f"{name}.sanitizers", seconds, report)
+        # A sanitizer abort leaves no (or a partial) XML: the failure is then the result.
+        try:
+            ET.parse(xml)
+            record = results / f"hardened_{name}_sanitizer.xml"
+        except (ET.ParseError, OSError):
+            record = xml
+        junit(record, f"{name}.sanitizers", seconds, report)
     return ok
 
 
@@ -95,40 +106,57 @@ def run_fuzz(build, results, name, seconds):
     return ok
 
 
+def build(part, workspace, jobs):
+    """Configures and builds WS/hardened (fuzz) or WS/sanitize; returns (ok, build folder,
+    log). Holds WS/hardened.lock meanwhile."""
+    folder = workspace / ("hardened" if part == "fuzz" else "sanitize")
+    log = folder.with_name(folder.name + ".log")
+    workspace.mkdir(parents=True, exist_ok=True)
+    if part == "fuzz":
+        configure = ["-DCMAKE_CXX_COMPILER=clang++-16", f"-DTRPO_DEVEL={workspace / 'devel'}"]
+    else:
+        configure = ["-DCMAKE_CXX_COMPILER=g++"]
+    with open(workspace / "hardened.lock", "w") as lock, open(log, "w") as out:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        ok = all(subprocess.run(command, stdout=out, stderr=subprocess.STDOUT).returncode == 0
+                 for command in (["cmake", "-S", str(FUZZ), "-B", str(folder)] + configure,
+                                 ["cmake", "--build", str(folder), f"-j{jobs}"]))
+    return ok, folder, log
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--build", type=pathlib.Path, help="the clang build (fuzz targets)")
-    p.add_argument("--gtest-build", type=pathlib.Path, help="the g++ build (sanitized gtests)")
-    p.add_argument("--build-failed", type=pathlib.Path, metavar="LOG",
-                   help="record the hardened build's failure (its log's tail) as a failed test")
+    p.add_argument("part", choices=["fuzz", "sanitize"])
+    p.add_argument("--workspace", required=True, type=pathlib.Path, help="the catkin workspace")
     p.add_argument("--results", required=True, type=pathlib.Path)
-    p.add_argument("--fuzz-seconds", type=int, default=10)
-    p.add_argument("--only", choices=["fuzz", "gtest"])
-    p.add_argument("--target", help="one fuzz target (NAME or NAME_fuzz)")
-    args = p.parse_args()
-    for name in ("build", "gtest_build", "results"):
-        if getattr(args, name) is not None:
-            setattr(args, name, getattr(args, name).resolve())
+    p.add_argument("target", nargs="?", help="fuzz: only this target (NAME or NAME_fuzz)")
+    p.add_argument("--fuzz-seconds", "--seconds", type=int, default=10, metavar="N",
+                   help="fuzz: seconds of fuzzing per target (default 10)")
+    p.add_argument("--jobs", type=int, default=int(os.environ.get("TRPO_JOBS", "2")))
+    args = p.parse_intermixed_args()
+    args.workspace, args.results = args.workspace.resolve(), args.results.resolve()
     args.results.mkdir(parents=True, exist_ok=True)
-    if args.build_failed:
-        tail = "\n".join(args.build_failed.read_text(errors="replace").splitlines()[-40:])
-        junit(args.results / "hardened_build.xml", "hardened.build", 0.0, tail)
+    ok, folder, log = build(args.part, args.workspace, args.jobs)
+    if not ok:
+        tail = "\n".join(log.read_text(errors="replace").splitlines()[-40:])
+        print(tail, file=sys.stderr)
+        print(f"[hardened] {args.part} build failed (log: {log})", file=sys.stderr, flush=True)
+        junit(args.results / "hardened_build.xml", f"hardened.{args.part}_build", 0.0, tail)
         return 1
-    known = targets(args.build) if args.build else []
-    if args.target:
-        name = args.target if args.target.endswith("_fuzz") else f"{args.target}_fuzz"
-        if name not in known:
-            print(f"unknown fuzz target '{args.target}'; known: {', '.join(known)}", file=sys.stderr)
-            return 2
-        known = [name]
-    ok = True
     start = time.time()
-    if args.only != "fuzz" and not args.target and args.gtest_build:
-        for name in gtests(args.gtest_build):
-            ok &= run_gtest(args.gtest_build, args.results, name)
-    if args.only != "gtest":
-        for name in known:
-            ok &= run_fuzz(args.build, args.results, name, args.fuzz_seconds)
+    if args.part == "sanitize":
+        if args.target:
+            p.error("a TARGET is for fuzz only")
+        ok = all([run_gtest(folder, args.results, name) for name in gtests(folder)])
+    else:
+        known = targets(folder)
+        if args.target:
+            name = args.target if args.target.endswith("_fuzz") else f"{args.target}_fuzz"
+            if name not in known:
+                print(f"unknown fuzz target '{args.target}'; known: {', '.join(known)}", file=sys.stderr)
+                return 2
+            known = [name]
+        ok = all([run_fuzz(folder, args.results, name, args.fuzz_seconds) for name in known])
     print(f"[hardened] {time.time() - start:.0f} s", flush=True)
     return 0 if ok else 1
 

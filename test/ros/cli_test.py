@@ -48,7 +48,7 @@ class CommandLine(unittest.TestCase):
         workspace = parent / "never_built"
         env = dict(os.environ, TRPO_WS=str(workspace))
         for command in (["setup"], ["test"], ["env"], ["bench"], ["bench", "sampler"],
-                        ["bench", "controller"], ["train"], ["deploy"], ["paper"]):
+                        ["bench", "controller"], ["train"], ["deploy"], ["paper"], ["fuzz"]):
             for flag in ("--help", "-h"):
                 done = subprocess.run([str(ROOT / "trpo"), *command, flag], env=env,
                                       capture_output=True, text=True, timeout=60)
