@@ -59,6 +59,7 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
   <!-- An installed train.py finds config/ through rospkg. -->
   <exec_depend>python3-rospkg</exec_depend>
   <!-- The shell tools on every topic and service (README "Node API"): rostopic echo/hz/pub,

@@ -96,7 +96,7 @@ def main(argv):
         train = subprocess.Popen(
             ["roslaunch", "trpo_ros", "train.launch", f"task:={args.task}", "auto:=true",
              "iterations:=1000000", f"workers:={args.workers}", f"output:={out / 'train'}"],
-            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+            env=env, stdout=log, stderr=subprocess.STDOUT, process_group=0)
         launches.append(train)
         deadline = time.time() + 60
         import rosgraph
@@ -107,7 +107,7 @@ def main(argv):
         launch_file = out / "controller.launch"
         launch_file.write_text(CONTROLLER_LAUNCH.format(task=args.task))
         launches.append(subprocess.Popen(["roslaunch", str(launch_file)], env=env, stdout=log,
-                                         stderr=subprocess.STDOUT, start_new_session=True))
+                                         stderr=subprocess.STDOUT, process_group=0))
         rospy.init_node("trpo_soak", anonymous=True, disable_signals=True)
         latest = {}
         rospy.Subscriber("/policy", PolicyParams, lambda m: latest.update(policy=m))
@@ -141,7 +141,7 @@ def main(argv):
                     # Its parameters stay on the master: the same node starts again.
                     launches.append(subprocess.Popen(
                         ["rosrun", "trpo_ros", "rollout_node", f"__name:={worker}"], env=env,
-                        stdout=log, stderr=subprocess.STDOUT, start_new_session=True))
+                        stdout=log, stderr=subprocess.STDOUT, process_group=0))
                 next_kill += args.kill_every
             if "policy" in latest:
                 policy_pub.publish(latest["policy"])

@@ -48,10 +48,10 @@ def main(argv):
     print(f"deploying {policy} on {task} (Ctrl-C stops)", flush=True)
     launch_process.stop_on_signals()
     try:
-        launch_process.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
-                      realtime_factor=args.realtime_factor, seed=args.seed,
-                      task_file=args.task_file,
-                      on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
+        launch_process.deploy(task, policy, env, sys.stdout, episodes=args.episodes,
+                              rviz=args.rviz, realtime_factor=args.realtime_factor,
+                              seed=args.seed, task_file=args.task_file,
+                              on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
     except KeyboardInterrupt as interrupt:
         # Ctrl-C is how a deploy without --episodes ends; another signal is a stop from outside.
         status = launch_process.exit_status(interrupt)

@@ -1,5 +1,6 @@
 """Helpers shared by ./trpo train and ./trpo deploy: argument checks, a private ROS
 master per run, progress files, the learning-curve plot, evaluation episodes."""
+import contextlib
 import csv
 import os
 import pathlib
@@ -8,6 +9,8 @@ import socket
 import subprocess
 import sys
 import time
+
+import psutil
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -91,13 +94,16 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
 def stop_on_signals():
     """SIGTERM and SIGHUP (a supervisor, a CI timeout, a closed terminal) stop a run the
     way Ctrl-C does: each raises Interrupted, so the run's `finally` blocks stop its ROS
     graph. The exit status is then 128 + the signal number."""
     def handler(signum, frame):
         raise Interrupted(signum)
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+    for sig in SIGNALS:
         signal.signal(sig, handler)
 
 
@@ -106,58 +112,106 @@ def exit_status(interrupt):
 
 
 def descendants(pid):
-    """Pids of every live descendant of `pid` (from /proc's parent links). roslaunch
-    starts each node in a session of its own, so a process group does not reach them."""
-    children = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
+    """Pids of every live descendant of `pid`."""
+    try:
+        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
+
+
+def handles(pid):
+    """pidfds of every live descendant of `pid`. Each is opened after its process was
+    listed and kept only if it is still that process (psutil compares start times), so
+    a signal through it never reaches a process that took a pid over since."""
+    fds = []
+    try:
+        children = psutil.Process(pid).children(recursive=True)
+    except psutil.NoSuchProcess:
+        return fds
+    for child in children:
         try:
-            with open(f"/proc/{entry}/stat") as f:
-                stat = f.read()
-        except OSError:
+            fd = os.pidfd_open(child.pid)
+        except OSError:  # exited
             continue
-        # Fields after the command name, which is in parentheses and may hold spaces.
-        fields = stat[stat.rfind(")") + 2:].split()
-        children.setdefault(int(fields[1]), []).append(int(entry))
-    found, pending = [], [pid]
-    while pending:
-        for child in children.get(pending.pop(), []):
-            found.append(child)
-            pending.append(child)
-    return found
+        if child.is_running():
+            fds.append(fd)
+        else:
+            os.close(fd)
+    return fds
+
+
+@contextlib.contextmanager
+def held_signals():
+    """SIGINT, SIGTERM and SIGHUP arriving in the with-block are held, then delivered to
+    the handlers in place before it when it ends: the block's steps are not cut apart."""
+    held = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: held.append(signum))
+                for sig in SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in held:
+            signal.raise_signal(signum)
+
+
+class Launch:
+    """`with Launch(command, **popen_args) as process:` runs `command` (a roslaunch) in a
+    process group of its own and stops it (stop()) when the block is left, whichever
+    way. A signal arriving while it starts is delivered once the process is known, so
+    an interrupt cannot leave it running."""
+
+    def __init__(self, command, **popen_args):
+        self.command, self.popen_args, self.process = command, popen_args, None
+
+    def __enter__(self):
+        try:
+            with held_signals():
+                self.process = subprocess.Popen(self.command, process_group=0, **self.popen_args)
+        except BaseException:
+            stop(self.process)
+            raise
+        return self.process
+
+    def __exit__(self, *exc):
+        stop(self.process)
 
 
 def stop(process, timeout=10.0):
-    """Stops a roslaunch and everything it started: SIGINT (roslaunch shuts its nodes
-    down), then SIGKILL to roslaunch and to every process it had started that is still
-    alive, so nothing of the run is left behind."""
+    """Stops a process started by Launch and everything it started, and nothing else.
+
+    SIGINT to its process group (roslaunch then stops its nodes, each in a process group
+    of its own), then up to `timeout` s for it to exit. If it is still running then,
+    SIGKILL to its group and to every process it had started, each through a pidfd.
+    Once it has exited by itself nothing is signalled: it has stopped its nodes, and
+    the pids it had may be other processes' now. Signals are ignored meanwhile, so a
+    second Ctrl-C cannot cut the clean-up short."""
     if process is None:
         return
-    # Ignored while stopping: a second signal must not cut the cleanup short.
-    signals = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-    handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in signals}
+    handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in SIGNALS}
+    started = []
     try:
-        tree = set(descendants(process.pid))
-        if process.poll() is None:
-            try:
-                os.killpg(process.pid, signal.SIGINT)
-                process.wait(timeout)
-            except ProcessLookupError:
-                pass
-            except subprocess.TimeoutExpired:
-                tree |= set(descendants(process.pid))
+        # Until `process` is reaped (by poll or wait) its pid, which is also its group's
+        # id, cannot be reused: signalling the group reaches only the launch.
+        if process.poll() is not None:
+            return
+        started = handles(process.pid)
+        try:
+            os.killpg(process.pid, signal.SIGINT)
+            process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            started += handles(process.pid)  # and those started since
+            os.killpg(process.pid, signal.SIGKILL)
+            for fd in started:
                 try:
-                    os.killpg(process.pid, signal.SIGKILL)
+                    signal.pidfd_send_signal(fd, signal.SIGKILL)
                 except ProcessLookupError:
                     pass
-                process.wait(5.0)
-        for pid in tree:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+            process.wait()
     finally:
+        for fd in started:
+            os.close(fd)
         for sig, handler in handlers.items():
             signal.signal(sig, handler)
 
@@ -253,12 +307,10 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
         if on_return:
             on_return(len(returns), msg.data)
 
-    launch = subprocess.Popen(
-        ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"task_file:={task_file}",
-         f"policy:={policy}", f"rviz:={'true' if rviz else 'false'}",
-         f"realtime_factor:={realtime_factor}", f"seed:={seed}"],
-        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    try:
+    with Launch(["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}",
+                 f"task_file:={task_file}", f"policy:={policy}",
+                 f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}",
+                 f"seed:={seed}"], env=env, stdout=log, stderr=subprocess.STDOUT) as launch:
         os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
         deadline = time.time() + 60
         while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
@@ -274,8 +326,6 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
                 fail(f"deploy.launch exited (status {launch.returncode}) after {len(returns)}"
                      f"{f' of {episodes}' if episodes else ''} episodes; see {log.name}")
             time.sleep(0.2)
-    finally:
-        stop(launch)
     return returns
 
 

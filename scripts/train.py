@@ -128,21 +128,17 @@ def main(argv):
                    f"config:={config}", f"rviz:={'true' if args.rviz else 'false'}", "auto:=true",
                    f"resume:={'true' if args.resume else 'false'}"]
     start = time.time()
-    launch_process.stop_on_signals()
-    with open(out / "train.log", "w") as log:
+    try:
+        launch_process.stop_on_signals()
         # roslaunch starts its own master on the private port of ROS_MASTER_URI.
-        launch = subprocess.Popen(["roslaunch", "trpo_ros", "train.launch"] + launch_args,
-                                  env=env, stdout=log, stderr=subprocess.STDOUT,
-                                  start_new_session=True)
-        try:
+        with open(out / "train.log", "w") as log, launch_process.Launch(
+                ["roslaunch", "trpo_ros", "train.launch"] + launch_args, env=env, stdout=log,
+                stderr=subprocess.STDOUT) as launch:
             done = follow_progress(out / "progress.csv", launch, iterations, start)
-        except KeyboardInterrupt as interrupt:
-            print(f"\ninterrupted ({interrupt}): stopping the training graph (the last "
-                  "checkpoint is kept)", flush=True)
-            launch_process.stop(launch)
-            return launch_process.exit_status(interrupt)
-        finally:
-            launch_process.stop(launch)
+    except KeyboardInterrupt as interrupt:
+        print(f"\ninterrupted ({interrupt}): the training graph is stopped (the last "
+              "checkpoint is kept)", flush=True)
+        return launch_process.exit_status(interrupt)
     if launch.returncode != 0 or done < iterations:
         for line in launch_process.errors(out / "train.log"):
             print(line, file=sys.stderr)
@@ -151,13 +147,13 @@ def main(argv):
         return 1
     print(f"trained in {launch_process.clock(time.time() - start)}")
     launch_process.plot_curve(out / "progress.csv", out / "learning_curve.png",
-                      f"{args.task} ({args.mode}, seed {args.seed})")
+                              f"{args.task} ({args.mode}, seed {args.seed})")
     policy = launch_process.policy_file(out)
     print(f"wrote {out / 'progress.csv'}, {policy}, {out / 'learning_curve.png'}")
     if args.eval_episodes > 0:
         try:
-            returns = launch_process.evaluate(args.task, policy, args.eval_episodes, out / "evaluate.log",
-                                      task_file=args.task_file)
+            returns = launch_process.evaluate(args.task, policy, args.eval_episodes,
+                                              out / "evaluate.log", task_file=args.task_file)
         except KeyboardInterrupt as interrupt:
             print(f"\ninterrupted ({interrupt}) during the evaluation", flush=True)
             return launch_process.exit_status(interrupt)

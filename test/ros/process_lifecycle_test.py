@@ -8,6 +8,10 @@
 - `./trpo train` (SIGINT, SIGTERM, SIGHUP) and `./trpo deploy` (SIGTERM), once their
   graph runs: the command exits with 128 + the signal and no process it started (the
   roslaunch, its master, every node) is alive a few seconds later.
+- launch_process.stop() signals nothing but the launch: after a launch that exited
+  cleanly, a process that took over the pid of one of its nodes lives on; a launch
+  that ignores SIGINT is killed with its nodes; a signal arriving while the launch
+  starts stops it instead of leaving it running.
 The scripts are run as ./trpo runs them (/usr/bin/python3 scripts/NAME.py) in this
 test's built workspace.
 """
@@ -21,12 +25,59 @@ import tempfile
 import time
 import unittest
 
+import psutil
 import rostest
 from catkin.find_in_workspaces import find_in_workspaces
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(PACKAGE / "scripts"))
-import launch_process  # noqa: E402  (descendants(): the same /proc walk the scripts use)
+import launch_process  # noqa: E402  (the scripts' process helpers)
+
+# A stand-in for roslaunch: starts a node (`sleep 1000`) in a process group of its own,
+# as roslaunch does, and writes its pid to argv[1]. On SIGINT it stops the node and
+# exits 0; with argv[2] == "reuse" it first starts, detached, an unrelated process on
+# the node's pid (`sleep 1001`, through ns_last_pid) and writes "PID reused" to argv[1];
+# with argv[2] == "stubborn" it and its node ignore SIGINT.
+LAUNCHER = r"""
+import os, pathlib, signal, subprocess, sys, time
+out, mode = pathlib.Path(sys.argv[1]), sys.argv[2]
+if mode == "stubborn":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the node
+node = subprocess.Popen(["sleep", "1000"], process_group=0)
+def on_sigint(signum, frame):
+    node.terminate()
+    node.wait()
+    if mode == "reuse":
+        pathlib.Path("/proc/sys/kernel/ns_last_pid").write_text(str(node.pid - 1))
+        other = subprocess.Popen(["sleep", "1001"], process_group=0)
+        out.write_text(f"{other.pid} reused")
+    sys.exit(0)
+if mode != "stubborn":
+    signal.signal(signal.SIGINT, on_sigint)
+out.write_text(str(node.pid))
+while True:
+    time.sleep(1)
+"""
+
+# Runs as pid 1 of a private pid namespace (no other process takes pids there):
+# a clean stop of LAUNCHER in "reuse" mode must leave the process on the reused pid alive.
+REUSE = r"""
+import os, pathlib, sys, time
+sys.path.insert(0, sys.argv[1])
+import launch_process
+out = pathlib.Path(sys.argv[2])
+with launch_process.Launch([sys.executable, "-c", sys.argv[3], str(out), "reuse"]):
+    while not out.exists() or not out.read_text():
+        time.sleep(0.05)
+    node = int(out.read_text())
+pid, what = out.read_text().split()
+if int(pid) != node:
+    sys.exit(f"setup: the unrelated process got pid {pid}, not the node's {node}")
+time.sleep(1.0)  # a SIGKILL sent takes effect
+state = pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+cmdline = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+print("alive" if state not in "ZX" and cmdline[:2] == [b"sleep", b"1001"] else f"killed: {state}")
+"""
 
 
 def executable(name):
@@ -120,7 +171,7 @@ class ProcessLifecycle(unittest.TestCase):
             launch = subprocess.Popen(
                 ["roslaunch", "trpo_ros", "deploy.launch", "task:=cartpole", f"policy:={path}"],
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                start_new_session=True)
+                process_group=0)
             try:
                 output, _ = launch.communicate(timeout=90)
             finally:
@@ -166,6 +217,56 @@ class ProcessLifecycle(unittest.TestCase):
             return (any("policy_node" in n for n in names)
                     and any("simulator_node" in n for n in names))
         self.stop_and_check(run, signal.SIGTERM, running, "./trpo deploy")
+
+    def launcher(self, mode):
+        """A Launch of LAUNCHER and the file it writes its node's pid to."""
+        out = self.tmp / f"launcher_{mode}_{time.monotonic_ns()}"
+        return launch_process.Launch([sys.executable, "-c", LAUNCHER, str(out), mode]), out
+
+    @unittest.skipUnless(os.geteuid() == 0 and shutil.which("unshare"),
+                         "needs root for a pid namespace and ns_last_pid")
+    def test_stop_after_a_clean_exit_spares_a_reused_pid(self):
+        # The pid reuse is made to happen (ns_last_pid, in a pid namespace of its own).
+        done = subprocess.run(
+            ["unshare", "--pid", "--fork", "--mount-proc", sys.executable, "-c", REUSE,
+             str(PACKAGE / "scripts"), str(self.tmp / "reuse_pid"), LAUNCHER],
+            capture_output=True, text=True, timeout=60)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+        self.assertEqual(done.stdout.strip(), "alive", done.stderr)
+
+    def test_stop_kills_a_launch_that_ignores_sigint_and_its_nodes(self):
+        launch, out = self.launcher("stubborn")
+        start = time.time()
+        with launch as process:
+            self.assertTrue(wait_for(lambda: out.exists() and out.read_text(), 30.0))
+            node = psutil.Process(int(out.read_text()))
+            self.assertNotEqual(os.getpgid(node.pid), os.getpgid(process.pid))
+            # Not stop(process)'s default 10 s: the test waits for the escalation.
+            launch_process.stop(process, timeout=1.0)
+        self.assertLess(time.time() - start, 30.0)
+        self.assertIsNotNone(process.returncode)
+        self.assertTrue(wait_for(lambda: not node.is_running() or node.status() == "zombie", 5.0),
+                        f"the launch's node {node.pid} survived the stop")
+
+    def test_a_signal_while_the_launch_starts_stops_it(self):
+        started = []
+        real = subprocess.Popen
+
+        def popen_then_sigint(*args, **kwargs):
+            process = real(*args, **kwargs)
+            started.append(process)
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C right after the fork
+            return process
+
+        launch_process.subprocess.Popen = popen_then_sigint
+        try:
+            with self.assertRaises(KeyboardInterrupt):
+                with launch_process.Launch(["sleep", "1000"]):
+                    self.fail("the block ran although the launch was interrupted")
+        finally:
+            launch_process.subprocess.Popen = real
+        self.assertEqual(len(started), 1)
+        self.assertIsNotNone(started[0].returncode, "the interrupted launch is still running")
 
 
 if __name__ == "__main__":
