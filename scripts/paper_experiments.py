@@ -93,7 +93,7 @@ EXPERIMENTS = {
         + [("cem", "cem", {"cem/population": 20})]),
     # d. Vine against single path on the standard hopper at equal simulator steps
     # (1M, vine branches counted), config/hopper.yaml with the discount and GAE lambda it
-    # had when these runs were made (session 2; the default is now 0.995 / 0.97).
+    # had when these runs were made (before commit 27c3ca2; the default is now 0.995 / 0.97).
     "hopper": dict(
         task="hopper", config="hopper.yaml", seeds=3, steps=1e6,
         params={"gamma": 0.99, "gae_lambda": 0.95},
@@ -153,9 +153,9 @@ EXPERIMENTS = {
               ("gamma0.995-lambda0.97", "single_path", {"gamma": 0.995, "gae_lambda": 0.97})]),
     # g. Not in the paper: the rollout workers' persistent episodes (issue 12) against
     # their old reset at every batch (continue_episodes false), both with 15 CG iterations
-    # and 10 critic epochs (the configs' before session 6), and persistent with RL-Zoo's
-    # 25 and 20 (the swimmer's and walker's configs' since), 1M steps. In-process: one
-    # sampler of 2048 steps per batch (the graph has two of 1024).
+    # and 10 critic epochs (the configs' before commits 7f2ed57 and be6eb77), and
+    # persistent with RL-Zoo's 25 and 20 (the swimmer's and walker's configs' since), 1M
+    # steps. In-process: one sampler of 2048 steps per batch (the graph has two of 1024).
     **{f"{task}_episodes": dict(
         task=task, config=f"{task}.yaml", seeds=5, steps=1e6,
         params={"trpo/cg_iterations": 15, "value_function/epochs": 10},

@@ -91,7 +91,7 @@ unmount_all() {
 
 CHILD=""    # the process group run() waits for
 PRINTER=""  # the process that prints ./trpo test's output as it comes
-# run OUTPUT CMD...: runs CMD in a session of its own in the background, its output into
+# run OUTPUT CMD...: runs CMD detached (setsid) in the background, its output into
 # file OUTPUT, and waits for it. A signal to this script is then handled at once (bash
 # defers traps while a foreground command runs), and cleanup can stop CMD's whole group.
 run() {

@@ -103,7 +103,7 @@ class MultiHost(unittest.TestCase):
         self.addCleanup(log.close)
         process = subprocess.Popen(["ip", "netns", "exec", ns] + list(command),
                                    env=host_env(address), stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
+                                   process_group=0)
         self.processes.append(process)
         return process
 

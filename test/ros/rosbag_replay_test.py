@@ -61,7 +61,7 @@ class RosbagReplay(unittest.TestCase):
         rospy.Subscriber("/joint_states", rospy.AnyMsg, lambda m: seen.append(1), queue_size=1000)
         record = subprocess.Popen(
             ["rosbag", "record", "-O", str(bag_path), "/joint_states", "/command"],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
         # Once the recorder subscribes both topics, until it has seen enough states (this
         # subscriber counts them too); lockstep deploy runs slower than real time on a
         # loaded machine.
@@ -100,7 +100,7 @@ class RosbagReplay(unittest.TestCase):
             ["rosrun", "trpo_ros", "policy_node", "__name:=replay_controller",
              f"_policy:={policy}",
              "joint_states:=/replay/joint_states", "command:=/replay/command"],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
         try:
             deadline = time.time() + 60
             while not replayed and time.time() < deadline:

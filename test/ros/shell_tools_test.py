@@ -39,7 +39,7 @@ class Background:
     def __init__(self, command):
         self.file = tempfile.TemporaryFile(mode="w+")
         self.process = subprocess.Popen(command, shell=True, stdout=self.file,
-                                        stderr=subprocess.STDOUT, start_new_session=True)
+                                        stderr=subprocess.STDOUT, process_group=0)
 
     def finish(self, timeout=TIMEOUT, interrupt=False):
         """Waits for the command (or interrupts it like Ctrl-C); returns its output."""

@@ -1,7 +1,7 @@
 #!/bin/bash
 # In-process walker2d (trpo_experiment) with every knob of config/walker2d.yaml, 1M steps,
 # 5 mean-action evaluation episodes at the end: run.sh LABEL SEED [KEY=VALUE ...]
-# (session 9: run.sh base 0 ... run.sh base 9)
+# (2026-12-18, commit 5a5f5f4: run.sh base 0 ... run.sh base 9)
 cd "$(dirname "$0")/../../.."  # the repository
 label=$1; seed=$2; shift 2
 params=$(/usr/bin/python3 - "$@" <<'PY'

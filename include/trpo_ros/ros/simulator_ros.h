@@ -1,66 +1,28 @@
 #pragma once
 /// @file simulator_ros.h
 /// SimulatorRos (`simulator_node`, default name /simulator): one task's MuJoCo
-/// simulation stepped at a real-time factor, with the effort-command contract of
-/// ros_control's JointGroupEffortController.
+/// simulation stepped at a real-time factor, with the command contract of ros_control's
+/// JointGroupEffortController (JointGroupPositionController for a task in position
+/// mode). Its topics, services and parameters are listed in README.md, "Node API".
 ///
-/// Topics: publishes `joint_states` (sensor_msgs/JointState: every model joint, position,
-/// velocity, and the actuator force on it as effort), `~episode_return`
-/// (std_msgs/Float64, when an episode terminates or is truncated) and `/clock` when
-/// /use_sim_time is set; subscribes `command` (std_msgs/Float64MultiArray, one effort
-/// per actuator in actuator order, in ~command_units: N or N m by default, so control =
-/// effort / gear; command_units.h); for a task in position mode, joint-position targets
-/// (m, rad, in actuator order: JointGroupPositionController's contract), action =
-/// (target - default) / scale, clamped to [-1, 1] and tracked by the task's PD at every
-/// physics step (normalized: the action itself). A command of the wrong size or with a non-finite
-/// entry is rejected with a throttled error and the last good one is held; it starts
-/// at zero and its control is clamped to the control range when applied.
-/// Floating base (a task whose base is a free joint: it reads a base quantity or names
-/// base_joint): also publishes, just before each joint state and with its stamp, `odom`
-/// (nav_msgs/Odometry: the base's pose in frame ~odometry_frame, default `odom` = the
-/// MuJoCo world, and its twist in the base frame ~base_frame, default the base body's
-/// name) and `imu` (sensor_msgs/Imu in the base frame: orientation, angular velocity, and
-/// as linear acceleration the specific force R^T (a - g), a the base's mean world
-/// acceleration over the last step, taken as 0 right after a reset or ~set_state), as a
-/// state estimator would (base_state.h).
-/// Services: `~reset` (std_srvs/Trigger), `~pause` (std_srvs/SetBool), `~step`
-/// (trpo_ros/Step, only while paused; the call fails while running; it steps with the
-/// held command, without lockstep), `~get_state` and `~set_state` (a rejected state
-/// leaves the simulation unchanged; success false and the reason in message).
-///
-/// TF: robot_state_publisher turns these joint states into TF from urdf/<robot>.urdf.
-/// Every URDF is rooted at `world` through the model's root joints (the planar slide x,
-/// slide z, hinge y of hopper, walker2d and swimmer; the cart's rail joint), so the
-/// joint states alone place the robot in the world frame.
-/// Without a URDF: the node itself publishes every MuJoCo body's pose on TF (frames
-/// `<~visual_frame_prefix><body>`, default prefix `mujoco/`, at most ~body_tf_rate times
-/// per wall second) and its geoms, latched, as visualization_msgs/MarkerArray on
-/// `~visual` (model_visualization.h), so rviz shows any model; config/mujoco.rviz
-/// displays them.
-///
-/// Lockstep (`~wait_for_command`): each step waits for the command answering the last
-/// published state, so a controller drives every step even at realtime_factor 0.
-///
-/// Time: one environment step every dt / realtime_factor wall seconds (dt = frame skip
-/// x MuJoCo timestep); realtime_factor 0 steps as fast as possible. With /use_sim_time
-/// the node publishes /clock: the simulated seconds since the node started, summed over
-/// episodes, so it never jumps back on a reset or set_state; joint states are stamped
-/// with it. Without it they are stamped with the wall clock.
-///
-/// Threads: spin() serves the callback queue of the node handles it was given (the
-/// global queue in simulator_node; a queue of its own in the trpo_ros/SimulatorNodelet
-/// nodelet, whose thread runs spin()). Joint states are published as shared pointers, so
-/// a controller in the same process (a nodelet) receives the message object itself.
-///
-/// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period wall s,
-/// default 1): status "simulator: simulation" (node name) with the keys task, state (running /
-/// paused / episode over), target real-time factor (0: as fast as possible), achieved
-/// real-time factor (simulated seconds per wall second since the last report), steps per
-/// second, steps, episodes, commands received, rejected commands, lockstep, lockstep
-/// waits (steps that waited for a command), lockstep timeouts (waits that gave up after
-/// ~command_timeout), lockstep wait seconds (mean wait since the last report).
-/// Level: WARN when the achieved factor was below 90% of a non-zero target over a
-/// report interval while running, or a lockstep wait timed out in it; else OK.
+/// Contracts:
+/// - `command`: one entry per actuator, in actuator order and ~command_units
+///   (command_units.h); a command of the wrong size or with a non-finite entry is
+///   rejected (throttled error) and the last good one, zero at first, is held.
+/// - One environment step (frame skip x MuJoCo timestep) every dt / realtime_factor wall
+///   seconds, 0 = as fast as possible; with ~wait_for_command each step waits for the
+///   command answering the last published joint state (lockstep).
+/// - With /use_sim_time, /clock and every stamp are the simulated seconds since start,
+///   summed over episodes (never back on a reset or ~set_state); else the wall clock.
+/// - A floating base's `odom` and `imu` are published just before each joint state,
+///   with its stamp, as a state estimator would (base_state.h).
+/// - ~set_state either restores the whole state or changes nothing.
+/// - Single-threaded: spin() steps and serves the node handles' callback queue between
+///   steps (the global queue in simulator_node, a queue of its own in the nodelet).
+///   Joint states are published as shared pointers: a controller in the same process
+///   receives the message object itself.
+/// - Diagnostics every ~diagnostic_period: WARN when the achieved real-time factor was
+///   below 90% of a non-zero target over a report interval, or a lockstep wait timed out.
 
 #include <atomic>
 #include <memory>
