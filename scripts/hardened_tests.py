@@ -134,6 +134,8 @@ def main():
                    help="fuzz: seconds of fuzzing per target (default 10)")
     p.add_argument("--jobs", type=int, default=int(os.environ.get("TRPO_JOBS", "2")))
     args = p.parse_intermixed_args()
+    if args.part == "sanitize" and args.target:
+        p.error("a TARGET is for fuzz only")
     args.workspace, args.results = args.workspace.resolve(), args.results.resolve()
     args.results.mkdir(parents=True, exist_ok=True)
     ok, folder, log = build(args.part, args.workspace, args.jobs)
@@ -145,8 +147,6 @@ def main():
         return 1
     start = time.time()
     if args.part == "sanitize":
-        if args.target:
-            p.error("a TARGET is for fuzz only")
         ok = all([run_gtest(folder, args.results, name) for name in gtests(folder)])
     else:
         known = targets(folder)
