@@ -99,7 +99,7 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 def stop_on_signals():
     """SIGTERM and SIGHUP (a supervisor, a CI timeout, a closed terminal) stop a run the
-    way Ctrl-C does: each raises Interrupted, so the run's `finally` blocks stop its ROS
+    way Ctrl-C does: each raises Interrupted, so the run's Launch blocks stop its ROS
     graph. The exit status is then 128 + the signal number."""
     def handler(signum, frame):
         raise Interrupted(signum)
