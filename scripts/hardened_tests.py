@@ -143,7 +143,7 @@ def main():
         tail = "\n".join(log.read_text(errors="replace").splitlines()[-40:])
         print(tail, file=sys.stderr)
         print(f"[hardened] {args.part} build failed (log: {log})", file=sys.stderr, flush=True)
-        junit(args.results / "hardened_build.xml", f"hardened.{args.part}_build", 0.0, tail)
+        junit(args.results / "hardened_build.xml", f"{args.part}_build", 0.0, tail)
         return 1
     start = time.time()
     if args.part == "sanitize":
