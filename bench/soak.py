@@ -17,6 +17,7 @@ Usage: ./trpo bench soak [--seconds N] [--task T] [--workers N] [--kill-every S]
 Last line: BENCH soak key=value ...
 """
 import argparse
+import contextlib
 import os
 import pathlib
 import random
@@ -89,15 +90,18 @@ def main(argv):
     env = launch_process.private_master_env()
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
     launch_process.stop_on_signals()
-    log = open(out / "soak.log", "w")
     launches = []
     rng = random.Random(1)
-    try:
-        train = subprocess.Popen(
-            ["roslaunch", "trpo_ros", "train.launch", f"task:={args.task}", "auto:=true",
-             "iterations:=1000000", f"workers:={args.workers}", f"output:={out / 'train'}"],
-            env=env, stdout=log, stderr=subprocess.STDOUT, process_group=0)
-        launches.append(train)
+    # Every launch is stopped when the block ends, the last started first.
+    with open(out / "soak.log", "w") as log, contextlib.ExitStack() as stack:
+        def launch(command):
+            launches.append(stack.enter_context(launch_process.Launch(
+                command, env=env, stdout=log, stderr=subprocess.STDOUT)))
+            return launches[-1]
+
+        train = launch(["roslaunch", "trpo_ros", "train.launch", f"task:={args.task}",
+                        "auto:=true", "iterations:=1000000", f"workers:={args.workers}",
+                        f"output:={out / 'train'}"])
         deadline = time.time() + 60
         import rosgraph
         while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
@@ -106,8 +110,7 @@ def main(argv):
             time.sleep(0.2)
         launch_file = out / "controller.launch"
         launch_file.write_text(CONTROLLER_LAUNCH.format(task=args.task))
-        launches.append(subprocess.Popen(["roslaunch", str(launch_file)], env=env, stdout=log,
-                                         stderr=subprocess.STDOUT, process_group=0))
+        launch(["roslaunch", str(launch_file)])
         rospy.init_node("trpo_soak", anonymous=True, disable_signals=True)
         latest = {}
         rospy.Subscriber("/policy", PolicyParams, lambda m: latest.update(policy=m))
@@ -139,9 +142,7 @@ def main(argv):
                     kills += 1
                     time.sleep(1.0)
                     # Its parameters stay on the master: the same node starts again.
-                    launches.append(subprocess.Popen(
-                        ["rosrun", "trpo_ros", "rollout_node", f"__name:={worker}"], env=env,
-                        stdout=log, stderr=subprocess.STDOUT, process_group=0))
+                    launch(["rosrun", "trpo_ros", "rollout_node", f"__name:={worker}"])
                 next_kill += args.kill_every
             if "policy" in latest:
                 policy_pub.publish(latest["policy"])
@@ -173,10 +174,6 @@ def main(argv):
         pids = node_pids(launches)
         end_stats = {n: proc_stats(pids[n]) for n in watched}
         rows = returns(progress)
-    finally:
-        for launch in reversed(launches):
-            launch_process.stop(launch)
-        log.close()
     first, last = rows[0], max(rows[-5:])
     print(f"soak: {args.seconds:.0f} s, {len(rows)} iterations, {kills} worker kills, "
           f"{republished} policy republishes, {bad} bad messages; run folder {out}")
