@@ -15,3 +15,10 @@ string[] joint_names          # joints whose positions and velocities make the o
 float64 obs_count             # observations merged into the normaliser so far
 float64 initial_log_std       # architecture: Gaussian log-std at initialisation
 float64 output_scale          # architecture: row norm of the initial output layer
+# The deployment recipe, as the policy file's (docs/policy_file.md, fields 21-27), so that
+# a controller following /policy needs no task file or model (empty: unknown).
+string task_definition        # the task file's YAML text (config/tasks.md)
+string[] actuator_names       # actuators in action order
+float64[] actuator_gear       # effort (N m or N) per unit of control, per actuator
+float64 control_period        # s per control step (frame skip x timestep); 0: unknown
+string[] actuator_joints      # the joint each actuator drives, in action order

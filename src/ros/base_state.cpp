@@ -82,6 +82,16 @@ BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source) {
         needs.odometry = true;
         add("base_height from nav_msgs/Odometry pose.pose.position.z");
         break;
+      case Quantity::kBaseQposQuaternion:
+        throw std::invalid_argument(
+            "task '" + task.name + "' observes the base quaternion as MuJoCo integrates it (" +
+            entry.key + ", form: qpos), whose sign depends on the path, which no estimator "
+            "reproduces; train with form: gravity (robots/ant) or quaternion to deploy");
+      case Quantity::kBaseWorldLinearVelocity:
+        throw std::invalid_argument(
+            "task '" + task.name + "' observes the base linear velocity in the world frame (" +
+            entry.key + ", frame: world), whose heading a robot's odometry or IMU does not share "
+            "with the simulation; train with frame: base (robots/ant) to deploy");
       case Quantity::kBaseLinearVelocity:
         needs.odometry = true;
         add("base_linear_velocity from nav_msgs/Odometry twist.twist.linear");
@@ -110,7 +120,7 @@ void setBaseOrientation(const Eigen::Vector4d& quaternion, TaskInputs* inputs) {
   mjtNum q[4] = {quaternion[0], quaternion[1], quaternion[2], quaternion[3]};
   mjtNum rotation[9];  // base to world, row-major
   mju_quat2Mat(rotation, q);
-  for (int i = 0; i < 4; ++i) inputs->base_quaternion[i] = quaternion[i];
+  inputs->base_quaternion = canonicalQuaternion(quaternion);
   for (int i = 0; i < 3; ++i) inputs->base_gravity[i] = -rotation[6 + i];
   inputs->base_tilt = std::acos(std::clamp(rotation[8], -1.0, 1.0));
 }

@@ -47,6 +47,11 @@ PolicyParams toMsg(const PolicyFileContents& contents) {
   msg.action_low = toStd(contents.action_low);
   msg.action_high = toStd(contents.action_high);
   msg.joint_names = contents.joint_names;
+  msg.task_definition = contents.recipe.task_definition;
+  msg.actuator_names = contents.recipe.actuator_names;
+  msg.actuator_gear = toStd(contents.recipe.actuator_gear);
+  msg.control_period = contents.recipe.control_period;
+  msg.actuator_joints = contents.recipe.actuator_joints;
   return msg;
 }
 
@@ -78,6 +83,11 @@ PolicyFileContents fromMsg(const PolicyParams& msg) {
   contents.normalizer.clip = msg.obs_clip;
   contents.action_low = toVector(msg.action_low);
   contents.action_high = toVector(msg.action_high);
+  contents.recipe.task_definition = msg.task_definition;
+  contents.recipe.actuator_names = msg.actuator_names;
+  contents.recipe.actuator_gear = toVector(msg.actuator_gear);
+  contents.recipe.control_period = msg.control_period;
+  contents.recipe.actuator_joints = msg.actuator_joints;
   validatePolicyFileContents(contents, kContext);
   return contents;
 }

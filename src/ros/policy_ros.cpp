@@ -143,15 +143,17 @@ PolicyRos::PolicyRos(ros::NodeHandle node, ros::NodeHandle private_node)
 }
 
 void PolicyRos::setPolicy(const PolicyFileContents& contents) {
+  std::unique_ptr<Controller> controller = makeController(contents);
   std::lock_guard<std::mutex> lock(mutex_);
-  setPolicyLocked(contents);
+  installController(std::move(controller));
 }
 
-void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
+std::unique_ptr<PolicyRos::Controller> PolicyRos::makeController(const PolicyFileContents& contents) const {
   auto controller = std::make_unique<Controller>();
   controller->contents = contents;
-  // A version-2 policy file carries its task definition and control period: no task file
-  // or MuJoCo model is needed (a robot's computer). Else the task resolves by name or file.
+  // A version-2 policy file, or a /policy message, carries its task definition and control
+  // period: no task file or MuJoCo model is needed (a robot's computer). Else the task
+  // resolves by name or file.
   const DeploymentRecipe& recipe = contents.recipe;
   const bool self_contained = settings_.task_file.empty() && !recipe.task_definition.empty();
   // Named <task>.yaml so that a definition without `name:` still names the policy's task.
@@ -251,13 +253,19 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   controller->observation.resize(task.observationSize());
   controller->action.resize(controller->policy->actionSize());
   controller->control.resize(task.controlSize());
+  controller->command_joints = physical && position ? joints : task.actuators;
+  return controller;
+}
 
+void PolicyRos::installController(std::unique_ptr<Controller> controller) {
+  const Task& task = controller->task;
+  const PolicyFileContents& contents = controller->contents;
   const bool new_period = !controller_ || controller_->period != controller->period;
   controller_ = std::move(controller);
   subscribeBaseState();
   // Position targets are named by joint (JointGroupPositionController), efforts and
   // normalised controls by actuator.
-  command_layout_ = commandLayout(physical && position ? joints : task.actuators);
+  command_layout_ = commandLayout(controller_->command_joints);
   next_command_ = 0.0;
   if (new_period) {
     watchdog_timer_ = node_.createTimer(ros::Duration(controller_->period), &PolicyRos::onWatchdog,
@@ -311,15 +319,24 @@ void PolicyRos::subscribeBaseState() {
 }
 
 void PolicyRos::onPolicy(const PolicyParams::ConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  // Parsing the task and building the network happen before the joint-state mutex is
+  // taken: the control loop only waits for the swap.
+  std::unique_ptr<Controller> controller;
+  std::string rejection;
   try {
-    setPolicyLocked(fromMsg(*msg));
+    controller = makeController(fromMsg(*msg));
   } catch (const std::exception& error) {
+    rejection = error.what();
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (controller) {
+    installController(std::move(controller));
+  } else {
     ++rejected_policies_;
-    last_rejection_ = std::string("policy message: ") + error.what();
-    if (!controller_) policy_error_ = std::string("policy message rejected: ") + error.what();
+    last_rejection_ = "policy message: " + rejection;
+    if (!controller_) policy_error_ = "policy message rejected: " + rejection;
     ROS_ERROR_STREAM_NAMED("controller", "controller: policy message version "
-                                             << msg->version << " rejected: " << error.what()
+                                             << msg->version << " rejected: " << rejection
                                              << (controller_ ? "; keeping the running policy"
                                                              : "; still waiting for a policy"));
   }

@@ -92,6 +92,75 @@ std::string actuatorXml(const Task& task) {
   return xml.str();
 }
 
+// Refuses an actuator whose control is not an effort: trpo_ros commands efforts (effort
+// mode: effort = gear x gain x control) or runs its own PD law through the actuator
+// (position mode), so an actuator must be a motor: no activation dynamics, a fixed
+// non-zero gain, no bias, and a force range that does not cut the control range.
+// Effort mode also needs a control range: it is the policy's action bound.
+template <class Fail>
+void checkEffortActuator(const mjModel* model, int a, const std::string& name, const std::string& joint,
+                         bool position_mode, const Fail& fail, const std::string& key) {
+  const mjtNum* gain = model->actuator_gainprm + mjNGAIN * a;
+  const mjtNum* bias = model->actuator_biasprm + mjNBIAS * a;
+  const std::string actuator = "actuator '" + name + "'";
+  std::ostringstream motor;  // the element to write instead
+  motor << "<motor name=\"" << name << "\" joint=\"" << joint
+        << "\" gear=\"PEAK_EFFORT\" ctrllimited=\"true\" ctrlrange=\"-1 1\"/> (PEAK_EFFORT in N m or N)";
+  const std::string use_motor = "replace it with " + motor.str();
+  if (model->actuator_dyntype[a] != mjDYN_NONE) {
+    fail(key, actuator + " has activation dynamics (dyntype " + std::to_string(model->actuator_dyntype[a]) +
+                  ": integrator, filter or muscle), so its control is not an effort; " + use_motor);
+  }
+  if (model->actuator_biastype[a] == mjBIAS_AFFINE && gain[0] > 0.0 && bias[0] == 0.0) {
+    std::ostringstream kp;
+    kp << gain[0];
+    if (bias[1] == -gain[0] && bias[2] == 0.0) {
+      fail(key, actuator + " is a position servo (<position kp=\"" + kp.str() +
+                    "\">): its control is a joint target, not an effort. " + use_motor +
+                    " and train position targets with action.mode: position and, for it, stiffness: " +
+                    kp.str() + " (N m/rad or N/m) and damping (config/tasks.md)");
+    }
+    if (bias[1] == 0.0 && bias[2] == -gain[0]) {
+      fail(key, actuator + " is a velocity servo (<velocity kv=\"" + kp.str() +
+                    "\">): its control is a joint velocity, not an effort. " + use_motor +
+                    " (action.mode: position with stiffness 0 and damping " + kp.str() +
+                    " gives its damping)");
+    }
+  }
+  if (model->actuator_gaintype[a] != mjGAIN_FIXED || model->actuator_biastype[a] != mjBIAS_NONE) {
+    fail(key, actuator + " has a gain or bias that is not a motor's (gaintype " +
+                  std::to_string(model->actuator_gaintype[a]) + ", biastype " +
+                  std::to_string(model->actuator_biastype[a]) +
+                  "; a motor's force is gain x control with no bias): " + use_motor);
+  }
+  if (!(std::isfinite(gain[0]) && gain[0] != 0.0 && model->actuator_gear[6 * a] != 0.0)) {
+    fail(key, actuator + " applies no effort (gear x gain is 0): " + use_motor);
+  }
+  const bool limited = model->actuator_ctrllimited[a];
+  if (!limited && !position_mode) {
+    fail(key, actuator + " has no control range (ctrllimited=\"false\"), and in effort mode the "
+                  "control range is the policy's action bound: give it ctrllimited=\"true\" "
+                  "ctrlrange=\"low high\" in the model, or train it with action.mode: position, "
+                  "whose action bound is [-1, 1] and whose PD torques need no limit");
+  }
+  if (model->actuator_forcelimited[a] && limited) {
+    const double low = gain[0] * model->actuator_ctrlrange[2 * a];
+    const double high = gain[0] * model->actuator_ctrlrange[2 * a + 1];
+    const double force_low = model->actuator_forcerange[2 * a];
+    const double force_high = model->actuator_forcerange[2 * a + 1];
+    if (std::min(low, high) < force_low || std::max(low, high) > force_high) {
+      fail(key, actuator + "'s forcerange cuts its control range (gain x ctrlrange exceeds "
+                    "forcerange), so the effort on /command would not be the one simulated: "
+                    "narrow ctrlrange to forcerange / gain, or remove forcelimited");
+    }
+  }
+  if (model->actuator_forcelimited[a] && !limited) {
+    fail(key, actuator + " has a force range but no control range: give it ctrllimited=\"true\" "
+                  "and ctrlrange = forcerange / gain instead, so that the PD torque is clamped "
+                  "where the controller knows it");
+  }
+}
+
 }  // namespace
 
 Environment::Environment(const EnvironmentSettings& settings)
@@ -347,14 +416,16 @@ void Environment::bindModel() {
   actuator_low_.resize(nu);
   actuator_high_.resize(nu);
   actuator_gear_.resize(nu);
+  const bool position_mode = task_.action_mode == ActionMode::kPosition;
   for (int a = 0; a < nu; ++a) {
-    actuator_gear_[a] = model_->actuator_gear[6 * a];
-    if (model_->actuator_trntype[a] != mjTRN_JOINT) {
-      fail("action.actuators[" + std::to_string(a) + "]",
-           "actuator '" + task_.actuators[static_cast<std::size_t>(a)] + "' does not drive a joint");
-    }
+    const std::string key = "action.actuators[" + std::to_string(a) + "]";
+    const std::string& name = task_.actuators[static_cast<std::size_t>(a)];
+    if (model_->actuator_trntype[a] != mjTRN_JOINT) fail(key, "actuator '" + name + "' does not drive a joint");
     const char* joint = mj_id2name(model_, mjOBJ_JOINT, model_->actuator_trnid[2 * a]);
     actuator_joints_.emplace_back(joint ? joint : "");
+    checkEffortActuator(model_, a, name, joint ? joint : "", position_mode, fail, key);
+    // An effort actuator: force = gain x control, effort = gear x force.
+    actuator_gear_[a] = model_->actuator_gear[6 * a] * model_->actuator_gainprm[mjNGAIN * a];
     const bool limited = model_->actuator_ctrllimited[a];
     actuator_low_[a] = limited ? model_->actuator_ctrlrange[2 * a] : -INFINITY;
     actuator_high_[a] = limited ? model_->actuator_ctrlrange[2 * a + 1] : INFINITY;
@@ -370,7 +441,7 @@ void Environment::bindModel() {
       }
       pd_qpos_.push_back(model_->jnt_qposadr[joint]);
       pd_dof_.push_back(model_->jnt_dofadr[joint]);
-      pd_gear_.push_back(model_->actuator_gear[6 * a]);
+      pd_gear_.push_back(actuator_gear_[a]);
     }
     targets_.resize(nu);
     for (int a = 0; a < nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
@@ -569,11 +640,13 @@ void Environment::updateInputs() {
     mjtNum rotation[9];  // base to world, row-major
     mju_quat2Mat(rotation, quaternion);
     inputs_.base_height = position[2];
-    for (int i = 0; i < 4; ++i) inputs_.base_quaternion[i] = quaternion[i];
+    for (int i = 0; i < 4; ++i) inputs_.base_qpos_quaternion[i] = quaternion[i];
+    inputs_.base_quaternion = canonicalQuaternion(inputs_.base_qpos_quaternion);
     // Free joint velocities: linear in the world frame (here turned into the base
     // frame), angular in the body frame.
     mju_mulMatTVec(inputs_.base_linear_velocity.data(), rotation, velocity, 3, 3);
     for (int i = 0; i < 3; ++i) {
+      inputs_.base_world_linear_velocity[i] = velocity[i];
       inputs_.base_angular_velocity[i] = velocity[3 + i];
       inputs_.base_gravity[i] = -rotation[6 + i];
     }

@@ -25,9 +25,23 @@ ExperienceBounds experienceBounds(const Environment& environment, int vine_rollo
         entry.quantity == Quantity::kContactForce ? force_bound : kMujocoMaxValue;
     bounds.observation(i) = std::isfinite(entry.clip) ? std::min(entry.clip, largest) : largest;
   }
+  // The cost is taken on the applied control, data->ctrl, clamped to the actuator's
+  // range; in position mode that is the PD's tau / gear, which an unlimited actuator
+  // bounds only through |q|, |q'| <= 1e10: |tau| <= kp (|q0| + scale + 1e10) + kd 1e10.
+  const bool position = task.action_mode == ActionMode::kPosition;
   double control_squared = 0.0;
-  for (Eigen::Index j = 0; j < environment.controlLow().size(); ++j) {
-    const double low = environment.controlLow()(j), high = environment.controlHigh()(j);
+  for (Eigen::Index j = 0; j < environment.actuatorLow().size(); ++j) {
+    double low = environment.actuatorLow()(j), high = environment.actuatorHigh()(j);
+    if (position) {
+      const PdGains& pd = task.pd[static_cast<std::size_t>(j)];
+      const double tau = pd.stiffness * (std::abs(pd.default_position) + pd.scale + kMujocoMaxValue) +
+                         pd.damping * kMujocoMaxValue;
+      const double largest = tau / std::abs(environment.actuatorGear()(j));
+      // clamp(x, low, high) for x in [-largest, largest] lies between these two.
+      const double from = std::clamp(-largest, low, high), to = std::clamp(largest, low, high);
+      low = from;
+      high = to;
+    }
     control_squared += std::max(low * low, high * high);
   }
   const double velocity = 2.0 * kMujocoMaxValue / environment.dt();

@@ -62,8 +62,10 @@ inline double valueOf(Quantity quantity, int index, const TaskInputs& in) {
     case Quantity::kJointVelocity: return in.joint_velocities[index];
     case Quantity::kBaseHeight: return in.base_height;
     case Quantity::kBaseQuaternion: return in.base_quaternion[index];
+    case Quantity::kBaseQposQuaternion: return in.base_qpos_quaternion[index];
     case Quantity::kBaseGravity: return in.base_gravity[index];
     case Quantity::kBaseLinearVelocity: return in.base_linear_velocity[index];
+    case Quantity::kBaseWorldLinearVelocity: return in.base_world_linear_velocity[index];
     case Quantity::kBaseAngularVelocity: return in.base_angular_velocity[index];
     case Quantity::kBaseTilt: return in.base_tilt;
     case Quantity::kContactForce: return in.contact_forces[index];
@@ -78,8 +80,10 @@ bool isBaseQuantity(Quantity quantity) {
   switch (quantity) {
     case Quantity::kBaseHeight:
     case Quantity::kBaseQuaternion:
+    case Quantity::kBaseQposQuaternion:
     case Quantity::kBaseGravity:
     case Quantity::kBaseLinearVelocity:
+    case Quantity::kBaseWorldLinearVelocity:
     case Quantity::kBaseAngularVelocity:
     case Quantity::kBaseTilt:
       return true;
@@ -225,14 +229,6 @@ bool Task::unhealthy(const JointBinding& binding, const TaskInputs& inputs) cons
     if (!(value > bound.low && value < bound.high)) return true;
   }
   return false;
-}
-
-bool Task::terminated(const JointBinding& binding, const Eigen::Ref<const Eigen::VectorXd>& positions,
-                      const Eigen::Ref<const Eigen::VectorXd>& velocities) const {
-  TaskInputs inputs;
-  inputs.joint_positions = positions.data();
-  inputs.joint_velocities = velocities.data();
-  return terminated(binding, inputs);
 }
 
 void Task::controlFromAction(const Eigen::Ref<const Eigen::VectorXd>& action,

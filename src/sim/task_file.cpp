@@ -213,18 +213,32 @@ void readObservation(const Reader& r, const YAML::Node& list, Task* task) {
       task->observation.push_back(entry);
     } else if (type == "base_orientation") {
       r.checkKeys(item, k, {"type", "form", "clip"});
+      // quaternion: canonical sign (deployable); qpos: as MuJoCo integrates it (Gymnasium's).
       const std::string form =
-          r.choice(r.required(item, k, "form"), k + ".form", {"quaternion", "gravity"});
-      entry.quantity = form == "quaternion" ? Quantity::kBaseQuaternion : Quantity::kBaseGravity;
+          r.choice(r.required(item, k, "form"), k + ".form", {"gravity", "quaternion", "qpos"});
+      entry.quantity = form == "gravity"      ? Quantity::kBaseGravity
+                       : form == "quaternion" ? Quantity::kBaseQuaternion
+                                              : Quantity::kBaseQposQuaternion;
       entry.key = k;
-      for (int c = 0; c < (form == "quaternion" ? 4 : 3); ++c) {
+      for (int c = 0; c < (form == "gravity" ? 3 : 4); ++c) {
         entry.component = c;
         task->observation.push_back(entry);
       }
-    } else if (type == "base_linear_velocity" || type == "base_angular_velocity") {
+    } else if (type == "base_linear_velocity") {
+      // frame: base (default, what a robot's odometry twist gives) or world (MuJoCo's
+      // free-joint qvel, Gymnasium's Ant-v4).
+      r.checkKeys(item, k, {"type", "axes", "frame", "clip"});
+      const std::string frame =
+          item["frame"] ? r.choice(item["frame"], k + ".frame", {"base", "world"}) : "base";
+      entry.quantity = frame == "base" ? Quantity::kBaseLinearVelocity : Quantity::kBaseWorldLinearVelocity;
+      entry.key = k;
+      for (const int axis : axesOf(r, item, k)) {
+        entry.component = axis;
+        task->observation.push_back(entry);
+      }
+    } else if (type == "base_angular_velocity") {
       r.checkKeys(item, k, {"type", "axes", "clip"});
-      entry.quantity = type == "base_linear_velocity" ? Quantity::kBaseLinearVelocity
-                                                      : Quantity::kBaseAngularVelocity;
+      entry.quantity = Quantity::kBaseAngularVelocity;
       entry.key = k;
       for (const int axis : axesOf(r, item, k)) {
         entry.component = axis;

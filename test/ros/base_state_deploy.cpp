@@ -237,10 +237,10 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     EXPECT_EQ(o.header.frame_id, "odom");
     EXPECT_EQ(o.child_frame_id, "torso");
     EXPECT_EQ(o.pose.pose.position.z, in.base_height);
-    EXPECT_EQ(o.pose.pose.orientation.w, in.base_quaternion[0]);
-    EXPECT_EQ(o.pose.pose.orientation.x, in.base_quaternion[1]);
-    EXPECT_EQ(o.pose.pose.orientation.y, in.base_quaternion[2]);
-    EXPECT_EQ(o.pose.pose.orientation.z, in.base_quaternion[3]);
+    EXPECT_EQ(o.pose.pose.orientation.w, in.base_qpos_quaternion[0]);
+    EXPECT_EQ(o.pose.pose.orientation.x, in.base_qpos_quaternion[1]);
+    EXPECT_EQ(o.pose.pose.orientation.y, in.base_qpos_quaternion[2]);
+    EXPECT_EQ(o.pose.pose.orientation.z, in.base_qpos_quaternion[3]);
     EXPECT_EQ(o.twist.twist.linear.x, in.base_linear_velocity[0]);
     EXPECT_EQ(o.twist.twist.linear.y, in.base_linear_velocity[1]);
     EXPECT_EQ(o.twist.twist.linear.z, in.base_linear_velocity[2]);
@@ -249,15 +249,15 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     EXPECT_EQ(o.twist.twist.angular.z, in.base_angular_velocity[2]);
     const sensor_msgs::Imu& u = imu.back();
     EXPECT_EQ(u.header.frame_id, "torso");
-    EXPECT_EQ(u.orientation.w, in.base_quaternion[0]);
+    EXPECT_EQ(u.orientation.w, in.base_qpos_quaternion[0]);
     EXPECT_EQ(u.angular_velocity.z, in.base_angular_velocity[2]);
     // Specific force: R^T (a - g), a = the world velocity change over the step / dt.
     if (k > 0 && states.back().episode_step == states[states.size() - 2].episode_step + 1) {
       const std::vector<double>& v0 = states[states.size() - 2].qvel;
       const std::vector<double>& v1 = states.back().qvel;
       mjtNum rotation[9];
-      const mjtNum q[4] = {in.base_quaternion[0], in.base_quaternion[1], in.base_quaternion[2],
-                           in.base_quaternion[3]};
+      const mjtNum q[4] = {in.base_qpos_quaternion[0], in.base_qpos_quaternion[1], in.base_qpos_quaternion[2],
+                           in.base_qpos_quaternion[3]};
       mju_quat2Mat(rotation, q);
       const double* g = environment.model()->opt.gravity;
       const double a[3] = {(v1[0] - v0[0]) / environment.dt() - g[0],

@@ -118,7 +118,8 @@ TEST(Tasks, EveryTaskLoadsWithItsDocumentedLayout) {
       {"cartpole", 4, 1, 0.02, 500},       {"cartpole_discrete", 4, 1, 0.02, 500},
       {"swimmer", 8, 2, 0.04, 1000},       {"hopper", 11, 3, 0.008, 1000},
       {"walker2d", 17, 6, 0.008, 1000},    {"swimmer_paper", 10, 2, 0.04, 1000},
-      {"hopper_paper", 12, 3, 0.008, 1000}, {"walker2d_paper", 18, 6, 0.008, 1000}};
+      {"hopper_paper", 12, 3, 0.008, 1000}, {"walker2d_paper", 18, 6, 0.008, 1000},
+      {"ant_v4", 27, 8, 0.05, 1000}};
   const std::vector<std::string> names = taskNames();
   for (const Expected& e : expected) {
     SCOPED_TRACE(e.task);
@@ -190,6 +191,7 @@ TEST(Environment, ObservationFromJointStateEqualsTheSimulators) {
   for (const std::string& task : taskNames()) {
     SCOPED_TRACE(task);
     Environment env(settingsFor(task, 7));
+    if (!env.task().readsOnlyJoints()) continue;  // a floating base: base_state_deploy.test
     const auto actions = randomActions(env, 15, 3);
     for (const Eigen::VectorXd& action : actions) {
       if (env.step(action).done()) env.reset();
@@ -267,6 +269,83 @@ TEST(Environment, ModelErrorsNameTheFileAndTheProblem) {
   message = messageOf<std::invalid_argument>([&] { Environment env(unknown); });
   EXPECT_NE(message.find("pendulum"), std::string::npos) << message;
   EXPECT_NE(message.find("walker2d_paper"), std::string::npos) << message;
+}
+
+// The cart-pole with its one actuator replaced by `actuator` (named cart_force).
+EnvironmentSettings cartpoleWithActuator(const std::string& name, const std::string& actuator) {
+  return cartpoleWithModel(name, R"(<mujoco><worldbody><body name="cart">
+      <joint name="cart_joint" type="slide" axis="1 0 0"/><geom size="0.1"/>
+      <body name="pole"><joint name="pole_joint" axis="0 1 0"/><geom size="0.1"/></body>
+      </body></worldbody><actuator>)" + actuator + "</actuator></mujoco>");
+}
+
+// Only effort actuators (a motor's force = gain x control) are trained; any other kind is
+// refused when the task loads, naming the actuator and what to write instead, and an
+// actuator without a control range is refused in effort mode (no action bound).
+TEST(Environment, ActuatorsThatAreNotEffortsAreRefusedWithTheFix) {
+  struct Case {
+    const char* name;
+    const char* actuator;
+    std::vector<const char*> fragments;
+  };
+  const Case cases[] = {
+      {"unlimited", R"(<motor name="cart_force" joint="cart_joint" gear="10" ctrllimited="false"/>)",
+       {"action.actuators[0]", "'cart_force' has no control range", "ctrlrange", "action.mode: position"}},
+      {"servo", R"(<position name="cart_force" joint="cart_joint" kp="40" ctrllimited="true" ctrlrange="-1 1"/>)",
+       {"'cart_force' is a position servo (<position kp=\"40\">)", "<motor name=\"cart_force\" joint=\"cart_joint\"",
+        "action.mode: position", "stiffness: 40"}},
+      {"velocity", R"(<velocity name="cart_force" joint="cart_joint" kv="3" ctrllimited="true" ctrlrange="-1 1"/>)",
+       {"'cart_force' is a velocity servo (<velocity kv=\"3\">)", "<motor name=\"cart_force\""}},
+      {"general", R"(<general name="cart_force" joint="cart_joint" ctrllimited="true" ctrlrange="-1 1"
+                   biastype="affine" biasprm="1 0 0"/>)",
+       {"'cart_force' has a gain or bias that is not a motor's", "<motor name=\"cart_force\""}},
+      {"filter", R"(<general name="cart_force" joint="cart_joint" ctrllimited="true" ctrlrange="-1 1"
+                   dyntype="filter" dynprm="0.1"/>)",
+       {"'cart_force' has activation dynamics", "<motor name=\"cart_force\""}},
+      {"forcerange", R"(<motor name="cart_force" joint="cart_joint" ctrllimited="true" ctrlrange="-1 1"
+                   forcelimited="true" forcerange="-0.5 0.5"/>)",
+       {"'cart_force''s forcerange cuts its control range"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const EnvironmentSettings settings = cartpoleWithActuator(c.name, c.actuator);
+    const std::string message = messageOf<TaskFileError>([&] { Environment env(settings); });
+    EXPECT_NE(message.find(settings.task_file), std::string::npos) << message;
+    for (const char* fragment : c.fragments) EXPECT_NE(message.find(fragment), std::string::npos) << message;
+  }
+}
+
+// A <general> effort actuator with a gain other than 1: effort = gear x gain x control,
+// which is what the recipe's gear (deployed efforts) must say.
+TEST(Environment, GeneralEffortActuatorsCountTheirGain) {
+  const EnvironmentSettings settings = cartpoleWithActuator(
+      "gain", R"(<general name="cart_force" joint="cart_joint" gear="2" gainprm="5" ctrllimited="true" ctrlrange="-1 1"/>)");
+  Environment env(settings);
+  EXPECT_EQ(env.actuatorGear()[0], 10.0);
+  env.stepControl(Eigen::VectorXd::Constant(1, 0.5));
+  EXPECT_DOUBLE_EQ(env.data()->qfrc_actuator[0], 5.0);  // 10 N per unit x 0.5
+}
+
+// The unlimited arm trains in position mode: the command bound is [-1, 1], the PD torque
+// is applied unclamped (the actuators have no range to clamp it to).
+TEST(Environment, UnlimitedActuatorsTrainInPositionMode) {
+  EnvironmentSettings settings;
+  settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/models/unlimited_arm.yaml";
+  Environment env(settings);
+  EXPECT_TRUE((env.controlLow().array() == -1.0).all());
+  EXPECT_TRUE((env.controlHigh().array() == 1.0).all());
+  EXPECT_TRUE(std::isinf(env.actuatorHigh()[0]));
+  env.stepControl(Eigen::Vector2d(1.0, -1.0));
+  // shoulder: tau = 50 (0.8 - q) - 1 q' over gear 2, far beyond any [-1, 1].
+  EXPECT_GT(std::abs(env.control()[0]), 1.0);
+  EXPECT_TRUE(env.control().allFinite());
+
+  settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/models/unlimited_arm_effort.yaml";
+  const std::string message = messageOf<TaskFileError>([&] { Environment env(settings); });
+  EXPECT_NE(message.find("'shoulder_motor' has no control range"), std::string::npos) << message;
+  settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/models/servo_arm.yaml";
+  const std::string servo = messageOf<TaskFileError>([&] { Environment env(settings); });
+  EXPECT_NE(servo.find("'shoulder_servo' is a position servo (<position kp=\"50\">)"), std::string::npos) << servo;
 }
 
 TEST(Environment, StepClampsControlsAndRejectsBadActions) {

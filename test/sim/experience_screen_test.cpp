@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -45,9 +46,25 @@ void expectRejected(const ExperienceBatch& batch, const StochasticPolicy& policy
   }
 }
 
+// Every built-in task, and the test models beyond them (test/models): position mode with
+// stiff gains and with unlimited actuators, the ant's floating base, a URDF robot.
+std::vector<EnvironmentSettings> everyTask() {
+  std::vector<EnvironmentSettings> tasks;
+  for (const std::string& task : taskNames()) tasks.push_back(settingsFor(task));
+  for (const char* file : {"test/models/stiff_pd_arm.yaml", "test/models/unlimited_arm.yaml",
+                           "test/ros/data/pd_arm.yaml", "robots/ant/ant.yaml",
+                           "robots/cart_double_pendulum/cart_double_pendulum.yaml"}) {
+    EnvironmentSettings settings;
+    settings.task_file = std::string(TRPO_SOURCE_DIR) + "/" + file;
+    tasks.push_back(settings);
+  }
+  return tasks;
+}
+
 TEST(ExperienceScreen, GenuineBatchesOfEveryTaskPass) {
-  for (const std::string& task : taskNames()) {
-    Environment env(settingsFor(task));
+  for (const EnvironmentSettings& settings : everyTask()) {
+    Environment env(settings);
+    const std::string task = env.task().name;
     const ExperienceBounds bounds = experienceBounds(env, 20);
     ASSERT_EQ(bounds.observation.size(), env.observationSize());
     EXPECT_TRUE(std::isfinite(bounds.reward) && bounds.reward > 0.0) << task;
@@ -72,6 +89,28 @@ TEST(ExperienceScreen, GenuineBatchesOfEveryTaskPass) {
     vine_sampler.sample(&policy, &vine);
     EXPECT_NO_THROW(screenExperience(vine, policy, bounds)) << task << " (vine)";
   }
+}
+
+// Position mode's control cost is taken on the applied control tau / gear, which stiff
+// gains drive to the actuator's range (pd_arm.xml: +-100), far beyond the [-1, 1] of the
+// command: the bound must follow the actuator, or genuine batches are rejected.
+TEST(ExperienceScreen, StiffPositionGainsAreBoundedByTheActuatorRange) {
+  EnvironmentSettings settings;
+  settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/models/stiff_pd_arm.yaml";
+  Environment env(settings);
+  const ExperienceBounds bounds = experienceBounds(env, 20);
+  // alive 1 + 1e-3 x (100^2 + 100^2).
+  EXPECT_DOUBLE_EQ(bounds.reward, 1.0 + 1e-3 * 2e4);
+  StochasticPolicy policy = policyFor(env, 3);
+  SinglePathSettings s;
+  s.num_steps = 600;
+  s.seed = 5;
+  SinglePathSampler sampler(&env, s);
+  ExperienceBatch batch;
+  sampler.sample(&policy, &batch.paths);
+  // The batch holds rewards beyond a bound taken on the command's [-1, 1] (|u|^2 <= 2).
+  EXPECT_GT(batch.paths.rewards.cwiseAbs().maxCoeff(), 1.0 + 1e-3 * 2.0);
+  EXPECT_NO_THROW(screenExperience(batch, policy, bounds));
 }
 
 TEST(ExperienceScreen, CartpoleBoundsFollowFromTheTask) {

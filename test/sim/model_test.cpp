@@ -1,5 +1,6 @@
-// The project's hopper, walker2d and swimmer against the published benchmark models
-// (Gymnasium v4, ../shared/reference/gymnasium-mujoco): (a) the compiled models agree in
+// The project's hopper, walker2d, swimmer and ant against the published benchmark models
+// (Gymnasium v4, ../shared/reference/gymnasium-mujoco, or the folder named by the
+// environment variable TRPO_GYMNASIUM_REFERENCE): (a) the compiled models agree in
 // every physical parameter to 1e-9, (b) the same controls from the same state give the
 // same qpos and qvel to 1e-6 over 100 environment steps.
 
@@ -7,6 +8,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -17,8 +19,16 @@
 namespace trpo_ros {
 namespace {
 
-const std::string kReferenceDir = TRPO_SOURCE_DIR "/../shared/reference/gymnasium-mujoco";
-const std::string kModelDir = TRPO_SOURCE_DIR "/urdf";
+const std::string kReferenceDir = std::getenv("TRPO_GYMNASIUM_REFERENCE") != nullptr
+                                       ? std::getenv("TRPO_GYMNASIUM_REFERENCE")
+                                       : TRPO_SOURCE_DIR "/../shared/reference/gymnasium-mujoco";
+
+// A benchmark task, our model of it and the reference model's file name.
+struct Benchmark {
+  const char* task;
+  const char* model;      // relative to the source tree
+  const char* reference;  // file in kReferenceDir; its robot name is the file stem
+};
 constexpr double kParameterTolerance = 1e-9;
 constexpr double kTrajectoryTolerance = 1e-6;
 
@@ -31,8 +41,8 @@ struct DataDeleter {
 using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
-bool referenceAvailable(const std::string& robot) {
-  return std::ifstream(kReferenceDir + "/" + robot + ".xml").good();
+bool referenceAvailable(const Benchmark& benchmark) {
+  return std::ifstream(kReferenceDir + "/" + benchmark.reference).good();
 }
 
 ModelPtr load(const std::string& path) {
@@ -175,37 +185,41 @@ void compareModels(const mjModel* a, const mjModel* b) {
   }
 }
 
-class ReferenceModel : public ::testing::TestWithParam<const char*> {};
+class ReferenceModel : public ::testing::TestWithParam<Benchmark> {};
 
 TEST_P(ReferenceModel, CompiledModelsAgree) {
-  const std::string robot = GetParam();
-  if (!referenceAvailable(robot)) {
-    GTEST_SKIP() << "reference model folder " << kReferenceDir << " is absent; skipping the "
-                 << robot << " comparison";
+  const Benchmark benchmark = GetParam();
+  if (!referenceAvailable(benchmark)) {
+    GTEST_SKIP() << "reference model " << kReferenceDir << "/" << benchmark.reference
+                 << " is absent; skipping the " << benchmark.task << " comparison";
   }
-  const ModelPtr ours = load(kModelDir + "/" + robot + ".xml");
-  const ModelPtr reference = load(kReferenceDir + "/" + robot + ".xml");
+  const ModelPtr ours = load(std::string(TRPO_SOURCE_DIR) + "/" + benchmark.model);
+  const ModelPtr reference = load(kReferenceDir + "/" + benchmark.reference);
   ASSERT_TRUE(ours && reference);
   compareModels(ours.get(), reference.get());
 }
 
 TEST_P(ReferenceModel, SameControlsGiveSameTrajectory) {
-  const std::string robot = GetParam();
-  if (!referenceAvailable(robot)) {
-    GTEST_SKIP() << "reference model folder " << kReferenceDir << " is absent; skipping the "
-                 << robot << " comparison";
+  const Benchmark benchmark = GetParam();
+  const std::string robot = benchmark.task;
+  if (!referenceAvailable(benchmark)) {
+    GTEST_SKIP() << "reference model " << kReferenceDir << "/" << benchmark.reference
+                 << " is absent; skipping the " << benchmark.task << " comparison";
   }
   EnvironmentSettings settings;
-  settings.task = robot;
+  settings.task = benchmark.task;
   settings.seed = 3;
   Environment env(settings);  // reset with noise: a generic start state
-  const ModelPtr reference = load(kReferenceDir + "/" + robot + ".xml");
+  const ModelPtr reference = load(kReferenceDir + "/" + benchmark.reference);
   ASSERT_TRUE(reference);
   const DataPtr data(mj_makeData(reference.get()));
-  ASSERT_EQ(reference->nq, env.jointPositions().size());
-  ASSERT_EQ(reference->nv, env.jointVelocities().size());
-  for (int i = 0; i < reference->nq; ++i) data->qpos[i] = env.jointPositions()[i];
-  for (int i = 0; i < reference->nv; ++i) data->qvel[i] = env.jointVelocities()[i];
+  // The whole state (the ant's free joint included), not only the 1-DOF joints.
+  const mjtNum* qpos = env.data()->qpos;
+  const mjtNum* qvel = env.data()->qvel;
+  ASSERT_EQ(reference->nq, env.model()->nq);
+  ASSERT_EQ(reference->nv, env.model()->nv);
+  for (int i = 0; i < reference->nq; ++i) data->qpos[i] = qpos[i];
+  for (int i = 0; i < reference->nv; ++i) data->qvel[i] = qvel[i];
 
   Rng rng(17);
   Eigen::VectorXd control(env.controlSize());
@@ -216,23 +230,27 @@ TEST_P(ReferenceModel, SameControlsGiveSameTrajectory) {
     for (int u = 0; u < reference->nu; ++u) data->ctrl[u] = control[u];
     for (int k = 0; k < env.task().frame_skip; ++k) mj_step(reference.get(), data.get());
     for (int i = 0; i < reference->nq; ++i) {
-      ASSERT_NEAR(env.jointPositions()[i], data->qpos[i], kTrajectoryTolerance)
+      ASSERT_NEAR(qpos[i], data->qpos[i], kTrajectoryTolerance)
           << robot << " qpos[" << i << "] after " << step + 1 << " environment steps";
-      largest_difference = std::max(largest_difference, std::abs(env.jointPositions()[i] - data->qpos[i]));
+      largest_difference = std::max(largest_difference, std::abs(qpos[i] - data->qpos[i]));
     }
     for (int i = 0; i < reference->nv; ++i) {
-      ASSERT_NEAR(env.jointVelocities()[i], data->qvel[i], kTrajectoryTolerance)
+      ASSERT_NEAR(qvel[i], data->qvel[i], kTrajectoryTolerance)
           << robot << " qvel[" << i << "] after " << step + 1 << " environment steps";
-      largest_difference = std::max(largest_difference, std::abs(env.jointVelocities()[i] - data->qvel[i]));
+      largest_difference = std::max(largest_difference, std::abs(qvel[i] - data->qvel[i]));
     }
   }
   RecordProperty("largest_difference", std::to_string(largest_difference));
   std::cout << robot << ": largest |difference| over 100 steps " << largest_difference << "\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, ReferenceModel, ::testing::Values("hopper", "walker2d", "swimmer"),
-                         [](const ::testing::TestParamInfo<const char*>& info) {
-                           return std::string(info.param);
+INSTANTIATE_TEST_SUITE_P(Robots, ReferenceModel,
+                         ::testing::Values(Benchmark{"hopper", "urdf/hopper.xml", "hopper.xml"},
+                                           Benchmark{"walker2d", "urdf/walker2d.xml", "walker2d.xml"},
+                                           Benchmark{"swimmer", "urdf/swimmer.xml", "swimmer.xml"},
+                                           Benchmark{"ant_v4", "robots/ant/ant.xml", "ant.xml"}),
+                         [](const ::testing::TestParamInfo<Benchmark>& info) {
+                           return std::string(info.param.task);
                          });
 
 }  // namespace

@@ -10,7 +10,8 @@
 ///   base_height            Odometry pose.pose.position.z (m, in the odometry frame, whose
 ///                          z = 0 is the ground the task was trained on)
 ///   base_orientation       Odometry pose.pose.orientation, or Imu orientation: base to
-///                          odometry frame, used as given (w, x, y, z; no sign flip)
+///                          odometry frame (w, x, y, z), in the canonical sign
+///                          (canonicalQuaternion, as the Environment): q and -q read the same
 ///   base_orientation gravity form, base_tilt: from that quaternion R:
 ///                          gravity = R^T (0, 0, -1), tilt = acos(R_zz)
 ///   base_linear_velocity   Odometry twist.twist.linear (m/s, in the child frame: the

@@ -1,8 +1,8 @@
 #pragma once
 /// @file policy_conversions.h
 /// trpo_ros/PolicyParams (the /policy message) <-> PolicyFileContents (policy_file.h).
-/// The two carry the same fields, so file -> message -> file is exact (bit-identical
-/// theta, normaliser and bounds).
+/// The two carry the same fields, the deployment recipe included, so file -> message ->
+/// file is exact (bit-identical theta, normaliser, bounds and recipe).
 
 #include <trpo_ros/PolicyParams.h>
 

@@ -175,6 +175,8 @@ class PolicyRos {
     /// The task's binding to the last joint-state layout.
     JointStateBinding joint_state_binding;
     BaseStateNeeds base_needs;  ///< base-state messages the observation reads
+    /// Names of the command entries: joints (position targets) or actuators.
+    std::vector<std::string> command_joints;
   };
 
   /// One base-state message stream.
@@ -206,8 +208,13 @@ class PolicyRos {
   std::string baseStateSummary() const;
   static double stampOf(const std_msgs::Header& header);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
-  /// setPolicy with mutex_ held.
-  void setPolicyLocked(const PolicyFileContents& contents);
+  /// Everything derived from one policy, built without mutex_ (it reads only settings_):
+  /// from the recipe of a policy file or message, no task file or model is read; else the
+  /// task resolves by name or ~task_file, and its model is loaded where needed.
+  /// @throws std::invalid_argument naming the problem.
+  std::unique_ptr<Controller> makeController(const PolicyFileContents& contents) const;
+  /// Runs `controller` from now on (mutex_ held): topics, layout, schedule, watchdog.
+  void installController(std::unique_ptr<Controller> controller);
 
   /// controller_->control: the clamped control of the mean action at the observation.
   /// @return false if it is not finite.

@@ -119,11 +119,15 @@ class Environment {
   int baseJoint() const { return base_joint_; }
   /// Actuators in control order (= task().actuators).
   const std::vector<std::string>& actuatorNames() const { return task_.actuators; }
-  /// Bounds of the command vector: the control range per actuator (+-infinity where the
-  /// model sets no limit) in effort mode; [-1, 1] in position mode.
+  /// Bounds of the command vector: the control range per actuator in effort mode (always
+  /// finite: an unlimited actuator is refused there); [-1, 1] in position mode.
   const Eigen::VectorXd& controlLow() const { return control_low_; }
   const Eigen::VectorXd& controlHigh() const { return control_high_; }
-  /// Effort (N m or N) per unit of actuator control, per actuator (MuJoCo's gear).
+  /// The actuators' own control ranges (+-infinity where a position-mode actuator has
+  /// none): what the applied control, data->ctrl, is clamped to in either mode.
+  const Eigen::VectorXd& actuatorLow() const { return actuator_low_; }
+  const Eigen::VectorXd& actuatorHigh() const { return actuator_high_; }
+  /// Effort (N m or N) per unit of actuator control, per actuator (MuJoCo's gear x gain).
   const Eigen::VectorXd& actuatorGear() const { return actuator_gear_; }
   /// The joint each actuator drives, in actuator order.
   const std::vector<std::string>& actuatorJoints() const { return actuator_joints_; }

@@ -11,8 +11,10 @@
 ///  - Observation entry i: its clip (e.g. hopper's velocities, 10) if the task clips
 ///    it, else 1e10 (a contact force: M (1e10 + g)).
 ///  - Reward of one step, the sum of the task's terms (task.h): a forward velocity is at
-///    most 2e10 / dt (a position moves at most 2e10 per step); u is clamped to the
-///    control range, so |u|^2 <= sum_j max(low_j^2, high_j^2); an alive bonus is 1; a
+///    most 2e10 / dt (a position moves at most 2e10 per step); u, the applied control,
+///    is clamped to the actuator's range, so |u|^2 <= sum_j max(low_j^2, high_j^2)
+///    (position mode: u = tau / gear of the PD law, |tau| <= kp (|q0| + scale + 1e10) +
+///    kd 1e10 where the actuator has no range); an alive bonus is 1; a
 ///    contact cost at most 3 x bodies x (its clip, or M (1e10 + g))^2; a foot's impact
 ///    term max(0, F / (M g) - 1)^2 at most (1e10 / g + 1)^2. bound.reward is the sum of
 ///    |weight| x these.

@@ -34,9 +34,12 @@ enum class Quantity {
   kJointPosition,         ///< named 1-DOF joint position (m or rad)
   kJointVelocity,         ///< named 1-DOF joint velocity (m/s or rad/s)
   kBaseHeight,            ///< world z of the free-joint base (m)
-  kBaseQuaternion,        ///< base orientation, component 0..3 = w, x, y, z (base to world)
+  kBaseQuaternion,        ///< base orientation, component 0..3 = w, x, y, z (base to world),
+                          ///< canonical sign (canonicalQuaternion): q and -q read the same
+  kBaseQposQuaternion,    ///< the free joint's qpos quaternion as integrated (path-dependent sign)
   kBaseGravity,           ///< unit gravity direction in the base frame, component 0..2
   kBaseLinearVelocity,    ///< base linear velocity in the base frame, component 0..2 (m/s)
+  kBaseWorldLinearVelocity,  ///< base linear velocity in the world frame, component 0..2 (m/s)
   kBaseAngularVelocity,   ///< base angular velocity in the base frame, component 0..2 (rad/s)
   kBaseTilt,              ///< angle between the base z axis and world z (rad, in [0, pi])
   kContactForce,          ///< contact force on a named body, world frame, component 0..2 (N)
@@ -132,9 +135,11 @@ struct TaskInputs {
   const double* joint_positions = nullptr;
   const double* joint_velocities = nullptr;
   double base_height = 0.0;
-  Eigen::Vector4d base_quaternion = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
+  Eigen::Vector4d base_quaternion = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);  ///< canonical sign
+  Eigen::Vector4d base_qpos_quaternion = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);  ///< as in qpos
   Eigen::Vector3d base_gravity = Eigen::Vector3d(0.0, 0.0, -1.0);
   Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d base_world_linear_velocity = Eigen::Vector3d::Zero();  ///< MuJoCo's free-joint qvel[0:3]
   Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();
   double base_tilt = 0.0;
   const double* contact_forces = nullptr;
@@ -211,9 +216,6 @@ struct Task {
   bool terminated(const JointBinding& binding, const TaskInputs& inputs) const {
     return terminate_when_unhealthy && unhealthy(binding, inputs);
   }
-  /// Joint-only form (readsOnlyJoints() tasks, or bounds on joints only).
-  bool terminated(const JointBinding& binding, const Eigen::Ref<const Eigen::VectorXd>& positions,
-                  const Eigen::Ref<const Eigen::VectorXd>& velocities) const;
 
   /// Control vector (controlSize()) of an action: the action itself for continuous
   /// tasks (not yet clamped), the table entry for discrete ones.
@@ -228,6 +230,16 @@ struct Task {
   /// are then not paid).
   double reward(const double* term_values, bool ended) const;
 };
+
+/// The sign of a unit quaternion (w, x, y, z) that makes its first non-zero component
+/// positive: q and -q are one rotation, and a robot's estimator may report either, so an
+/// observation reads this one. Exact (a negation).
+inline Eigen::Vector4d canonicalQuaternion(const Eigen::Vector4d& q) {
+  for (int i = 0; i < 4; ++i) {
+    if (q[i] != 0.0) return q[i] < 0.0 ? Eigen::Vector4d(-q) : q;
+  }
+  return q;
+}
 
 /// "a, b, c": names joined for error messages ("" when there are none).
 std::string joinNames(const std::vector<std::string>& names);
