@@ -53,11 +53,22 @@ def task_file_name(path):
     return str(content.get("name", path.stem))
 
 
-def default_config(task):
-    """Training parameters of a task: config/<task>.yaml, else the default command's
-    config/hopper.yaml (a user's task file has no config of its own until they write one)."""
+def default_config(task, task_file=""):
+    """Training parameters of a task: training.yaml beside its task file (the robots/
+    convention), else config/<task>.yaml, else config/hopper.yaml, saying so plainly (a
+    user's robot then trains with the hopper's settings)."""
+    if task_file:
+        beside = pathlib.Path(task_file).resolve().parent / "training.yaml"
+        if beside.is_file():
+            return beside
     own = CONFIG / f"{task}.yaml"
-    return own if own.is_file() else CONFIG / "hopper.yaml"
+    if own.is_file():
+        return own
+    where = f" beside {task_file}" if task_file else ""
+    print(f"note: no training.yaml{where} and no config/{task}.yaml: training with the "
+          f"hopper's settings, {CONFIG / 'hopper.yaml'} (write training.yaml next to the task "
+          "file, or give --config)", file=sys.stderr, flush=True)
+    return CONFIG / "hopper.yaml"
 
 
 def check_writable(folder):

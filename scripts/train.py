@@ -35,8 +35,8 @@ def parse_args(argv):
     p.add_argument("--workers", type=int, default=2, help="rollout nodes (default 2)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the policy, the value function and the workers' noise (default 0)")
-    p.add_argument("--config", help="YAML parameter file (default config/<task>.yaml, "
-                   "else config/hopper.yaml)")
+    p.add_argument("--config", help="YAML parameter file (default: training.yaml beside "
+                   "the task file, else config/<task>.yaml, else config/hopper.yaml)")
     p.add_argument("--output", "--out", dest="output",
                    help="output folder (default runs/<date>-<task>-<mode>-s<seed>); a checkpoint "
                         "in it is resumed if it was made with the same settings")
@@ -60,7 +60,7 @@ def check_args(args):
         if args.task not in tasks:
             rosrun.fail(f"unknown task '{args.task}'; known tasks: {', '.join(tasks)} "
                         "(or give --task-file)")
-    config = pathlib.Path(args.config) if args.config else rosrun.default_config(args.task)
+    config = pathlib.Path(args.config) if args.config else rosrun.default_config(args.task, args.task_file)
     if not config.is_file():
         rosrun.fail(f"config file not found: {config}")
     try:

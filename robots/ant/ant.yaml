@@ -1,8 +1,10 @@
 # A quadruped with a floating base: Gymnasium's Ant (model: ant.xml beside this file,
-# MIT licence), with Ant-v4's reward, termination and reset, and an observation of the
-# same size (27) in the robot's own frame: base height and orientation, the 8 joint
-# angles, the base velocities IN THE BASE FRAME (Ant-v4 gives the world frame) and the
-# joint velocities. Contact forces are left out, as in Ant-v4's default.
+# MIT licence), with Ant-v4's reward, termination and reset, and an observation (26) that
+# a robot's own sensors give: base height, the gravity direction in the base frame (what
+# an IMU's orientation gives whatever its yaw reference, and the same for q and -q), the
+# 8 joint angles, the base velocities IN THE BASE FRAME (Ant-v4 gives the world frame and
+# the quaternion: config/tasks/ant_v4.yaml is that benchmark) and the joint velocities.
+# Contact forces are left out, as in Ant-v4's default.
 # Format: config/tasks.md. Train: ./trpo train --task-file robots/ant/ant.yaml
 name: ant
 model: ant.xml
@@ -13,7 +15,7 @@ action:
               hip_3_motor, ankle_3_motor]        # controls in [-1, 1], gear 150 N m
 observation:
   - {type: base_height}
-  - {type: base_orientation, form: quaternion}
+  - {type: base_orientation, form: gravity}
   - {type: joint_position, joints: [hip_1, ankle_1, hip_2, ankle_2, hip_3, ankle_3, hip_4, ankle_4]}
   - {type: base_linear_velocity}
   - {type: base_angular_velocity}

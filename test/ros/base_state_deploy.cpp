@@ -8,7 +8,11 @@
 //    in-process policy's at the simulator's own observation, and the simulator applies
 //    it; /odom and /imu follow the Environment's conventions. /guarded_controller, fed by
 //    this test: a NaN Odometry is rejected naming the field, a stale one makes joint
-//    states refused (then zero effort), and the node recovers.
+//    states refused (then zero effort), and the node recovers. /message_controller, given
+//    no policy file at all, follows /message/policy: the message's recipe alone deploys
+//    it. q and -q give the same command.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +33,7 @@
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/base_state.h"
+#include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
 #include "trpo_ros/sim/environment.h"
 
@@ -62,6 +67,17 @@ std::string withoutModel(const std::string& path) {
   }
   if (!replaced) throw std::runtime_error(path + " has no model: line");
   return out;
+}
+
+/// `text` (a task file beside robots/ant/ant.xml) written next to the ant's model.
+std::string writeTemporaryTask(const std::string& text) {
+  const std::string path = "/tmp/trpo_base_state_ant_" + std::to_string(getpid()) + ".yaml";
+  std::string resolved = text;
+  const std::string model = "\nmodel: ant.xml";
+  resolved.replace(resolved.find(model), model.size(),
+                   "\nmodel: " + std::string(TRPO_SOURCE_DIR) + "/robots/ant/ant.xml");
+  std::ofstream(path) << resolved;
+  return path;
 }
 
 /// The recipe the learner writes (learner_ros.cpp), with the model line replaced.
@@ -398,6 +414,102 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
       },
       10.0))
       << "/diagnostics 'base state': '" << base_diagnostic << "'";
+}
+
+// A controller given no policy file, no task file and no model follows /policy: the
+// message carries the recipe (its task definition names a model that does not exist), so
+// the controller runs it as it runs the file, and answers with the same commands.
+TEST(FloatingBaseDeploy, PolicyMessageAloneDeploysWithoutAModel) {
+  ros::NodeHandle node;
+  const PolicyFileContents contents = antPolicy();
+  StochasticPolicy policy = makePolicy(contents);
+  Environment environment = makeAnt();
+  environment.reset();
+  environment.step(Eigen::VectorXd::Constant(8, -0.2));
+  std::vector<std::vector<double>> commands;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/message/command", 100,
+      [&](const std_msgs::Float64MultiArray::ConstPtr& msg) { commands.push_back(msg->data); });
+  ros::Publisher policy_publisher = node.advertise<PolicyParams>("/message/policy", 1, true);
+  ros::Publisher odometry_publisher = node.advertise<nav_msgs::Odometry>("/message/odom", 10);
+  ros::Publisher joint_publisher = node.advertise<sensor_msgs::JointState>("/message/joint_states", 10);
+  policy_publisher.publish(toMsg(contents));
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return policy_publisher.getNumSubscribers() > 0 && odometry_publisher.getNumSubscribers() > 0 &&
+               joint_publisher.getNumSubscribers() > 0 && command_subscriber.getNumPublishers() > 0;
+      },
+      30.0));
+  const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
+  const auto answered = [&] {
+    for (const std::vector<double>& c : commands) {
+      if (c.size() != expected.size()) continue;
+      bool same = true;
+      for (std::size_t i = 0; i < c.size(); ++i) same &= std::abs(c[i] - expected[i]) <= 1e-9 * (1.0 + std::abs(expected[i]));
+      if (same) return true;
+    }
+    return false;
+  };
+  nav_msgs::Odometry odometry;
+  sensor_msgs::JointState joints;
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        antMessages(environment, ros::Time::now(), &odometry, &joints);
+        odometry_publisher.publish(odometry);
+        joint_publisher.publish(joints);
+        test::spinFor(0.1);
+        return answered();
+      },
+      30.0))
+      << "the controller following /policy never answered with the policy's command ("
+      << commands.size() << " commands)";
+}
+
+// q and -q are one rotation: an estimator may report either, and the command must not
+// change. The canonical sign (canonicalQuaternion) is taken at both ends: the
+// Environment's observation and the controller's (setBaseOrientation).
+TEST(FloatingBaseDeploy, QuaternionSignDoesNotChangeTheCommand) {
+  std::string text = readText(kAntTask);
+  const std::string gravity = "form: gravity";
+  ASSERT_NE(text.find(gravity), std::string::npos);
+  text.replace(text.find(gravity), gravity.size(), "form: quaternion");
+  const Task task = parseTaskFile(text, "(test)/ant.yaml", /*require_model=*/false);
+  PolicyArchitecture a;
+  a.distribution = "gaussian";
+  a.observation_size = task.observationSize();
+  a.action_size = task.controlSize();
+  a.hidden_sizes = {16};
+  a.output_scale = 1.0;
+  StochasticPolicy policy(a, 5);
+  const JointBinding binding = task.bind({"hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"});
+  const Eigen::VectorXd joints = Eigen::VectorXd::LinSpaced(8, -0.4, 0.5);
+  TaskInputs plus, minus;
+  plus.joint_positions = minus.joint_positions = joints.data();
+  plus.joint_velocities = minus.joint_velocities = joints.data();
+  const Eigen::Vector4d q = Eigen::Vector4d(-0.3, 0.5, -0.1, 0.8).normalized();  // w < 0
+  setBaseOrientation(q, &plus);
+  setBaseOrientation(-q, &minus);
+  EXPECT_EQ(plus.base_quaternion, minus.base_quaternion);
+  EXPECT_GT(plus.base_quaternion[0], 0.0);
+  Eigen::VectorXd observation_plus(task.observationSize()), observation_minus(task.observationSize());
+  task.observe(binding, plus, observation_plus);
+  task.observe(binding, minus, observation_minus);
+  EXPECT_EQ(observation_plus, observation_minus);
+  Eigen::VectorXd action_plus(8), action_minus(8);
+  policy.meanAction(observation_plus, action_plus);
+  policy.meanAction(observation_minus, action_minus);
+  EXPECT_EQ(action_plus, action_minus);
+
+  // The Environment: the same state with its qpos quaternion negated observes the same.
+  EnvironmentSettings settings;
+  settings.task_file = writeTemporaryTask(text);
+  Environment environment(settings);
+  environment.step(Eigen::VectorXd::Constant(8, 0.3));
+  SimSnapshot state = environment.snapshot();
+  const Eigen::VectorXd before = environment.observation();
+  for (int i = 3; i < 7; ++i) state.qpos[static_cast<std::size_t>(i)] *= -1.0;
+  environment.restore(state);
+  EXPECT_EQ(environment.observation(), before);
 }
 
 }  // namespace

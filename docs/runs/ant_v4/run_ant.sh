@@ -1,0 +1,30 @@
+#!/bin/bash
+# The deployable ant (robots/ant/ant.yaml, gravity form) in-process with 2 workers (trpo_experiment --param
+# workers=2, ./trpo train --task-file robots/ant/ant.yaml bit for bit), every knob of robots/ant/training.yaml,
+# 1M steps, 5 mean-action evaluation episodes at the end:
+#   run.sh FROZEN_DIR SEED     (FROZEN_DIR: trpo_experiment, its libraries, ant_v4.yaml)
+cd "$(dirname "$0")/../../.."  # the repository
+frozen=$1; seed=$2
+params=$(/usr/bin/python3 - <<'PY'
+import yaml
+def flat(d, p=""):
+    for k, v in d.items():
+        if isinstance(v, dict): yield from flat(v, p + k + "/")
+        else: yield p + k, v
+skip = {"timeout", "max_request_steps", "iterations"}
+out = []
+for k, v in flat(yaml.safe_load(open("robots/ant/training.yaml"))):
+    if k in skip: continue
+    if isinstance(v, bool): v = "true" if v else "false"
+    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
+    out.append(f"--param {k}={v}")
+out.append("--param workers=2")
+print(" ".join(out))
+PY
+)
+mkdir -p runs
+out=runs/ant-gravity-s$seed
+LD_LIBRARY_PATH=$frozen $frozen/trpo_experiment --task-file $frozen/ant.yaml \
+  --algorithm single_path --seed $seed --out $out --steps 1000000 --eval-episodes 5 \
+  --eval-every 1000000 --save-policy $out/policy.trpo $params > $out.log 2>&1
+echo "$(date -u +%T) ant (gravity) s$seed $(tail -1 $out.log)"
