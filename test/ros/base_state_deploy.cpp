@@ -29,6 +29,8 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/SetBool.h>
+#include <trpo_ros/GetState.h>
 #include <trpo_ros/Step.h>
 
 #include "deploy_helpers.h"
@@ -510,6 +512,63 @@ TEST(FloatingBaseDeploy, QuaternionSignDoesNotChangeTheCommand) {
   for (int i = 3; i < 7; ++i) state.qpos[static_cast<std::size_t>(i)] *= -1.0;
   environment.restore(state);
   EXPECT_EQ(environment.observation(), before);
+}
+
+// deploy_nodelet_ant.test: deploy_nodelet.launch task_file:=robots/ant/ant.yaml, the
+// simulator and the controller as nodelets of one manager, in lockstep. Paused, the
+// controller's last command is the policy's at the simulator's own state, and the
+// simulator applied the command before it.
+TEST(NodeletAntDeploy, CommandIsThePolicyAtTheSimulatorsState) {
+  ros::NodeHandle node;
+  std::string policy_file;
+  ASSERT_TRUE(ros::NodeHandle("~").getParam("policy", policy_file));
+  const PolicyFileContents contents = loadPolicyFile(policy_file);
+  StochasticPolicy policy = makePolicy(contents);
+  std::vector<std::vector<double>> commands;
+  std::vector<std::string> labels;
+  std::size_t states = 0;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/command", 1000, [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
+        commands.push_back(msg->data);
+        labels.clear();
+        for (const auto& dim : msg->layout.dim) labels.push_back(dim.label);
+      });
+  auto state_subscriber = node.subscribe<sensor_msgs::JointState>(
+      "/joint_states", 1000, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
+  ASSERT_TRUE(test::spinUntil([&] { return commands.size() >= 40 && states >= 40; }, 60.0))
+      << commands.size() << " commands, " << states << " joint states";
+  ros::ServiceClient pause = node.serviceClient<std_srvs::SetBool>("/simulator/pause");
+  ros::ServiceClient get_state = node.serviceClient<GetState>("/simulator/get_state");
+  std_srvs::SetBool pause_call;
+  pause_call.request.data = true;
+  ASSERT_TRUE(pause.call(pause_call));
+  for (std::size_t seen = 0; seen != commands.size() + states;) {  // quiet for 0.5 s
+    seen = commands.size() + states;
+    test::spinFor(0.5);
+  }
+  GetState state_call;
+  ASSERT_TRUE(get_state.call(state_call));
+  Environment environment = makeAnt();
+  environment.restore(fromMsg(state_call.response.state));
+  const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
+  const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (std::abs(a[i] - b[i]) > 1e-9 * (1.0 + std::abs(b[i]))) return false;
+    }
+    return true;
+  };
+  ASSERT_GE(commands.size(), 2u);
+  EXPECT_TRUE(near(commands.back(), expected)) << "the last command is not the policy's at the paused state";
+  // The state's ctrl is the command before it, over the gear of 150 (clamped to [-1, 1]).
+  const std::vector<double>& previous = commands[commands.size() - 2];
+  ASSERT_EQ(state_call.response.state.ctrl.size(), previous.size());
+  for (std::size_t a = 0; a < previous.size(); ++a) {
+    EXPECT_NEAR(state_call.response.state.ctrl[a], previous[a] / 150.0, 1e-12) << "actuator " << a;
+  }
+  std::string actuators;  // the layout names the actuators (command_units.h)
+  for (const std::string& name : environment.task().actuators) actuators += (actuators.empty() ? "" : ",") + name;
+  EXPECT_EQ(labels, std::vector<std::string>{actuators});
 }
 
 }  // namespace
