@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -76,6 +77,36 @@ std::string temporaryPath(const std::string& suffix) {
   close(fd);
   std::remove(pattern);
   return std::string(pattern) + suffix;
+}
+
+// `xml` (MJCF) with the <compiler>'s meshdir and texturedir absolute: relative ones (or
+// none) are taken from `folder`, the model's own, so that the file may be loaded from
+// anywhere.
+std::string withAbsoluteAssetFolders(std::string xml, const std::string& folder) {
+  std::size_t compiler = xml.find("<compiler");
+  if (compiler == std::string::npos) {
+    const std::size_t root = xml.find("<mujoco");
+    const std::size_t end = root == std::string::npos ? std::string::npos : xml.find('>', root);
+    if (end == std::string::npos) return xml;
+    xml.insert(end + 1, "\n  <compiler/>");
+    compiler = end + 4;
+  }
+  for (const std::string attribute : {"meshdir", "texturedir"}) {
+    const std::size_t tag_end = xml.find('>', compiler);
+    const std::string key = " " + attribute + "=\"";
+    const std::size_t at = xml.find(key, compiler);
+    if (at != std::string::npos && at < tag_end) {
+      const std::size_t start = at + key.size();
+      const std::size_t stop = xml.find('"', start);
+      const std::string value = xml.substr(start, stop - start);
+      if (!value.empty() && value[0] == '/') continue;
+      xml.replace(start, stop - start, folder + "/" + value);
+    } else {
+      const std::size_t insert = xml[tag_end - 1] == '/' ? tag_end - 1 : tag_end;
+      xml.insert(insert, key + folder + "/\"");
+    }
+  }
+  return xml;
 }
 
 // MJCF <motor> elements for the task's declared actuators, in action order.
@@ -236,15 +267,24 @@ void Environment::load() {
     const std::size_t end = xml.rfind("</mujoco>");
     if (end == std::string::npos) throw ModelError(where + ": MuJoCo's saved MJCF has no </mujoco>");
     xml.insert(end, actuatorXml(task_));
-    // Mesh and texture paths stay relative to the original file's folder.
+    // Written into a folder of our own (the model's may be read-only: an installed
+    // package, another user's), with mesh and texture folders made absolute so that the
+    // model's relative asset paths still resolve against its own folder.
     const std::size_t slash = file.rfind('/');
     const std::string folder = slash == std::string::npos ? "." : file.substr(0, slash);
-    const std::string combined = folder + "/.trpo_" + std::to_string(getpid()) + "_" +
-                                 std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".xml";
-    const std::string target = std::ofstream(combined) ? combined : temporaryPath(".xml");
+    char* absolute = realpath(folder.c_str(), nullptr);
+    const std::string model_folder = absolute != nullptr ? absolute : folder;
+    std::free(absolute);
+    xml = withAbsoluteAssetFolders(xml, model_folder);
+    char private_folder[] = "/tmp/trpo_task_model_XXXXXX";
+    if (mkdtemp(private_folder) == nullptr) {
+      throw ModelError(std::string("cannot create a temporary folder: ") + std::strerror(errno));
+    }
+    const std::string target = std::string(private_folder) + "/model.xml";
     std::ofstream(target) << xml;
     model_ = mj_loadXML(target.c_str(), nullptr, error, sizeof(error));
     std::remove(target.c_str());
+    rmdir(private_folder);
     if (model_ == nullptr) {
       // A declared joint the model lacks is the usual cause: name the valid ones.
       throw TaskFileError("task file '" + task_.source_file + "': action.actuators: MuJoCo "

@@ -5,7 +5,11 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -346,6 +350,57 @@ TEST(Environment, UnlimitedActuatorsTrainInPositionMode) {
   settings.task_file = std::string(TRPO_SOURCE_DIR) + "/test/models/servo_arm.yaml";
   const std::string servo = messageOf<TaskFileError>([&] { Environment env(settings); });
   EXPECT_NE(servo.find("'shoulder_servo' is a position servo (<position kp=\"50\">)"), std::string::npos) << servo;
+}
+
+std::vector<std::string> folderEntries(const std::string& folder) {
+  std::vector<std::string> entries;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) entries.push_back(entry.path().string());
+  std::sort(entries.begin(), entries.end());
+  return entries;
+}
+
+// A URDF task (the environment adds its motors through a generated MJCF) loads from a
+// model folder it may not write to, its mesh still resolving, and writes nothing there.
+// Tests run as root, whom file modes do not stop: the load also runs in a child process
+// as the user nobody (setuid 65534), for whom the folder (mode 0555) is read-only.
+TEST(Environment, UrdfTaskLoadsFromAReadOnlyModelFolder) {
+  const std::string folder = ::testing::TempDir() + "mesh_arm_readonly_" + std::to_string(getpid());
+  std::filesystem::create_directories(folder);
+  for (const char* file : {"mesh_arm.urdf", "mesh_arm.yaml", "mesh_arm_link.stl"}) {
+    std::filesystem::copy_file(std::string(TRPO_SOURCE_DIR) + "/test/models/" + file, folder + "/" + file,
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+  std::filesystem::permissions(folder, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
+                                           std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
+                                           std::filesystem::perms::others_read | std::filesystem::perms::others_exec);
+  const std::vector<std::string> before = folderEntries(folder);
+  EnvironmentSettings settings;
+  settings.task_file = folder + "/mesh_arm.yaml";
+  const auto load = [&] {
+    Environment env(settings);
+    env.step(Eigen::VectorXd::Constant(1, 0.5));
+    return env.model()->nmesh == 1 && env.model()->nu == 1 && env.control()[0] == 0.5;
+  };
+  EXPECT_TRUE(load());
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (setgid(65534) != 0 || setuid(65534) != 0) _exit(3);
+    if (access(folder.c_str(), W_OK) == 0) _exit(4);  // the folder must be read-only to it
+    try {
+      _exit(load() ? 0 : 2);
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "as nobody: %s\n", error.what());
+      _exit(1);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "1: the load failed as nobody, 2: wrong model, 3: setuid, 4: folder writable";
+  EXPECT_EQ(folderEntries(folder), before) << "something was written next to the model";
+  std::filesystem::permissions(folder, std::filesystem::perms::owner_all);
+  std::filesystem::remove_all(folder);
 }
 
 TEST(Environment, StepClampsControlsAndRejectsBadActions) {
