@@ -12,6 +12,9 @@
 - `./trpo bench learner` runs its 40 iterations at 2048 steps to the BENCH line.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
+- An actuator without a control range stops training at start with the fix and a
+  non-zero status; a task file trains with the training.yaml beside it, else with the
+  hopper's settings, said plainly.
 """
 import csv
 import os
@@ -182,6 +185,37 @@ class CommandLine(unittest.TestCase):
         self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
         self.assertRegex(done.stdout.strip().splitlines()[-1],
                          r"^BENCH learner batch_steps=2048 absorb_steps_per_s=\d+ update_s=")
+
+    def test_actuator_without_a_range_stops_training_with_the_fix(self):
+        # An MJCF motor with ctrllimited="false" in effort mode: refused when the task
+        # loads, naming the actuator and the fix, and ./trpo train's status says it failed.
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_unlimited_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        status, text = train(folder / "run", "--iterations", "1", "--task-file",
+                             str(ROOT / "test" / "models" / "unlimited_arm_effort.yaml"))
+        self.assertNotEqual(status, 0, text)
+        self.assertIn("action.actuators[0]: actuator 'shoulder_motor' has no control range", text)
+        self.assertIn("action.mode: position", text)
+        self.assertNotIn("is not finite", text)
+
+    def test_task_file_trains_with_the_training_yaml_beside_it(self):
+        # Without one, the hopper's settings, said plainly; with one, that file.
+        folder = pathlib.Path(tempfile.mkdtemp(prefix="trpo_cli_training_yaml_"))
+        self.addCleanup(shutil.rmtree, folder, True)
+        robot = folder / "robot"
+        robot.mkdir()
+        for name in ("unlimited_arm.yaml", "unlimited_arm.xml"):
+            shutil.copy(ROOT / "test" / "models" / name, robot)
+        task = str(robot / "unlimited_arm.yaml")
+        status, text = train(folder / "hopper_settings", "--iterations", "1", "--task-file", task)
+        self.assertEqual(status, 0, text)
+        self.assertIn("training with the hopper's settings", text)
+        self.assertIn(f"config {ROOT / 'config' / 'hopper.yaml'}", text)
+        (robot / "training.yaml").write_text((ROOT / "config" / "cartpole.yaml").read_text())
+        status, text = train(folder / "own_settings", "--iterations", "1", "--task-file", task)
+        self.assertEqual(status, 0, text)
+        self.assertIn(f"config {robot.resolve() / 'training.yaml'}", text)
+        self.assertNotIn("hopper's settings", text)
 
 
 if __name__ == "__main__":
