@@ -18,9 +18,10 @@ Eigen::VectorXd commandScale(const mjModel_* model, CommandUnits units) {
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(model->nu);
   if (units == CommandUnits::kNormalized) return scale;
   for (int a = 0; a < model->nu; ++a) {
-    // A joint actuator's force is gear[0] x ctrl; the other five entries serve other
+    // A joint effort actuator's force is gear[0] x gain x ctrl (a <motor>'s gain is 1;
+    // the Environment refuses any other kind); the other five gear entries serve other
     // transmissions.
-    const double gear = model->actuator_gear[6 * a];
+    const double gear = model->actuator_gear[6 * a] * model->actuator_gainprm[mjNGAIN * a];
     if (!std::isfinite(gear) || gear == 0.0) {
       const char* name = mj_id2name(model, mjOBJ_ACTUATOR, a);
       throw std::invalid_argument(std::string("actuator '") + (name ? name : "?") +

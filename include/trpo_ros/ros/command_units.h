@@ -28,7 +28,8 @@ enum class CommandUnits { kEffort, kNormalized };
 /// "effort" or "normalized". @throws std::invalid_argument naming the accepted values.
 CommandUnits parseCommandUnits(const std::string& units);
 
-/// Per actuator, the command per unit of control: its gear for kEffort, 1 for kNormalized.
+/// Per actuator, the command per unit of control: gear x gain for kEffort (the
+/// Environment's actuatorGear), 1 for kNormalized.
 /// @throws std::invalid_argument for kEffort if an actuator's gear is 0 or not finite (no
 /// effort could be turned back into a control).
 Eigen::VectorXd commandScale(const mjModel_* model, CommandUnits units);
