@@ -1,8 +1,9 @@
 # The unlimited-actuator arm in position mode: the action (PD targets around a pose) is
-# bounded by [-1, 1] whatever the actuators' range; the PD torques are not clamped.
+# bounded by [-1, 1] whatever the actuators' range; the PD torques are not clamped. One
+# MuJoCo step per environment step (position_targets_unlimited.test checks each torque).
 name: unlimited_arm
 model: unlimited_arm.xml
-frame_skip: 2
+frame_skip: 1
 episode_limit: 200
 action:
   mode: position

@@ -2,7 +2,9 @@
 // given only the policy file, commands joint-position targets q* = default + scale x
 // clamp(action) in rad, in joint order, the layout naming the joints (ros_control's
 // JointGroupPositionController contract); the simulator takes those targets and its PD
-// torques for them are kp (q* - q) - kd q'.
+// torques for them are kp (q* - q) - kd q'. position_targets_unlimited.test runs the same on
+// test/models/unlimited_arm.yaml, whose motors have no control range: the torques are
+// not clamped.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,18 +24,19 @@ namespace trpo_ros {
 namespace {
 
 const std::string kTask = std::string(TRPO_SOURCE_DIR) + "/test/ros/data/pd_arm.yaml";
+const std::string kUnlimitedTask = std::string(TRPO_SOURCE_DIR) + "/test/models/unlimited_arm.yaml";
 
-Environment makeArm() {
+Environment makeArm(const std::string& task_file) {
   EnvironmentSettings settings;
-  settings.task_file = kTask;
+  settings.task_file = task_file;
   return Environment(settings);
 }
 
 /// A freshly initialised policy (4 -> 8 tanh -> 2, seed 5, output scale 0.9 so that some
 /// actions leave [-1, 1] and are clamped) with the recipe the learner writes; its task
 /// definition names a model that does not exist (the node must not need it).
-PolicyFileContents armPolicy() {
-  const Environment environment = makeArm();
+PolicyFileContents armPolicy(const std::string& task_file) {
+  const Environment environment = makeArm(task_file);
   const Task& task = environment.task();
   PolicyArchitecture a;
   a.distribution = "gaussian";
@@ -48,13 +51,12 @@ PolicyFileContents armPolicy() {
   c.joint_names = task.observationJoints();
   c.action_low = environment.controlLow();
   c.action_high = environment.controlHigh();
-  std::ifstream in(kTask);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string definition = text.str();
-  const std::string model_line = "model: pd_arm.xml";
-  definition.replace(definition.find(model_line), model_line.size(),
-                     "model: /nonexistent/robot_computer_has_no_model.xml");
+  std::ifstream in(task_file);
+  std::string line, definition;
+  while (std::getline(in, line)) {
+    if (line.rfind("model:", 0) == 0) line = "model: /nonexistent/robot_computer_has_no_model.xml";
+    definition += line + "\n";
+  }
   c.recipe.task_definition = definition;
   c.recipe.actuator_names = task.actuators;
   c.recipe.actuator_gear = environment.actuatorGear();
@@ -69,7 +71,9 @@ TEST(PositionTargets, CommandIsTheTargetAndTheSimulatorsPdTracksIt) {
   ASSERT_TRUE(node.getParam("/position_targets_test/policy", policy_file));
   const PolicyFileContents contents = loadPolicyFile(policy_file);
   StochasticPolicy policy = makePolicy(contents);
-  Environment environment = makeArm();
+  const bool unlimited = node.param("/position_targets_test/unlimited", false);
+  Environment environment = makeArm(unlimited ? kUnlimitedTask : kTask);
+  double largest_control = 0.0;
   const Task& task = environment.task();
 
   std::vector<std::vector<double>> commands;
@@ -125,8 +129,11 @@ TEST(PositionTargets, CommandIsTheTargetAndTheSimulatorsPdTracksIt) {
       const PdGains& g = task.pd[static_cast<std::size_t>(a)];
       const double torque = g.stiffness * (target[a] - from.qpos[a]) - g.damping * from.qvel[a];
       EXPECT_NEAR(2.0 * to.ctrl[a], torque, 1e-9) << "step " << k << " joint " << a;
+      largest_control = std::max(largest_control, std::abs(to.ctrl[a]));
     }
   }
+  // Unlimited motors: tau / gear beyond any [-1, 1], applied as it is.
+  if (unlimited) EXPECT_GT(largest_control, 1.0);
   // Both kinds of action entry were checked: within [-1, 1], and clamped to it.
   EXPECT_GT(clamped, 0);
   EXPECT_LT(clamped, 30);
@@ -139,5 +146,7 @@ TEST(PositionTargets, CommandIsTheTargetAndTheSimulatorsPdTracksIt) {
 
 int main(int argc, char** argv) {
   return trpo_ros::test::testMain(argc, argv, "position_targets_test",
-                                  {{"--write-policy", trpo_ros::armPolicy}});
+                                  {{"--write-policy", [] { return trpo_ros::armPolicy(trpo_ros::kTask); }},
+                                   {"--write-unlimited-policy",
+                                    [] { return trpo_ros::armPolicy(trpo_ros::kUnlimitedTask); }}});
 }
