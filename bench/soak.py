@@ -17,6 +17,7 @@ Usage: ./trpo bench soak [--seconds N] [--task T] [--workers N] [--kill-every S]
 Last line: BENCH soak key=value ...
 """
 import argparse
+import contextlib
 import os
 import pathlib
 import random
@@ -28,7 +29,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
-import rosrun  # noqa: E402
+import launch_process  # noqa: E402
 
 CONTROLLER_LAUNCH = """<launch>
   <include file="$(find trpo_ros)/launch/sim.launch"><arg name="task" value="{task}"/></include>
@@ -53,7 +54,7 @@ def node_pids(launches):
     pids = {}
     for launch in launches:
         # A worker started again with rosrun is the launched process itself.
-        for pid in [launch.pid] + rosrun.descendants(launch.pid):
+        for pid in [launch.pid] + launch_process.descendants(launch.pid):
             try:
                 with open(f"/proc/{pid}/cmdline", "rb") as f:
                     args = f.read().decode(errors="replace").split("\0")
@@ -66,7 +67,7 @@ def node_pids(launches):
 
 
 def returns(progress):
-    return [float(r["mean_return"]) for r in rosrun.read_csv(progress)]
+    return [float(r["mean_return"]) for r in launch_process.read_csv(progress)]
 
 
 def main(argv):
@@ -86,28 +87,30 @@ def main(argv):
 
     out = pathlib.Path(args.out or tempfile.mkdtemp(prefix="trpo_soak_"))
     out.mkdir(parents=True, exist_ok=True)
-    env = rosrun.private_master_env()
+    env = launch_process.private_master_env()
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
-    rosrun.stop_on_signals()
-    log = open(out / "soak.log", "w")
+    launch_process.stop_on_signals()
     launches = []
     rng = random.Random(1)
-    try:
-        train = subprocess.Popen(
-            ["roslaunch", "trpo_ros", "train.launch", f"task:={args.task}", "auto:=true",
-             "iterations:=1000000", f"workers:={args.workers}", f"output:={out / 'train'}"],
-            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        launches.append(train)
+    # Every launch is stopped when the block ends, the last started first.
+    with open(out / "soak.log", "w") as log, contextlib.ExitStack() as stack:
+        def launch(command):
+            launches.append(stack.enter_context(launch_process.Launch(
+                command, env=env, stdout=log, stderr=subprocess.STDOUT)))
+            return launches[-1]
+
+        train = launch(["roslaunch", "trpo_ros", "train.launch", f"task:={args.task}",
+                        "auto:=true", "iterations:=1000000", f"workers:={args.workers}",
+                        f"output:={out / 'train'}"])
         deadline = time.time() + 60
         import rosgraph
         while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):
             if time.time() > deadline or train.poll() is not None:
-                rosrun.fail(f"train.launch did not start; see {out / 'soak.log'}")
+                launch_process.fail(f"train.launch did not start; see {out / 'soak.log'}")
             time.sleep(0.2)
         launch_file = out / "controller.launch"
         launch_file.write_text(CONTROLLER_LAUNCH.format(task=args.task))
-        launches.append(subprocess.Popen(["roslaunch", str(launch_file)], env=env, stdout=log,
-                                         stderr=subprocess.STDOUT, start_new_session=True))
+        launch(["roslaunch", str(launch_file)])
         rospy.init_node("trpo_soak", anonymous=True, disable_signals=True)
         latest = {}
         rospy.Subscriber("/policy", PolicyParams, lambda m: latest.update(policy=m))
@@ -119,7 +122,7 @@ def main(argv):
         progress = out / "train" / "progress.csv"
         while len(returns(progress)) < 1:
             if train.poll() is not None:
-                rosrun.fail(f"training ended early; see {out / 'soak.log'}")
+                launch_process.fail(f"training ended early; see {out / 'soak.log'}")
             time.sleep(0.5)
         time.sleep(2.0)
         watched = ["learner", "controller", "simulator"]
@@ -130,7 +133,7 @@ def main(argv):
         kills = bad = republished = 0
         while time.time() - start < args.seconds:
             if train.poll() is not None:
-                rosrun.fail(f"training ended during the soak; see {out / 'soak.log'}")
+                launch_process.fail(f"training ended during the soak; see {out / 'soak.log'}")
             if time.time() >= next_kill:
                 worker = f"rollout_{rng.randrange(args.workers)}"
                 pid = node_pids(launches).get(worker)
@@ -139,9 +142,7 @@ def main(argv):
                     kills += 1
                     time.sleep(1.0)
                     # Its parameters stay on the master: the same node starts again.
-                    launches.append(subprocess.Popen(
-                        ["rosrun", "trpo_ros", "rollout_node", f"__name:={worker}"], env=env,
-                        stdout=log, stderr=subprocess.STDOUT, start_new_session=True))
+                    launch(["rosrun", "trpo_ros", "rollout_node", f"__name:={worker}"])
                 next_kill += args.kill_every
             if "policy" in latest:
                 policy_pub.publish(latest["policy"])
@@ -173,10 +174,6 @@ def main(argv):
         pids = node_pids(launches)
         end_stats = {n: proc_stats(pids[n]) for n in watched}
         rows = returns(progress)
-    finally:
-        for launch in reversed(launches):
-            rosrun.stop(launch)
-        log.close()
     first, last = rows[0], max(rows[-5:])
     print(f"soak: {args.seconds:.0f} s, {len(rows)} iterations, {kills} worker kills, "
           f"{republished} policy republishes, {bad} bad messages; run folder {out}")
