@@ -34,7 +34,7 @@ NOT_TESTS = {
     "test/fuzz/CMakeLists.txt": "the hardened builds",
 }
 # Folders of test/ holding data or helpers, not tests.
-DATA_FOLDERS = ("test/sim/data", "test/ros/data", "test/fuzz/corpus", "test/fuzz/regressions")
+DATA_FOLDERS = ("test/sim/data", "test/ros/data", "test/models", "test/fuzz/corpus", "test/fuzz/regressions")
 
 
 def gtests(root):
