@@ -92,6 +92,7 @@
 #include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/control_conversions.h"
+#include "trpo_ros/sim/observation_history.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -177,6 +178,9 @@ class PolicyRos {
     BaseStateNeeds base_needs;  ///< base-state messages the observation reads
     /// Names of the command entries: joints (position targets) or actuators.
     std::vector<std::string> command_joints;
+    /// last_action and history entries (observation_history.h): built from the joint
+    /// states answered and the commands published, as the simulator builds them.
+    ObservationHistory history;
   };
 
   /// One base-state message stream.
