@@ -41,8 +41,16 @@ struct DataDeleter {
 using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
+// The reference file: kReferenceDir's, else the copy kept in test/sim/data/gymnasium
+// (Gymnasium's ant.xml, which the shared reference folder lacks).
+std::string referencePath(const Benchmark& benchmark) {
+  const std::string shared = kReferenceDir + "/" + benchmark.reference;
+  if (std::ifstream(shared).good()) return shared;
+  return std::string(TRPO_SOURCE_DIR) + "/test/sim/data/gymnasium/" + benchmark.reference;
+}
+
 bool referenceAvailable(const Benchmark& benchmark) {
-  return std::ifstream(kReferenceDir + "/" + benchmark.reference).good();
+  return std::ifstream(referencePath(benchmark)).good();
 }
 
 ModelPtr load(const std::string& path) {
@@ -190,11 +198,11 @@ class ReferenceModel : public ::testing::TestWithParam<Benchmark> {};
 TEST_P(ReferenceModel, CompiledModelsAgree) {
   const Benchmark benchmark = GetParam();
   if (!referenceAvailable(benchmark)) {
-    GTEST_SKIP() << "reference model " << kReferenceDir << "/" << benchmark.reference
+    GTEST_SKIP() << "reference model " << referencePath(benchmark)
                  << " is absent; skipping the " << benchmark.task << " comparison";
   }
   const ModelPtr ours = load(std::string(TRPO_SOURCE_DIR) + "/" + benchmark.model);
-  const ModelPtr reference = load(kReferenceDir + "/" + benchmark.reference);
+  const ModelPtr reference = load(referencePath(benchmark));
   ASSERT_TRUE(ours && reference);
   compareModels(ours.get(), reference.get());
 }
@@ -203,14 +211,14 @@ TEST_P(ReferenceModel, SameControlsGiveSameTrajectory) {
   const Benchmark benchmark = GetParam();
   const std::string robot = benchmark.task;
   if (!referenceAvailable(benchmark)) {
-    GTEST_SKIP() << "reference model " << kReferenceDir << "/" << benchmark.reference
+    GTEST_SKIP() << "reference model " << referencePath(benchmark)
                  << " is absent; skipping the " << benchmark.task << " comparison";
   }
   EnvironmentSettings settings;
   settings.task = benchmark.task;
   settings.seed = 3;
   Environment env(settings);  // reset with noise: a generic start state
-  const ModelPtr reference = load(kReferenceDir + "/" + benchmark.reference);
+  const ModelPtr reference = load(referencePath(benchmark));
   ASSERT_TRUE(reference);
   const DataPtr data(mj_makeData(reference.get()));
   // The whole state (the ant's free joint included), not only the 1-DOF joints.
