@@ -15,6 +15,15 @@
   <arg name="use_sim_time" default="false" doc="publish /clock; every node of the graph then follows simulated time"/>
   <arg name="wait_for_command" default="false" doc="lockstep: each step waits for the controller's command"/>
   <arg name="rviz" default="false" doc="start rviz"/>
+  <!-- A stand-in for a robot that is not the model (README Node API, simulator_node). -->
+  <arg name="mass_scale" default="1.0" doc="stand-in: every body's mass and inertia x this"/>
+  <arg name="friction_scale" default="1.0" doc="stand-in: every geom's sliding friction x this"/>
+  <arg name="motor_strength" default="1.0" doc="stand-in: every actuator's gear x this (the controller keeps the nominal)"/>
+  <arg name="command_delay" default="0.0" doc="stand-in: s before a command takes effect"/>
+  <arg name="push" default="0.0" doc="stand-in: m/s kicks of the root body every 2 s"/>
+  <arg name="joint_state_delay" default="0.0" doc="stand-in: s between measuring and publishing joint states (and odom, imu)"/>
+  <arg name="joint_position_noise" default="0.0" doc="stand-in: U(-a, a) noise on each published joint position (rad or m)"/>
+  <arg name="joint_velocity_noise" default="0.0" doc="stand-in: U(-a, a) noise on each published joint velocity (rad/s or m/s)"/>
   <arg name="urdf" default="$(eval '' if task_file else find('trpo_ros') + '/urdf/' + robot + '.urdf')" doc="URDF for robot_description and rviz's RobotModel (default: urdf/ROBOT.urdf for a built-in task, none for a task file); empty: none, rviz shows the MuJoCo model's geoms"/>
   <arg name="rviz_config" default="$(eval find('trpo_ros') + ('/config/' + robot if urdf else '/config/mujoco') + '.rviz')" doc="rviz configuration (fixed frame world): config/ROBOT.rviz with a URDF, config/mujoco.rviz without"/>
 
@@ -28,6 +37,14 @@
     <param name="auto_reset" value="$(arg auto_reset)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="wait_for_command" value="$(arg wait_for_command)"/>
+    <param name="mass_scale" value="$(arg mass_scale)"/>
+    <param name="friction_scale" value="$(arg friction_scale)"/>
+    <param name="motor_strength" value="$(arg motor_strength)"/>
+    <param name="command_delay" value="$(arg command_delay)"/>
+    <param name="push" value="$(arg push)"/>
+    <param name="joint_state_delay" value="$(arg joint_state_delay)"/>
+    <param name="joint_position_noise" value="$(arg joint_position_noise)"/>
+    <param name="joint_velocity_noise" value="$(arg joint_velocity_noise)"/>
   </node>
 
   <node if="$(eval urdf != '')" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>

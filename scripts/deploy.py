@@ -11,6 +11,22 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import rosrun  # noqa: E402
 
 
+# The simulator's stand-in parameters (simulator_node ~NAME): name, unit, meaning.
+STAND_IN = [
+    ("mass_scale", "x, default 1", "every body's mass and inertia x this"),
+    ("friction_scale", "x, default 1", "every geom's sliding friction x this"),
+    ("motor_strength", "x, default 1", "every actuator's gear x this"),
+    ("command_delay", "s, default 0", "latency before a command takes effect"),
+    ("push", "m/s, default 0", "kicks of the robot's root body, U(-v, v) per horizontal axis "
+     "every 2 s"),
+    ("joint_state_delay", "s, default 0", "latency of the published joint states"),
+    ("joint_position_noise", "rad or m, default 0", "U(-a, a) noise on each published joint "
+     "position"),
+    ("joint_velocity_noise", "rad/s or m/s, default 0", "U(-a, a) noise on each published joint "
+     "velocity"),
+]
+
+
 def main(argv):
     p = argparse.ArgumentParser(prog="./trpo deploy", description=__doc__)
     p.add_argument("--policy", required=True, help="policy file written by training")
@@ -23,6 +39,15 @@ def main(argv):
     p.add_argument("--episodes", type=int, default=0, help="stop after N episodes (0: never)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the simulator's reset noise (default 0)")
+    robot = p.add_argument_group(
+        "stand-in robot", "the simulator as a robot that is not the model (README, Node API: "
+        "simulator_node); the controller is unchanged")
+    robot.add_argument("--robot-task-file", default="",
+                       help="the simulator's own task file, e.g. the policy's task with fixed "
+                       "randomization draws (default: the policy's task)")
+    for name, unit, text in STAND_IN:
+        robot.add_argument(f"--{name.replace('_', '-')}", type=float, default=None,
+                           help=f"{text} ({unit})")
     args = p.parse_args(argv)
 
     policy = pathlib.Path(args.policy).resolve()
@@ -42,6 +67,21 @@ def main(argv):
         rosrun.fail("--realtime-factor must be >= 0")
     if args.episodes < 0 or args.seed < 0:
         rosrun.fail("--episodes and --seed must be >= 0")
+    launch_args = []
+    if args.robot_task_file:
+        robot_task_file = pathlib.Path(args.robot_task_file).resolve()
+        if not robot_task_file.is_file():
+            rosrun.fail(f"--robot-task-file: no file {robot_task_file}")
+        launch_args.append(f"robot_task_file:={robot_task_file}")
+    for name, _, _ in STAND_IN:
+        value = getattr(args, name)
+        if value is None:
+            continue
+        scale = name in ("mass_scale", "friction_scale", "motor_strength")
+        if not (value > 0 if scale else value >= 0):
+            rosrun.fail(f"--{name.replace('_', '-')} must be {'> 0' if scale else '>= 0'}, "
+                        f"got {value}")
+        launch_args.append(f"{name}:={value}")
 
     # A user's own master (ROS_MASTER_URI) is used, so rviz or a robot can join.
     env = dict(os.environ)
@@ -50,7 +90,7 @@ def main(argv):
     try:
         rosrun.deploy(task, policy, env, sys.stdout, episodes=args.episodes, rviz=args.rviz,
                       realtime_factor=args.realtime_factor, seed=args.seed,
-                      task_file=args.task_file,
+                      task_file=args.task_file, launch_args=launch_args,
                       on_return=lambda n, r: print(f"episode {n}: return {r:.2f}", flush=True))
     except KeyboardInterrupt as interrupt:
         # Ctrl-C is how a deploy without --episodes ends; another signal is a stop from outside.

@@ -236,10 +236,11 @@ def policy_task(path):
 
 
 def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, seed=0,
-           on_return=None, task_file=""):
+           on_return=None, task_file="", launch_args=()):
     """Runs deploy.launch (simulator + policy node as its controller) and collects the
     episode returns the simulator publishes on /simulator/episode_return, until
-    `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list."""
+    `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list.
+    launch_args: more NAME:=VALUE arguments of deploy.launch (the stand-in robot's)."""
     import rosgraph
     import rospy
     from std_msgs.msg import Float64
@@ -256,7 +257,7 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
     launch = subprocess.Popen(
         ["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}", f"task_file:={task_file}",
          f"policy:={policy}", f"rviz:={'true' if rviz else 'false'}",
-         f"realtime_factor:={realtime_factor}", f"seed:={seed}"],
+         f"realtime_factor:={realtime_factor}", f"seed:={seed}", *launch_args],
         env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]

@@ -13,6 +13,7 @@
 #include "trpo_ros/ros/model_visualization.h"
 #include "trpo_ros/ros/control_conversions.h"
 #include "trpo_ros/ros/parameters.h"
+#include "trpo_ros/sim/robustness_evaluation.h"  // perturbedTask
 
 namespace trpo_ros {
 
@@ -36,6 +37,15 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("diagnostic_period", &s.diagnostic_period);
   p.read("odometry_frame", &s.odometry_frame);
   p.read("base_frame", &s.base_frame);
+  p.read("mass_scale", &s.stand_in.mass_scale);
+  p.read("friction_scale", &s.stand_in.friction_scale);
+  p.read("motor_strength", &s.stand_in.motor_strength);
+  p.read("command_delay", &s.stand_in.command_delay);
+  p.read("push", &s.stand_in.push);
+  p.read("joint_state_delay", &s.stand_in.joint_state_delay);
+  p.read("joint_position_noise", &s.stand_in.joint_position_noise);
+  p.read("joint_velocity_noise", &s.stand_in.joint_velocity_noise);
+  s.stand_in.check();
   if (!std::isfinite(s.diagnostic_period) || s.diagnostic_period <= 0.0) {
     throw std::invalid_argument("~diagnostic_period must be > 0 s, got " +
                                 std::to_string(s.diagnostic_period));
@@ -70,7 +80,22 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   environment.seed = static_cast<std::uint64_t>(settings_.seed);
   environment_ = std::make_unique<Environment>(environment);
   settings_.task = environment_->task().name;  // a task file names its own task
-  environment_->reset();
+  const StandInSettings& stand_in = settings_.stand_in;
+  if (stand_in.changesWorld()) {
+    if (!environment_->task().robustness.empty()) {
+      throw std::invalid_argument(
+          "the task file " + environment_->task().source_file +
+          " has its own randomization, observation_noise, action_delay or perturbation: give "
+          "the stand-in's world there or as ~mass_scale, ~friction_scale, ~motor_strength, "
+          "~command_delay and ~push, not both");
+    }
+    environment.task_definition = perturbedTask(environment_->task(), stand_in.world());
+    environment_ = std::make_unique<Environment>(environment);
+  }
+  sensors_ = std::make_unique<StandInSensors>(
+      stand_in.joint_position_noise, stand_in.joint_velocity_noise,
+      static_cast<int>(std::lround(stand_in.joint_state_delay / environment_->dt())),
+      static_cast<std::uint64_t>(settings_.seed));
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
   const CommandUnits units = parseCommandUnits(settings_.command_units);
   command_offset_ = Eigen::VectorXd::Zero(environment_->controlSize());
@@ -85,6 +110,9 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   } else {
     command_scale_ = commandScale(environment_->model(), units);
   }
+  // After the command scale: that is the nominal model's gear (a controller's), which a
+  // motor-strength draw at reset must not change.
+  environment_->reset();
   paused_ = settings_.start_paused;
 
   joint_state_.name = environment_->jointNames();
@@ -93,6 +121,18 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   joint_state_.velocity.resize(joints);
   joint_state_.effort.resize(joints);
 
+  if (stand_in.changesWorld() || stand_in.joint_state_delay > 0.0 ||
+      stand_in.joint_position_noise > 0.0 || stand_in.joint_velocity_noise > 0.0) {
+    ROS_INFO_STREAM_NAMED("simulator",
+                          "simulator: stand-in robot: mass x" << stand_in.mass_scale
+                              << ", friction x" << stand_in.friction_scale << ", motor strength x"
+                              << stand_in.motor_strength << ", command delay "
+                              << stand_in.command_delay << " s, pushes " << stand_in.push
+                              << " m/s, joint states " << sensors_->delaySteps()
+                              << " steps late, noise U(+-" << stand_in.joint_position_noise
+                              << ") on positions, U(+-" << stand_in.joint_velocity_noise
+                              << ") on velocities");
+  }
   ROS_INFO_STREAM_NAMED("simulator",
                         "simulator: task " << settings_.task << " (model "
                             << environment_->modelFile() << "), dt " << environment_->dt()
@@ -260,6 +300,7 @@ void SimulatorRos::step() {
 
 void SimulatorRos::resetEpisode() {
   environment_->reset();
+  sensors_->clear();
   command_.setZero();
   base_acceleration_.setZero();
   episode_return_ = 0.0;
@@ -277,11 +318,17 @@ void SimulatorRos::publishJointStates() {
   }
   joint_state_.header.stamp = settings_.publish_clock ? ros::Time(clock_) : ros::Time::now();
   ++joint_state_.header.seq;
-  // Before the joint state that a controller answers (it waits for both anyway).
-  publishBaseState(joint_state_.header.stamp);
-  // A new message each time, published by pointer: a subscriber in this process gets
-  // this object (no serialisation), and may keep it.
-  joint_state_publisher_.publish(boost::make_shared<sensor_msgs::JointState>(joint_state_));
+  // New messages each time, published by pointer: a subscriber in this process gets
+  // these objects (no serialisation), and may keep them. The stand-in's sensors add their
+  // noise and hold them for their delay; what is published is the measurement now due.
+  StandInSensors::Measurement measurement;
+  measurement.joints = boost::make_shared<sensor_msgs::JointState>(joint_state_);
+  measureBaseState(joint_state_.header.stamp, &measurement);
+  const StandInSensors::Measurement due = sensors_->measure(measurement);
+  // The base state before the joint state that a controller answers (it waits for both).
+  if (due.odometry) odometry_publisher_.publish(due.odometry);
+  if (due.imu) imu_publisher_.publish(due.imu);
+  joint_state_publisher_.publish(due.joints);
   publishBodyTransforms(joint_state_.header.stamp);
   // Lockstep: the next step waits for the command that answers this state, if anyone
   // listens and commands.
@@ -290,20 +337,21 @@ void SimulatorRos::publishJointStates() {
   published_at_ = ros::WallTime::now();
 }
 
-void SimulatorRos::publishBaseState(const ros::Time& stamp) {
+void SimulatorRos::measureBaseState(const ros::Time& stamp,
+                                    StandInSensors::Measurement* measurement) {
   if (environment_->baseJoint() < 0) return;
   auto odometry = boost::make_shared<nav_msgs::Odometry>();
   odometryFromSimulation(environment_->model(), environment_->data(), environment_->baseJoint(),
                          base_frames_, odometry.get());
   odometry->header.stamp = stamp;
   odometry->header.seq = joint_state_.header.seq;
-  odometry_publisher_.publish(odometry);
+  measurement->odometry = odometry;
   auto imu = boost::make_shared<sensor_msgs::Imu>();
   imuFromSimulation(environment_->model(), environment_->data(), environment_->baseJoint(),
                     base_acceleration_, base_frames_, imu.get());
   imu->header.stamp = stamp;
   imu->header.seq = joint_state_.header.seq;
-  imu_publisher_.publish(imu);
+  measurement->imu = imu;
 }
 
 void SimulatorRos::publishBodyTransforms(const ros::Time& stamp) {
@@ -405,6 +453,7 @@ bool SimulatorRos::onSetState(SetState::Request& request, SetState::Response& re
     ROS_ERROR_STREAM_NAMED("simulator", response.message);
     return true;
   }
+  sensors_->clear();
   // The restored episode's return so far is not part of the state: count from here.
   episode_return_ = 0.0;
   base_acceleration_.setZero();

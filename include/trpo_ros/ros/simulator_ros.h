@@ -81,6 +81,7 @@
 #include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/command_units.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
+#include "trpo_ros/ros/stand_in.h"
 #include <trpo_ros/GetState.h>
 #include <trpo_ros/SetState.h>
 #include <trpo_ros/Step.h>
@@ -119,6 +120,10 @@ struct SimulatorSettings {
   std::string odometry_frame = "odom";
   /// ~base_frame: child_frame_id of `odom` and frame_id of `imu`; empty: the base body's name.
   std::string base_frame;
+  /// A stand-in for a robot that is not the model (stand_in.h): ~mass_scale,
+  /// ~friction_scale, ~motor_strength, ~command_delay, ~push, ~joint_state_delay,
+  /// ~joint_position_noise, ~joint_velocity_noise; the defaults simulate the model exactly.
+  StandInSettings stand_in;
 };
 
 /// The simulator node. Single-threaded: spin() serves callbacks between steps.
@@ -145,7 +150,9 @@ class SimulatorRos {
   void resetEpisode();
   void publishJointStates();
   /// `odom` and `imu` of a floating base, stamped `stamp`.
-  void publishBaseState(const ros::Time& stamp);
+  /// `odom` and `imu` of a floating base at the current state, stamped `stamp`, into
+  /// `measurement` (left null without one).
+  void measureBaseState(const ros::Time& stamp, StandInSensors::Measurement* measurement);
   /// World linear velocity of the base's frame origin (free joint qvel, m/s).
   Eigen::Vector3d baseWorldVelocity() const;
   /// Body poses on TF, unless one was sent less than 1 / body_tf_rate wall seconds ago.
@@ -170,6 +177,7 @@ class SimulatorRos {
 
   SimulatorSettings settings_;
   std::unique_ptr<Environment> environment_;
+  std::unique_ptr<StandInSensors> sensors_;  ///< noise and delay of what is published
   Eigen::VectorXd command_;  ///< held command as a control (ctrl units), controlSize()
   Eigen::VectorXd command_scale_;  ///< command units per control unit (commandScale)
   /// command = offset + scale x control: the PD default pose for position targets, else 0

@@ -9,7 +9,7 @@
 ///   friction_scale     every geom's sliding friction x value (> 0)
 ///   motor_strength     every actuator's gear x value (> 0; the policy keeps the nominal)
 ///   action_delay       s: the command takes effect this much later (>= 0)
-///   observation_noise  level (>= 0): uniform sensor noise of level x the per-type scales
+///   observation_noise  level (>= 0): uniform sensor noise of level x the per-entry scales
 ///                      of observationNoiseScale() (robustness_evaluation.h)
 ///   push               m/s (>= 0): velocity kicks of the robot's root body, U(-v, v) per
 ///                      horizontal world axis, every kPushIntervalSeconds
