@@ -42,9 +42,13 @@ def main():
 
     scale = {k: (1000.0 if k == "action_delay" else 1.0) for k in KEYS}
     nominal_return = float(nominal["mean_return"])
-    fig, axes = plt.subplots(1, len(keys), figsize=(3.2 * len(keys), 3.2), sharey=True,
-                             squeeze=False)
-    for ax, key in zip(axes[0], keys):
+    columns = min(len(keys), 3)
+    rows_of_panels = (len(keys) + columns - 1) // columns
+    fig, axes = plt.subplots(rows_of_panels, columns, figsize=(3.6 * columns, 3.0 * rows_of_panels),
+                             sharey=True, squeeze=False)
+    for ax in axes.flat[len(keys):]:
+        ax.set_visible(False)
+    for ax, key in zip(axes.flat, keys):
         cells = [r for r in rows if r["swept"] == key] + [nominal]
         if product:
             cells = product + [nominal]
@@ -62,7 +66,8 @@ def main():
         ax.axhline(0.8 * nominal_return, ls=":", lw=0.8, color="gray", label="80 % of nominal")
         ax.set_xlabel(LABELS[key])
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("mean-action return")
+    for row in axes:
+        row[0].set_ylabel("mean-action return")
     axes[0][0].legend(fontsize=7, loc="lower left")
     if args.title:
         fig.suptitle(args.title)

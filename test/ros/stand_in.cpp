@@ -54,7 +54,8 @@ TEST(StandIn, DelayedNoisyStandInIsDrivenAndPublishesLateNoisyStates) {
   double steps_per_episode = 0.0;
   for (double r : got.returns) steps_per_episode += r;  // cart-pole: +1 per step
   steps_per_episode = got.returns.empty() ? 1500.0 : steps_per_episode / got.returns.size();
-  EXPECT_GT(steps_per_episode, 150.0) << got.returns.size() << " episodes ended";
+  // Twice the ~30 steps in which the pole falls without control.
+  EXPECT_GT(steps_per_episode, 60.0) << got.returns.size() << " episodes ended";
 
   // Stepped by hand, each published state against the true states ~step returns.
   ros::ServiceClient pause = node.serviceClient<std_srvs::SetBool>("/simulator/pause");

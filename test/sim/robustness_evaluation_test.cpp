@@ -93,9 +93,9 @@ TEST(RobustnessEvaluation, EachKnobChangesTheReturnsAndTheThreadCountDoesNot) {
   const std::vector<GridCell> cells = robustnessGrid(
       {parseSweep("mass_scale=0.5:1.5:2"), parseSweep("friction_scale=0.3:0.3:1"),
        parseSweep("motor_strength=0.5:0.5:1"), parseSweep("action_delay=0.02:0.02:1"),
-       parseSweep("observation_noise=1:1:1"), parseSweep("push=1.5:1.5:1")},
+       parseSweep("observation_noise=1:1:1")},
       false);
-  ASSERT_EQ(cells.size(), 8u);
+  ASSERT_EQ(cells.size(), 7u);
   GridEvaluation one;
   one.episodes = 2;
   one.seed = 5;
@@ -125,6 +125,36 @@ TEST(RobustnessEvaluation, EachKnobChangesTheReturnsAndTheThreadCountDoesNot) {
       << header;
   EXPECT_EQ(nominal.rfind("0,nominal,1,1,1,0,0,0,2,", 0), 0u) << nominal;
   EXPECT_EQ(nominal.substr(nominal.size() - 2), ",1") << "fraction of nominal: " << nominal;
+}
+
+// Cart-pole, the linear policy u = 0.2 x + 3 theta + 0.3 xdot + 0.5 thetadot that balances
+// through the 500-step limit (test/ros/deploy_helpers.h): 10 s, so pushes every 2 s come.
+PolicyFileContents balancingCartpolePolicy() {
+  EnvironmentSettings settings;
+  settings.task = "cartpole";
+  Environment environment(settings);
+  PolicyArchitecture architecture;
+  architecture.observation_size = 4;
+  architecture.action_size = 1;
+  architecture.observation_clip = 10.0;
+  StochasticPolicy policy(architecture);
+  Eigen::VectorXd theta(6);
+  theta << 0.2, 3.0, 0.3, 0.5, 0.0, -1.0;
+  policy.setTheta(theta);
+  return deployablePolicy(environment, policy, 1);
+}
+
+TEST(RobustnessEvaluation, PushesKickTheRootBody) {
+  const PolicyFileContents contents = balancingCartpolePolicy();
+  const Task task = makeTask("cartpole");
+  EXPECT_EQ(rootBody(task), "cart");
+  const CellResult nominal = evaluateCell(contents, task, WorldPerturbation(), 3, 0);
+  EXPECT_EQ(nominal.returns, std::vector<double>(3, 500.0)) << "the policy balances";
+  WorldPerturbation pushed;
+  pushed.push = 3.0;
+  const CellResult kicked = evaluateCell(contents, task, pushed, 3, 0);
+  EXPECT_LT(kicked.mean(), 500.0) << "3 m/s kicks of the cart every 2 s never toppled the pole";
+  EXPECT_GT(kicked.min(), 2.0 / 0.02) << "an episode ended before the first push";
 }
 
 TEST(RobustnessEvaluation, RefusesAPolicyForAnotherTask) {
