@@ -2,6 +2,7 @@
 """trpo_evaluate (./trpo evaluate), on a cart-pole policy trained for a few iterations by
 trpo_experiment:
 
+- `./trpo evaluate --help` prints the usage without setting anything up;
 - a grid of two sweeps writes robustness.csv (the nominal cell first, then each sweep's
   values but the nominal one) and robustness.png, and its last line names the worst cell,
   which is the CSV's lowest mean;
@@ -10,6 +11,7 @@ trpo_experiment:
   policy that is not for the task are refused with exit status 2 and the reason.
 """
 import csv
+import os
 import pathlib
 import shutil
 import subprocess
@@ -74,6 +76,15 @@ class Evaluate(unittest.TestCase):
         self.assertIn(f"mean {means[worst]:.2f}", last)
         progress = [line for line in outputs[0][1].splitlines() if line.startswith("[")]
         self.assertEqual(len(progress), len(rows), outputs[0][1])
+
+    def test_help_without_setup(self):
+        workspace = self.folder / "never_built"
+        for flag in ("--help", "-h"):
+            done = subprocess.run([str(ROOT / "trpo"), "evaluate", flag], capture_output=True,
+                                  text=True, timeout=60, env=dict(os.environ, TRPO_WS=str(workspace)))
+            self.assertEqual(done.returncode, 0, done.stderr)
+            self.assertIn("usage: ./trpo evaluate --policy FILE --sweep KEY=LOW:HIGH:N", done.stdout)
+            self.assertFalse(workspace.exists(), "./trpo evaluate --help set the workspace up")
 
     def test_bad_arguments_are_refused_with_the_reason(self):
         cases = [
