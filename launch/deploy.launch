@@ -11,7 +11,7 @@
   <arg name="realtime_factor" default="1.0" doc="simulated seconds per wall second; 0 = as fast as possible"/>
   <arg name="seed" default="0" doc="seed of the simulator's reset noise"/>
   <!-- The simulator as a stand-in for a robot that is not the model (sim.launch). -->
-  <arg name="robot_task_file" default="$(arg task_file)" doc="the simulator's own task file (e.g. the policy's task with fixed randomization draws); default task_file"/>
+  <arg name="robot_task_file" default="" doc="the simulator's own task file (absolute path), simulated as it says (e.g. the policy's task with fixed randomization draws); default: the policy's task on its nominal model (its randomization, noise, delay and pushes off)"/>
   <arg name="mass_scale" default="1.0" doc="stand-in: every body's mass and inertia x this"/>
   <arg name="friction_scale" default="1.0" doc="stand-in: every geom's sliding friction x this"/>
   <arg name="motor_strength" default="1.0" doc="stand-in: every actuator's gear x this"/>
@@ -23,7 +23,8 @@
 
   <include file="$(find trpo_ros)/launch/sim.launch">
     <arg name="task" value="$(arg task)"/>
-    <arg name="task_file" value="$(arg robot_task_file)"/>
+    <arg name="task_file" value="$(eval robot_task_file or task_file)"/>
+    <arg name="nominal" value="$(eval robot_task_file == '')"/>
     <arg name="realtime_factor" value="$(arg realtime_factor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>

@@ -15,6 +15,7 @@
   <arg name="use_sim_time" default="false" doc="publish /clock; every node of the graph then follows simulated time"/>
   <arg name="wait_for_command" default="false" doc="lockstep: each step waits for the controller's command"/>
   <arg name="rviz" default="false" doc="start rviz"/>
+  <arg name="nominal" default="false" doc="simulate the model as loaded: the task's randomization, observation_noise, action_delay and perturbation off"/>
   <!-- A stand-in for a robot that is not the model (README Node API, simulator_node). -->
   <arg name="mass_scale" default="1.0" doc="stand-in: every body's mass and inertia x this"/>
   <arg name="friction_scale" default="1.0" doc="stand-in: every geom's sliding friction x this"/>
@@ -37,6 +38,7 @@
     <param name="auto_reset" value="$(arg auto_reset)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="wait_for_command" value="$(arg wait_for_command)"/>
+    <param name="nominal" value="$(arg nominal)"/>
     <param name="mass_scale" value="$(arg mass_scale)"/>
     <param name="friction_scale" value="$(arg friction_scale)"/>
     <param name="motor_strength" value="$(arg motor_strength)"/>

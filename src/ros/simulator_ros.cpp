@@ -37,6 +37,7 @@ SimulatorSettings SimulatorRos::readSettings(const ros::NodeHandle& private_node
   p.read("diagnostic_period", &s.diagnostic_period);
   p.read("odometry_frame", &s.odometry_frame);
   p.read("base_frame", &s.base_frame);
+  p.read("nominal", &s.nominal);
   p.read("mass_scale", &s.stand_in.mass_scale);
   p.read("friction_scale", &s.stand_in.friction_scale);
   p.read("motor_strength", &s.stand_in.motor_strength);
@@ -78,18 +79,21 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   environment.task_file = settings_.task_file;
   environment.task_directory = settings_.task_directory;
   environment.seed = static_cast<std::uint64_t>(settings_.seed);
+  environment.nominal = settings_.nominal;
   environment_ = std::make_unique<Environment>(environment);
   settings_.task = environment_->task().name;  // a task file names its own task
   const StandInSettings& stand_in = settings_.stand_in;
   if (stand_in.changesWorld()) {
-    if (!environment_->task().robustness.empty()) {
+    // The stand-in's world replaces the task's own terms, which only ~nominal switches off.
+    if (!settings_.nominal && !environment_->task().robustness.empty()) {
       throw std::invalid_argument(
           "the task file " + environment_->task().source_file +
           " has its own randomization, observation_noise, action_delay or perturbation: give "
           "the stand-in's world there or as ~mass_scale, ~friction_scale, ~motor_strength, "
-          "~command_delay and ~push, not both");
+          "~command_delay and ~push (with ~nominal true), not both");
     }
     environment.task_definition = perturbedTask(environment_->task(), stand_in.world());
+    environment.nominal = false;
     environment_ = std::make_unique<Environment>(environment);
   }
   sensors_ = std::make_unique<StandInSensors>(

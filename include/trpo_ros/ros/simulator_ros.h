@@ -120,6 +120,9 @@ struct SimulatorSettings {
   std::string odometry_frame = "odom";
   /// ~base_frame: child_frame_id of `odom` and frame_id of `imu`; empty: the base body's name.
   std::string base_frame;
+  /// ~nominal: the task's randomization, observation_noise, action_delay and perturbation
+  /// off (EnvironmentSettings::nominal): the model as loaded, as `./trpo deploy` runs it.
+  bool nominal = false;
   /// A stand-in for a robot that is not the model (stand_in.h): ~mass_scale,
   /// ~friction_scale, ~motor_strength, ~command_delay, ~push, ~joint_state_delay,
   /// ~joint_position_noise, ~joint_velocity_noise; the defaults simulate the model exactly.
