@@ -1,13 +1,18 @@
 #!/usr/bin/python3
 """Tables of docs/results.md ("Robustness to the real robot") from the runs' robustness.csv:
-    summarize.py TASK LABEL... (run folders runs/robust/TASK-LABEL-s*)
+    summarize.py TASK LABEL... (run folders docs/runs/robust-r11/TASK-LABEL-s*, or
+    ROOT/TASK-LABEL-s* with ROOT set, e.g. ROOT=runs/robust)
 Per label: each seed's nominal-model return, worst cell and its fraction of the seed's own
 nominal return; then every cell's mean over seeds (mean of the seeds' cell means) and its
 fraction of the mean nominal return, side by side for the labels."""
 import csv
 import glob
+import os
+import pathlib
 import statistics
 import sys
+
+ROOT = os.environ.get("ROOT", str(pathlib.Path(__file__).resolve().parent))
 
 task, labels = sys.argv[1], sys.argv[2:]
 
@@ -22,21 +27,24 @@ def describe(row):
 
 runs = {}
 for label in labels:
-    for folder in sorted(glob.glob(f"runs/robust/{task}-{label}-s*[0-9]")):
+    for folder in sorted(glob.glob(f"{ROOT}/{task}-{label}-s*[0-9]")):
         try:
             with open(f"{folder}/robustness.csv", newline="") as f:
                 runs.setdefault(label, []).append((folder.rsplit("-s", 1)[1], list(csv.DictReader(f))))
         except (FileNotFoundError, NotADirectoryError):
             pass
 
-print("| policy | seed | nominal-model return | worst cell | worst return | worst / own nominal | falls in worst |")
-print("|---|---|---|---|---|---|---|")
+print("| policy | seed | nominal-model return | worst cell | worst return | worst / own nominal "
+      "| falls in worst | worst without pushes (issue's five knobs) |")
+print("|---|---|---|---|---|---|---|---|")
 for label in labels:
     for seed, rows in runs.get(label, []):
         nominal = float(rows[0]["mean_return"])
         worst = min(rows, key=lambda r: float(r["mean_return"]))
+        calm = min((r for r in rows if r["swept"] != "push"), key=lambda r: float(r["mean_return"]))
         print(f"| {label} | {seed} | {nominal:.1f} | {describe(worst)} | {float(worst['mean_return']):.1f} "
-              f"| {float(worst['mean_return']) / nominal:.1%} | {worst['falls']}/{worst['episodes']} |")
+              f"| {float(worst['mean_return']) / nominal:.1%} | {worst['falls']}/{worst['episodes']} "
+              f"| {describe(calm)}: {float(calm['mean_return']) / nominal:.1%} |")
 print()
 header = "| cell | " + " | ".join(f"{l}: mean over seeds (of nominal)" for l in labels) + " |"
 print(header)
