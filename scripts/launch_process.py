@@ -56,11 +56,22 @@ def task_file_name(path):
     return str(content.get("name", path.stem))
 
 
-def default_config(task):
-    """Training parameters of a task: config/<task>.yaml, else the default command's
-    config/hopper.yaml (a user's task file has no config of its own until they write one)."""
+def default_config(task, task_file=""):
+    """Training parameters of a task: training.yaml beside its task file (the robots/
+    convention), else config/<task>.yaml, else config/hopper.yaml, saying so plainly (a
+    user's robot then trains with the hopper's settings)."""
+    if task_file:
+        beside = pathlib.Path(task_file).resolve().parent / "training.yaml"
+        if beside.is_file():
+            return beside
     own = CONFIG / f"{task}.yaml"
-    return own if own.is_file() else CONFIG / "hopper.yaml"
+    if own.is_file():
+        return own
+    where = f" beside {task_file}" if task_file else ""
+    print(f"note: no training.yaml{where} and no config/{task}.yaml: training with the "
+          f"hopper's settings, {CONFIG / 'hopper.yaml'} (write training.yaml next to the task "
+          "file, or give --config)", file=sys.stderr, flush=True)
+    return CONFIG / "hopper.yaml"
 
 
 def check_writable(folder):
@@ -290,10 +301,11 @@ def policy_task(path):
 
 
 def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, seed=0,
-           on_return=None, task_file=""):
+           on_return=None, task_file="", launch_args=()):
     """Runs deploy.launch (simulator + policy node as its controller) and collects the
     episode returns the simulator publishes on /simulator/episode_return, until
-    `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list."""
+    `episodes` of them (0: until the launch ends or Ctrl-C). Returns the list.
+    launch_args: more NAME:=VALUE arguments of deploy.launch (the stand-in robot's)."""
     import rosgraph
     import rospy
     from std_msgs.msg import Float64
@@ -310,7 +322,7 @@ def deploy(task, policy, env, log, episodes=0, rviz=False, realtime_factor=1.0, 
     with Launch(["roslaunch", "trpo_ros", "deploy.launch", f"task:={task}",
                  f"task_file:={task_file}", f"policy:={policy}",
                  f"rviz:={'true' if rviz else 'false'}", f"realtime_factor:={realtime_factor}",
-                 f"seed:={seed}"], env=env, stdout=log, stderr=subprocess.STDOUT) as launch:
+                 f"seed:={seed}", *launch_args], env=env, stdout=log, stderr=subprocess.STDOUT) as launch:
         os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
         deadline = time.time() + 60
         while not rosgraph.is_master_online(env["ROS_MASTER_URI"]):

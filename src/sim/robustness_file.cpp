@@ -108,8 +108,10 @@ std::string typeNameOf(const ObservationEntry& entry) {
     case Quantity::kJointVelocity: return "joint_velocity";
     case Quantity::kBaseHeight: return "base_height";
     case Quantity::kBaseQuaternion:
+    case Quantity::kBaseQposQuaternion:
     case Quantity::kBaseGravity: return "base_orientation";
-    case Quantity::kBaseLinearVelocity: return "base_linear_velocity";
+    case Quantity::kBaseLinearVelocity:
+    case Quantity::kBaseWorldLinearVelocity: return "base_linear_velocity";
     case Quantity::kBaseAngularVelocity: return "base_angular_velocity";
     case Quantity::kBaseTilt: return "base_tilt";
     case Quantity::kContactForce: return "contact_force";

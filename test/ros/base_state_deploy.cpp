@@ -8,7 +8,11 @@
 //    in-process policy's at the simulator's own observation, and the simulator applies
 //    it; /odom and /imu follow the Environment's conventions. /guarded_controller, fed by
 //    this test: a NaN Odometry is rejected naming the field, a stale one makes joint
-//    states refused (then zero effort), and the node recovers.
+//    states refused (then zero effort), and the node recovers. /message_controller, given
+//    no policy file at all, follows /message/policy: the message's recipe alone deploys
+//    it. q and -q give the same command.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,10 +29,13 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/SetBool.h>
+#include <trpo_ros/GetState.h>
 #include <trpo_ros/Step.h>
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/base_state.h"
+#include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
 #include "trpo_ros/sim/environment.h"
 
@@ -62,6 +69,17 @@ std::string withoutModel(const std::string& path) {
   }
   if (!replaced) throw std::runtime_error(path + " has no model: line");
   return out;
+}
+
+/// `text` (a task file beside robots/ant/ant.xml) written next to the ant's model.
+std::string writeTemporaryTask(const std::string& text) {
+  const std::string path = "/tmp/trpo_base_state_ant_" + std::to_string(getpid()) + ".yaml";
+  std::string resolved = text;
+  const std::string model = "\nmodel: ant.xml";
+  resolved.replace(resolved.find(model), model.size(),
+                   "\nmodel: " + std::string(TRPO_SOURCE_DIR) + "/robots/ant/ant.xml");
+  std::ofstream(path) << resolved;
+  return path;
 }
 
 /// The recipe the learner writes (learner_ros.cpp), with the model line replaced.
@@ -237,10 +255,10 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     EXPECT_EQ(o.header.frame_id, "odom");
     EXPECT_EQ(o.child_frame_id, "torso");
     EXPECT_EQ(o.pose.pose.position.z, in.base_height);
-    EXPECT_EQ(o.pose.pose.orientation.w, in.base_quaternion[0]);
-    EXPECT_EQ(o.pose.pose.orientation.x, in.base_quaternion[1]);
-    EXPECT_EQ(o.pose.pose.orientation.y, in.base_quaternion[2]);
-    EXPECT_EQ(o.pose.pose.orientation.z, in.base_quaternion[3]);
+    EXPECT_EQ(o.pose.pose.orientation.w, in.base_qpos_quaternion[0]);
+    EXPECT_EQ(o.pose.pose.orientation.x, in.base_qpos_quaternion[1]);
+    EXPECT_EQ(o.pose.pose.orientation.y, in.base_qpos_quaternion[2]);
+    EXPECT_EQ(o.pose.pose.orientation.z, in.base_qpos_quaternion[3]);
     EXPECT_EQ(o.twist.twist.linear.x, in.base_linear_velocity[0]);
     EXPECT_EQ(o.twist.twist.linear.y, in.base_linear_velocity[1]);
     EXPECT_EQ(o.twist.twist.linear.z, in.base_linear_velocity[2]);
@@ -249,15 +267,15 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
     EXPECT_EQ(o.twist.twist.angular.z, in.base_angular_velocity[2]);
     const sensor_msgs::Imu& u = imu.back();
     EXPECT_EQ(u.header.frame_id, "torso");
-    EXPECT_EQ(u.orientation.w, in.base_quaternion[0]);
+    EXPECT_EQ(u.orientation.w, in.base_qpos_quaternion[0]);
     EXPECT_EQ(u.angular_velocity.z, in.base_angular_velocity[2]);
     // Specific force: R^T (a - g), a = the world velocity change over the step / dt.
     if (k > 0 && states.back().episode_step == states[states.size() - 2].episode_step + 1) {
       const std::vector<double>& v0 = states[states.size() - 2].qvel;
       const std::vector<double>& v1 = states.back().qvel;
       mjtNum rotation[9];
-      const mjtNum q[4] = {in.base_quaternion[0], in.base_quaternion[1], in.base_quaternion[2],
-                           in.base_quaternion[3]};
+      const mjtNum q[4] = {in.base_qpos_quaternion[0], in.base_qpos_quaternion[1], in.base_qpos_quaternion[2],
+                           in.base_qpos_quaternion[3]};
       mju_quat2Mat(rotation, q);
       const double* g = environment.model()->opt.gravity;
       const double a[3] = {(v1[0] - v0[0]) / environment.dt() - g[0],
@@ -398,6 +416,159 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
       },
       10.0))
       << "/diagnostics 'base state': '" << base_diagnostic << "'";
+}
+
+// A controller given no policy file, no task file and no model follows /policy: the
+// message carries the recipe (its task definition names a model that does not exist), so
+// the controller runs it as it runs the file, and answers with the same commands.
+TEST(FloatingBaseDeploy, PolicyMessageAloneDeploysWithoutAModel) {
+  ros::NodeHandle node;
+  const PolicyFileContents contents = antPolicy();
+  StochasticPolicy policy = makePolicy(contents);
+  Environment environment = makeAnt();
+  environment.reset();
+  environment.step(Eigen::VectorXd::Constant(8, -0.2));
+  std::vector<std::vector<double>> commands;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/message/command", 100,
+      [&](const std_msgs::Float64MultiArray::ConstPtr& msg) { commands.push_back(msg->data); });
+  ros::Publisher policy_publisher = node.advertise<PolicyParams>("/message/policy", 1, true);
+  ros::Publisher odometry_publisher = node.advertise<nav_msgs::Odometry>("/message/odom", 10);
+  ros::Publisher joint_publisher = node.advertise<sensor_msgs::JointState>("/message/joint_states", 10);
+  policy_publisher.publish(toMsg(contents));
+  ASSERT_TRUE(test::spinUntil(
+      [&] {
+        return policy_publisher.getNumSubscribers() > 0 && odometry_publisher.getNumSubscribers() > 0 &&
+               joint_publisher.getNumSubscribers() > 0 && command_subscriber.getNumPublishers() > 0;
+      },
+      30.0));
+  const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
+  const auto answered = [&] {
+    for (const std::vector<double>& c : commands) {
+      if (c.size() != expected.size()) continue;
+      bool same = true;
+      for (std::size_t i = 0; i < c.size(); ++i) same &= std::abs(c[i] - expected[i]) <= 1e-9 * (1.0 + std::abs(expected[i]));
+      if (same) return true;
+    }
+    return false;
+  };
+  nav_msgs::Odometry odometry;
+  sensor_msgs::JointState joints;
+  EXPECT_TRUE(test::spinUntil(
+      [&] {
+        antMessages(environment, ros::Time::now(), &odometry, &joints);
+        odometry_publisher.publish(odometry);
+        joint_publisher.publish(joints);
+        test::spinFor(0.1);
+        return answered();
+      },
+      30.0))
+      << "the controller following /policy never answered with the policy's command ("
+      << commands.size() << " commands)";
+}
+
+// q and -q are one rotation: an estimator may report either, and the command must not
+// change. The canonical sign (canonicalQuaternion) is taken at both ends: the
+// Environment's observation and the controller's (setBaseOrientation).
+TEST(FloatingBaseDeploy, QuaternionSignDoesNotChangeTheCommand) {
+  std::string text = readText(kAntTask);
+  const std::string gravity = "form: gravity";
+  ASSERT_NE(text.find(gravity), std::string::npos);
+  text.replace(text.find(gravity), gravity.size(), "form: quaternion");
+  const Task task = parseTaskFile(text, "(test)/ant.yaml", /*require_model=*/false);
+  PolicyArchitecture a;
+  a.distribution = "gaussian";
+  a.observation_size = task.observationSize();
+  a.action_size = task.controlSize();
+  a.hidden_sizes = {16};
+  a.output_scale = 1.0;
+  StochasticPolicy policy(a, 5);
+  const JointBinding binding = task.bind({"hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"});
+  const Eigen::VectorXd joints = Eigen::VectorXd::LinSpaced(8, -0.4, 0.5);
+  TaskInputs plus, minus;
+  plus.joint_positions = minus.joint_positions = joints.data();
+  plus.joint_velocities = minus.joint_velocities = joints.data();
+  const Eigen::Vector4d q = Eigen::Vector4d(-0.3, 0.5, -0.1, 0.8).normalized();  // w < 0
+  setBaseOrientation(q, &plus);
+  setBaseOrientation(-q, &minus);
+  EXPECT_EQ(plus.base_quaternion, minus.base_quaternion);
+  EXPECT_GT(plus.base_quaternion[0], 0.0);
+  Eigen::VectorXd observation_plus(task.observationSize()), observation_minus(task.observationSize());
+  task.observe(binding, plus, observation_plus);
+  task.observe(binding, minus, observation_minus);
+  EXPECT_EQ(observation_plus, observation_minus);
+  Eigen::VectorXd action_plus(8), action_minus(8);
+  policy.meanAction(observation_plus, action_plus);
+  policy.meanAction(observation_minus, action_minus);
+  EXPECT_EQ(action_plus, action_minus);
+
+  // The Environment: the same state with its qpos quaternion negated observes the same.
+  EnvironmentSettings settings;
+  settings.task_file = writeTemporaryTask(text);
+  Environment environment(settings);
+  environment.step(Eigen::VectorXd::Constant(8, 0.3));
+  SimSnapshot state = environment.snapshot();
+  const Eigen::VectorXd before = environment.observation();
+  for (int i = 3; i < 7; ++i) state.qpos[static_cast<std::size_t>(i)] *= -1.0;
+  environment.restore(state);
+  EXPECT_EQ(environment.observation(), before);
+}
+
+// deploy_nodelet_ant.test: deploy_nodelet.launch task_file:=robots/ant/ant.yaml, the
+// simulator and the controller as nodelets of one manager, in lockstep. Paused, the
+// controller's last command is the policy's at the simulator's own state, and the
+// simulator applied the command before it.
+TEST(NodeletAntDeploy, CommandIsThePolicyAtTheSimulatorsState) {
+  ros::NodeHandle node;
+  std::string policy_file;
+  ASSERT_TRUE(ros::NodeHandle("~").getParam("policy", policy_file));
+  const PolicyFileContents contents = loadPolicyFile(policy_file);
+  StochasticPolicy policy = makePolicy(contents);
+  std::vector<std::vector<double>> commands;
+  std::vector<std::string> labels;
+  std::size_t states = 0;
+  auto command_subscriber = node.subscribe<std_msgs::Float64MultiArray>(
+      "/command", 1000, [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
+        commands.push_back(msg->data);
+        labels.clear();
+        for (const auto& dim : msg->layout.dim) labels.push_back(dim.label);
+      });
+  auto state_subscriber = node.subscribe<sensor_msgs::JointState>(
+      "/joint_states", 1000, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
+  ASSERT_TRUE(test::spinUntil([&] { return commands.size() >= 40 && states >= 40; }, 60.0))
+      << commands.size() << " commands, " << states << " joint states";
+  ros::ServiceClient pause = node.serviceClient<std_srvs::SetBool>("/simulator/pause");
+  ros::ServiceClient get_state = node.serviceClient<GetState>("/simulator/get_state");
+  std_srvs::SetBool pause_call;
+  pause_call.request.data = true;
+  ASSERT_TRUE(pause.call(pause_call));
+  for (std::size_t seen = 0; seen != commands.size() + states;) {  // quiet for 0.5 s
+    seen = commands.size() + states;
+    test::spinFor(0.5);
+  }
+  GetState state_call;
+  ASSERT_TRUE(get_state.call(state_call));
+  Environment environment = makeAnt();
+  environment.restore(fromMsg(state_call.response.state));
+  const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
+  const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (std::abs(a[i] - b[i]) > 1e-9 * (1.0 + std::abs(b[i]))) return false;
+    }
+    return true;
+  };
+  ASSERT_GE(commands.size(), 2u);
+  EXPECT_TRUE(near(commands.back(), expected)) << "the last command is not the policy's at the paused state";
+  // The state's ctrl is the command before it, over the gear of 150 (clamped to [-1, 1]).
+  const std::vector<double>& previous = commands[commands.size() - 2];
+  ASSERT_EQ(state_call.response.state.ctrl.size(), previous.size());
+  for (std::size_t a = 0; a < previous.size(); ++a) {
+    EXPECT_NEAR(state_call.response.state.ctrl[a], previous[a] / 150.0, 1e-12) << "actuator " << a;
+  }
+  std::string actuators;  // the layout names the actuators (command_units.h)
+  for (const std::string& name : environment.task().actuators) actuators += (actuators.empty() ? "" : ",") + name;
+  EXPECT_EQ(labels, std::vector<std::string>{actuators});
 }
 
 }  // namespace
