@@ -31,6 +31,10 @@ gamma: 0.995               # discount (paper: 0.99; modular_rl: 0.995, measured 
 gae_lambda: 0.97           # GAE lambda for single-path advantages (1: Monte Carlo returns - V; modular_rl: 0.97)
 standardize_advantages: true  # advantages -> mean 0, std 1 before the step
 normalize_observations: true  # running mean/std normaliser, saved with the policy
+reward_normalization:      # sb3 VecNormalize's reward scaling (RL-Zoo's normalize: true); single path only
+  enabled: false           # rewards / sqrt(var + 1e-8) of a running discounted return, per worker, learner-side
+  gamma: 0.995             # discount of that running return (RL-Zoo passes the task's gamma; VecNormalize's default 0.99)
+  clip: 10.0               # normalised rewards clipped to +-this (VecNormalize's clip_reward)
 
 # --- TRPO step (paper section 6, appendix C) ------------------------------------------
 trpo:
