@@ -51,6 +51,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 # Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev.
 find_package(yaml-cpp REQUIRED)
+# The CRC-32 of policy files and checkpoints: Debian's zlib1g-dev.
+find_package(ZLIB REQUIRED)
+# The tools' and benchmarks' command lines (src/tools/command_line.h).
+find_package(Boost REQUIRED COMPONENTS program_options)
 
 # Messages, services and actions: every file in msg/, srv/ and action/.
 add_message_files(DIRECTORY msg)
@@ -83,7 +87,7 @@ file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
 # and check_core_includes fails the build if a core file includes anything else.
 add_library(trpo_core ${CORE_SOURCES})
 target_include_directories(trpo_core PUBLIC include)
-target_link_libraries(trpo_core PUBLIC Eigen3::Eigen)
+target_link_libraries(trpo_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 add_custom_target(check_core_includes ALL
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_core_includes.cmake
@@ -130,7 +134,8 @@ install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
-  target_include_directories(bench_${name} PRIVATE ${catkin_INCLUDE_DIRS})
+  target_include_directories(bench_${name} PRIVATE ${catkin_INCLUDE_DIRS} src/tools)
+  target_link_libraries(bench_${name} Boost::program_options)
   if(TARGET trpo_ros_nodes)
     target_link_libraries(bench_${name} trpo_ros_nodes)
   elseif(TARGET trpo_sim)
@@ -145,7 +150,7 @@ endforeach()
 foreach(src ${TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} trpo_sim)
+  target_link_libraries(${name} trpo_sim Boost::program_options)
   target_compile_definitions(${name} PRIVATE TRPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()

@@ -36,6 +36,10 @@
   <!-- Task files (config/tasks/*.yaml): Debian's libyaml-cpp-dev. -->
   <build_depend>yaml-cpp</build_depend>
   <exec_depend>yaml-cpp</exec_depend>
+  <!-- The CRC-32 of policy files and checkpoints: Debian's zlib1g-dev. -->
+  <depend>zlib</depend>
+  <!-- The C++ tools' and benchmarks' command lines: Debian's libboost-program-options-dev. -->
+  <depend>boost</depend>
   <!-- Asked for by MuJoCo's CMake configuration. -->
   <build_depend>libqhull</build_depend>
   <build_depend>opengl</build_depend>

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <utility>
 
-#include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/core/atomic_file.h"
 
 namespace trpo_ros {
 namespace {
@@ -18,12 +18,12 @@ std::string errnoText() { return std::strerror(errno); }
 /// Appends and fsyncs; @return the file's length before (for the undo).
 off_t appendDurably(const std::string& path, const std::string& header, const std::string& row) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw PolicyFileError(path + ": cannot open for appending: " + errnoText());
+  if (fd < 0) throw FileError(path + ": cannot open for appending: " + errnoText());
   const off_t before = ::lseek(fd, 0, SEEK_END);
   if (before < 0) {
     const std::string text = errnoText();
     ::close(fd);
-    throw PolicyFileError(path + ": cannot seek: " + text);
+    throw FileError(path + ": cannot seek: " + text);
   }
   const std::string data = before == 0 ? header + "\n" + row : row;
   const char* p = data.data();
@@ -44,7 +44,7 @@ off_t appendDurably(const std::string& path, const std::string& header, const st
     // A partial row must not stay: a resume would read it as a row.
     if (::ftruncate(fd, before) == 0) ::fsync(fd);
     ::close(fd);
-    throw PolicyFileError(path + ": " + problem);
+    throw FileError(path + ": " + problem);
   }
   ::close(fd);
   return before;
@@ -72,7 +72,7 @@ void writeIterationOutputs(const std::string& progress_path, const std::string& 
   };
   try {
     for (const OutputFile& file : files) staged.push_back(stageFile(file.path, file.bytes));
-  } catch (const PolicyFileError&) {
+  } catch (const FileError&) {
     removeStaged(0);
     throw;
   }
@@ -80,7 +80,7 @@ void writeIterationOutputs(const std::string& progress_path, const std::string& 
   if (!progress_path.empty()) {
     try {
       before = appendDurably(progress_path, header, row);
-    } catch (const PolicyFileError&) {
+    } catch (const FileError&) {
       removeStaged(0);
       throw;
     }
@@ -88,7 +88,7 @@ void writeIterationOutputs(const std::string& progress_path, const std::string& 
   for (std::size_t i = 0; i < files.size(); ++i) {
     try {
       commitStagedFile(staged[i], files[i].path);
-    } catch (const PolicyFileError& error) {
+    } catch (const FileError& error) {
       removeStaged(i + 1);
       std::string undo_problems;
       for (std::size_t j = 0; j < i; ++j) {
@@ -98,7 +98,7 @@ void writeIterationOutputs(const std::string& progress_path, const std::string& 
           } else if (::unlink(files[j].path.c_str()) != 0) {
             undo_problems += "; " + files[j].path + ": cannot remove: " + errnoText();
           }
-        } catch (const PolicyFileError& undo) {
+        } catch (const FileError& undo) {
           undo_problems += std::string("; ") + undo.what();
         }
       }
@@ -107,8 +107,8 @@ void writeIterationOutputs(const std::string& progress_path, const std::string& 
         if (!problem.empty()) undo_problems += "; " + problem;
       }
       if (undo_problems.empty()) throw;
-      throw PolicyFileError(std::string(error.what()) +
-                            "; undoing the iteration's other writes failed too" + undo_problems);
+      throw FileError(std::string(error.what()) +
+                      "; undoing the iteration's other writes failed too" + undo_problems);
     }
   }
 }

@@ -1,15 +1,11 @@
 #include "trpo_ros/core/policy_file.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <array>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <utility>
+
+#include "trpo_ros/core/atomic_file.h"
+#include "trpo_ros/core/binary_io.h"
 
 namespace trpo_ros {
 namespace {
@@ -22,8 +18,6 @@ constexpr std::size_t kMaxFileBytes = PolicyFileLimits::kMaxParameters * 8 + (64
 [[noreturn]] void fail(const std::string& context, const std::string& problem) {
   throw PolicyFileError(context + ": " + problem);
 }
-
-std::string errnoText() { return std::strerror(errno); }
 
 void checkFinite(const Eigen::Ref<const Eigen::VectorXd>& values, const std::string& context,
                  const char* what) {
@@ -95,215 +89,7 @@ void checkString(const std::string& s, const std::string& context, const std::st
   }
 }
 
-std::uint32_t crcTableEntry(std::uint32_t byte) {
-  std::uint32_t c = byte;
-  for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-  return c;
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------
-// Primitives
-
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) t[i] = crcTableEntry(i);
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < size; ++i) c = table[(c ^ data[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
-void BinaryWriter::u8(std::uint8_t value) { bytes_.push_back(value); }
-
-void BinaryWriter::u32(std::uint32_t value) {
-  for (int i = 0; i < 4; ++i) bytes_.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
-}
-
-void BinaryWriter::u64(std::uint64_t value) {
-  for (int i = 0; i < 8; ++i) bytes_.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
-}
-
-void BinaryWriter::f64(double value) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &value, sizeof bits);
-  u64(bits);
-}
-
-void BinaryWriter::string(const std::string& value) {
-  u32(static_cast<std::uint32_t>(value.size()));
-  raw(reinterpret_cast<const std::uint8_t*>(value.data()), value.size());
-}
-
-void BinaryWriter::f64Array(const Eigen::Ref<const Eigen::VectorXd>& values) {
-  u32(static_cast<std::uint32_t>(values.size()));
-  bytes_.reserve(bytes_.size() + 8 * static_cast<std::size_t>(values.size()));
-  for (Eigen::Index i = 0; i < values.size(); ++i) f64(values(i));
-}
-
-void BinaryWriter::raw(const std::uint8_t* data, std::size_t size) {
-  bytes_.insert(bytes_.end(), data, data + size);
-}
-
-void BinaryWriter::crc() { u32(crc32(bytes_.data(), bytes_.size())); }
-
-BinaryReader::BinaryReader(const std::vector<std::uint8_t>& bytes, std::string context)
-    : bytes_(bytes), context_(std::move(context)) {}
-
-void BinaryReader::fail(const std::string& problem) const { trpo_ros::fail(context_, problem); }
-
-void BinaryReader::need(std::size_t size, const char* what) const {
-  if (remaining() < size) {
-    fail(std::string("truncated: ") + what + " needs " + std::to_string(size) +
-         " bytes at offset " + std::to_string(position_) + ", only " +
-         std::to_string(remaining()) + " left");
-  }
-}
-
-std::uint8_t BinaryReader::u8(const char* what) {
-  need(1, what);
-  return bytes_[position_++];
-}
-
-std::uint32_t BinaryReader::u32(const char* what) {
-  need(4, what);
-  std::uint32_t value = 0;
-  for (int i = 0; i < 4; ++i) value |= static_cast<std::uint32_t>(bytes_[position_++]) << (8 * i);
-  return value;
-}
-
-std::uint64_t BinaryReader::u64(const char* what) {
-  need(8, what);
-  std::uint64_t value = 0;
-  for (int i = 0; i < 8; ++i) value |= static_cast<std::uint64_t>(bytes_[position_++]) << (8 * i);
-  return value;
-}
-
-double BinaryReader::f64(const char* what) {
-  const std::uint64_t bits = u64(what);
-  double value;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
-}
-
-std::string BinaryReader::string(const char* what, std::size_t max_length) {
-  const std::uint32_t length = u32(what);
-  if (length > max_length) {
-    fail(std::string(what) + " is " + std::to_string(length) + " bytes long, at most " +
-         std::to_string(max_length) + " allowed");
-  }
-  need(length, what);
-  std::string value(reinterpret_cast<const char*>(bytes_.data() + position_), length);
-  position_ += length;
-  return value;
-}
-
-Eigen::VectorXd BinaryReader::f64Array(const char* what, std::size_t max_count) {
-  const std::uint32_t count = u32(what);
-  if (count > max_count) {
-    fail(std::string(what) + " has " + std::to_string(count) + " entries, at most " +
-         std::to_string(max_count) + " allowed");
-  }
-  need(8 * static_cast<std::size_t>(count), what);
-  Eigen::VectorXd values(count);
-  for (std::uint32_t i = 0; i < count; ++i) values(i) = f64(what);
-  return values;
-}
-
-void BinaryReader::raw(const char* what, std::uint8_t* out, std::size_t size) {
-  need(size, what);
-  std::memcpy(out, bytes_.data() + position_, size);
-  position_ += size;
-}
-
-void BinaryReader::checkCrc() {
-  const std::uint32_t expected = crc32(bytes_.data(), position_);
-  const std::uint32_t stored = u32("CRC-32");
-  if (stored != expected) {
-    fail("checksum mismatch (stored CRC-32 " + std::to_string(stored) + ", computed " +
-         std::to_string(expected) + "): the file is corrupted");
-  }
-}
-
-void BinaryReader::expectEnd() {
-  if (remaining() != 0) {
-    fail(std::to_string(remaining()) + " trailing bytes after the end of the data at offset " +
-         std::to_string(position_));
-  }
-}
-
-std::string stageFile(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::string temp = path + ".tmp.XXXXXX";
-  std::vector<char> name(temp.begin(), temp.end());
-  name.push_back('\0');
-  const int fd = mkstemp(name.data());
-  if (fd < 0) fail(path, "cannot create a temporary file beside it: " + errnoText());
-  temp = name.data();
-  auto abandon = [&](const std::string& problem) {
-    const std::string text = problem + ": " + errnoText();
-    ::close(fd);
-    ::unlink(temp.c_str());
-    fail(path, text);
-  };
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("write failed");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  // mkstemp creates 0600; a policy file is ordinary data.
-  if (::fchmod(fd, 0644) != 0) abandon("chmod failed");
-  if (::fsync(fd) != 0) abandon("fsync failed");
-  if (::close(fd) != 0) {
-    const std::string text = "close failed: " + errnoText();
-    ::unlink(temp.c_str());
-    fail(path, text);
-  }
-  return temp;
-}
-
-void commitStagedFile(const std::string& temp, const std::string& path) {
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const std::string text = "rename failed: " + errnoText();
-    ::unlink(temp.c_str());
-    fail(path, text);
-  }
-  // The rename is durable only once the folder's entry is on disk.
-  const std::size_t slash = path.rfind('/');
-  const std::string folder = slash == std::string::npos ? "." : path.substr(0, slash + 1);
-  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
-}
-
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  commitStagedFile(stageFile(path, bytes), path);
-}
-
-std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) fail(path, "cannot open for reading: " + errnoText());
-  const std::streamoff size = in.tellg();
-  if (size < 0) fail(path, "cannot determine the file size");
-  if (static_cast<std::uint64_t>(size) > max_bytes) {
-    fail(path, "file is " + std::to_string(size) + " bytes, larger than the " +
-                   std::to_string(max_bytes) + " bytes any valid file can have");
-  }
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-    fail(path, "read failed");
-  }
-  return bytes;
-}
 
 // ---------------------------------------------------------------------------------
 // Policy file
@@ -436,8 +222,10 @@ std::vector<std::uint8_t> encodePolicyFile(const PolicyFileContents& c, std::uin
   return w.bytes();
 }
 
-PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
-                                    const std::string& context) {
+namespace {
+
+PolicyFileContents decodeFields(const std::vector<std::uint8_t>& bytes,
+                                const std::string& context) {
   BinaryReader r(bytes, context);
   std::array<std::uint8_t, 8> magic{};
   r.raw("magic", magic.data(), magic.size());
@@ -517,6 +305,17 @@ PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
   return c;
 }
 
+}  // namespace
+
+PolicyFileContents decodePolicyFile(const std::vector<std::uint8_t>& bytes,
+                                    const std::string& context) {
+  try {
+    return decodeFields(bytes, context);
+  } catch (const BinaryFormatError& e) {
+    throw PolicyFileError(e.what());
+  }
+}
+
 void savePolicyFile(const std::string& path, const PolicyFileContents& contents) {
   std::vector<std::uint8_t> bytes;
   try {
@@ -524,11 +323,21 @@ void savePolicyFile(const std::string& path, const PolicyFileContents& contents)
   } catch (const PolicyFileError& e) {
     throw PolicyFileError(path + ": not saved: " + e.what());
   }
-  writeFileAtomically(path, bytes);
+  try {
+    writeFileAtomically(path, bytes);
+  } catch (const FileError& e) {
+    throw PolicyFileError(e.what());
+  }
 }
 
 PolicyFileContents loadPolicyFile(const std::string& path) {
-  return decodePolicyFile(readFileBytes(path, kMaxFileBytes), path);
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = readFileBytes(path, kMaxFileBytes);
+  } catch (const FileError& e) {
+    throw PolicyFileError(e.what());
+  }
+  return decodePolicyFile(bytes, path);
 }
 
 PolicyFileContents policyFileContents(const StochasticPolicy& policy) {

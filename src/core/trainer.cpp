@@ -8,9 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "trpo_ros/core/atomic_file.h"
+#include "trpo_ros/core/binary_io.h"
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/setting_problem.h"
+#include "trpo_ros/core/splitmix64.h"
 
 namespace trpo_ros {
 namespace {
@@ -19,13 +22,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
 }
 
 /// Independent seeds per purpose from one trainer seed.
@@ -438,7 +434,12 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
 }
 
 void Trainer::saveCheckpoint(const std::string& path) const {
-  writeFileAtomically(path, checkpointBytes());
+  const std::vector<std::uint8_t> bytes = checkpointBytes();
+  try {
+    writeFileAtomically(path, bytes);
+  } catch (const FileError& e) {
+    throw CheckpointError(e.what());
+  }
 }
 
 std::vector<std::uint8_t> Trainer::checkpointBytes() const {
@@ -477,11 +478,26 @@ std::vector<std::uint8_t> Trainer::checkpointBytes() const {
 }
 
 void Trainer::loadCheckpoint(const std::string& path) {
-  loadCheckpointBytes(readFileBytes(path, kMaxCheckpointBytes), path);
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = readFileBytes(path, kMaxCheckpointBytes);
+  } catch (const FileError& e) {
+    throw CheckpointError(e.what());
+  }
+  loadCheckpointBytes(bytes, path);
 }
 
 void Trainer::loadCheckpointBytes(const std::vector<std::uint8_t>& bytes,
                                   const std::string& context) {
+  try {
+    restoreCheckpoint(bytes, context);
+  } catch (const BinaryFormatError& e) {
+    throw CheckpointError(e.what());
+  }
+}
+
+void Trainer::restoreCheckpoint(const std::vector<std::uint8_t>& bytes,
+                                const std::string& context) {
   BinaryReader r(bytes, context);
   std::array<std::uint8_t, 8> magic{};
   r.raw("magic", magic.data(), magic.size());

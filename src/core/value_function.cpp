@@ -8,6 +8,7 @@
 #include <string>
 
 #include "trpo_ros/core/setting_problem.h"
+#include "trpo_ros/core/splitmix64.h"
 
 namespace trpo_ros {
 namespace {
@@ -16,13 +17,6 @@ namespace {
 constexpr double kMinTargetStd = 1e-6;
 // Columns per forward pass of predict(): 64-unit layers of 128 columns are 64 KiB each.
 constexpr Eigen::Index kPredictColumns = 128;
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 MlpLayout valueLayout(int observation_size, const ValueFunctionSettings& settings) {
   MlpLayout layout;

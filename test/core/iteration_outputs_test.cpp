@@ -20,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include "trpo_ros/core/atomic_file.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 
@@ -70,7 +71,7 @@ class IterationOutputsTest : public testing::Test {
     try {
       writeSecond();
       ADD_FAILURE() << "no error";
-    } catch (const PolicyFileError& e) {
+    } catch (const FileError& e) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   }
@@ -112,7 +113,7 @@ TEST_F(IterationOutputsTest, FirstIterationThatFailsLeavesNoPolicyFile) {
   EXPECT_THROW(writeIterationOutputs((fresh / "progress.csv").string(), "h", "1\n",
                                      {{(fresh / "policy.trpo").string(), bytesOf("p"), std::nullopt},
                                       {(fresh / "checkpoint.bin").string(), bytesOf("c"), std::nullopt}}),
-               PolicyFileError);
+               FileError);
   EXPECT_FALSE(fs::exists(fresh / "policy.trpo"));
   EXPECT_EQ(read(fresh / "progress.csv"), "") << "the row (and header) were not cut back";
 }
@@ -123,7 +124,7 @@ TEST_F(IterationOutputsTest, VanishedFolderChangesNothing) {
     writeIterationOutputs(gone, "h", "1\n",
                           {{(folder_ / "gone" / "policy.trpo").string(), bytesOf("p"), std::nullopt}});
     ADD_FAILURE() << "no error";
-  } catch (const PolicyFileError& e) {
+  } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(folder_ / "gone"));

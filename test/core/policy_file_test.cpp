@@ -1,3 +1,4 @@
+#include "trpo_ros/core/binary_io.h"
 #include "trpo_ros/core/policy_file.h"
 
 #include <dirent.h>

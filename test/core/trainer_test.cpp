@@ -407,13 +407,13 @@ TEST_F(TrainerCheckpointTest, RejectsForeignOrDamagedCheckpoints) {
   try {
     c.loadCheckpoint(path);
     ADD_FAILURE() << "loaded a checkpoint of another architecture";
-  } catch (const PolicyFileError& e) {
+  } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("gaussian 2 -> [8] -> 1"), std::string::npos) << e.what();
   }
   TrainerSettings other_vf = smallSettings();
   other_vf.value_function.hidden_sizes = {4, 4};
   Trainer d(balanceArchitecture(), other_vf, 7);
-  EXPECT_THROW(d.loadCheckpoint(path), PolicyFileError);
+  EXPECT_THROW(d.loadCheckpoint(path), CheckpointError);
 
   std::vector<std::uint8_t> bytes = fileBytes(path);
   bytes[bytes.size() / 2] ^= 0x01;
@@ -425,7 +425,7 @@ TEST_F(TrainerCheckpointTest, RejectsForeignOrDamagedCheckpoints) {
   try {
     e.loadCheckpoint(bad);
     ADD_FAILURE() << "loaded a corrupted checkpoint";
-  } catch (const PolicyFileError& error) {
+  } catch (const CheckpointError& error) {
     EXPECT_NE(std::string(error.what()).find("checksum mismatch"), std::string::npos) << error.what();
   }
   EXPECT_TRUE(bitEqual(e.policy().theta(), theta));

@@ -25,6 +25,7 @@ endif()
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
@@ -50,7 +51,7 @@ set(CONVERSION_SOURCES ${ROOT}/src/ros/batch_conversions.cpp ${ROOT}/src/ros/pol
     ${ROOT}/src/ros/sim_state_conversions.cpp ${ROOT}/src/ros/control_conversions.cpp)
 
 add_library(core_hardened STATIC ${CORE_SOURCES})
-target_link_libraries(core_hardened PUBLIC Eigen3::Eigen)
+target_link_libraries(core_hardened PUBLIC Eigen3::Eigen ZLIB::ZLIB)
 add_library(sim_hardened STATIC ${SIM_SOURCES})
 target_link_libraries(sim_hardened PUBLIC core_hardened mujoco::mujoco yaml-cpp)
 # As in the catkin build: the built-in task files of this source tree.

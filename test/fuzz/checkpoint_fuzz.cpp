@@ -1,5 +1,5 @@
 // The trainer-checkpoint reader on arbitrary bytes: loadCheckpointBytes either throws
-// PolicyFileError leaving the trainer bit-identical, or restores a state that saves
+// CheckpointError leaving the trainer bit-identical, or restores a state that saves
 // and restores again unchanged.
 #include <cstdint>
 #include <vector>
@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<std::uint8_t> bytes(data, data + size);
   try {
     trainer.loadCheckpointBytes(bytes, "fuzz.bin");
-  } catch (const PolicyFileError&) {
+  } catch (const CheckpointError&) {
     if (trainer.checkpointBytes() != fresh_bytes) __builtin_trap();  // changed on error
     return 0;
   }

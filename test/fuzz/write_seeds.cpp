@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "trpo_ros/core/atomic_file.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/trainer.h"
 

@@ -24,6 +24,7 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 
+#include "trpo_ros/core/atomic_file.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/sim/task.h"
 

@@ -31,7 +31,7 @@ struct OutputFile {
 /// Appends `row` to `progress_path` (with `header` and a newline first when the file is
 /// new or empty) and replaces `files` in order, all or nothing (file comment).
 /// An empty progress_path writes no row.
-/// @throws PolicyFileError naming the file and the system's reason (e.g. "No space left
+/// @throws FileError naming the file and the system's reason (e.g. "No space left
 ///         on device"); if undoing a step failed as well, the message says so.
 void writeIterationOutputs(const std::string& progress_path, const std::string& header,
                            const std::string& row, const std::vector<OutputFile>& files);

@@ -1,13 +1,12 @@
 #pragma once
 /// @file policy_file.h
 /// The policy file: a versioned little-endian binary format holding everything needed
-/// to run a trained policy (docs/policy_file.md gives the byte layout), and the binary
-/// encoding primitives it is built from (reused by the trainer checkpoint).
+/// to run a trained policy (docs/policy_file.md gives the byte layout; versions 1 to 3
+/// are read, 3 is written), in the fields of binary_io.h.
 ///
-/// Writing is atomic: a temporary file in the destination folder is written, fsync'ed
-/// and renamed over the destination, so a crash leaves either the old file or the new
-/// one, never half a file. Reading checks every size against a bound before
-/// allocating, rejects NaN/Inf and inconsistent sizes, and verifies a CRC-32.
+/// Writing is atomic (atomic_file.h): a crash leaves either the old file or the new
+/// one. Reading checks every size against a bound before allocating, rejects NaN/Inf
+/// and inconsistent sizes, and verifies the CRC-32.
 
 #include <cstddef>
 #include <cstdint>
@@ -22,8 +21,8 @@
 
 namespace trpo_ros {
 
-/// A malformed, inconsistent or unreadable policy (or checkpoint) file. The message
-/// names the file and the problem. Derives from std::invalid_argument so callers that
+/// A malformed, inconsistent, unreadable or unwritable policy file (or policy message
+/// contents). The message names the file and the problem. Derives from std::invalid_argument so callers that
 /// catch the core's precondition errors catch it too.
 class PolicyFileError : public std::invalid_argument {
  public:
@@ -104,75 +103,5 @@ PolicyFileContents policyFileContents(const StochasticPolicy& policy);
 /// The policy described by `contents` (architecture, theta, normaliser).
 /// @throws PolicyFileError if the contents are invalid.
 StochasticPolicy makePolicy(const PolicyFileContents& contents);
-
-// ---------------------------------------------------------------------------------
-// Binary encoding primitives (little-endian, fixed width), shared with checkpoints.
-
-/// CRC-32 (IEEE 802.3, reflected, as zlib.crc32) of `size` bytes.
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
-
-/// Appends little-endian fixed-width fields to a byte buffer.
-class BinaryWriter {
- public:
-  void u8(std::uint8_t value);
-  void u32(std::uint32_t value);
-  void u64(std::uint64_t value);
-  void f64(double value);  ///< IEEE-754 binary64 bit pattern
-  void string(const std::string& value);  ///< u32 length, then the bytes
-  void f64Array(const Eigen::Ref<const Eigen::VectorXd>& values);  ///< u32 count, values
-  void raw(const std::uint8_t* data, std::size_t size);
-  /// Appends the CRC-32 of everything written so far.
-  void crc();
-  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-};
-
-/// Reads what BinaryWriter writes, checking that every field fits in the remaining
-/// bytes and every count is within its bound before allocating.
-/// Errors: PolicyFileError "<context>: <problem>".
-class BinaryReader {
- public:
-  BinaryReader(const std::vector<std::uint8_t>& bytes, std::string context);
-
-  std::uint8_t u8(const char* what);
-  std::uint32_t u32(const char* what);
-  std::uint64_t u64(const char* what);
-  double f64(const char* what);
-  std::string string(const char* what, std::size_t max_length);
-  Eigen::VectorXd f64Array(const char* what, std::size_t max_count);
-  /// Reads `size` raw bytes into `out`.
-  void raw(const char* what, std::uint8_t* out, std::size_t size);
-  /// Reads a u32 CRC and checks it against the CRC-32 of all bytes before it.
-  void checkCrc();
-  /// Throws unless every byte has been consumed.
-  void expectEnd();
-
-  std::size_t remaining() const { return bytes_.size() - position_; }
-  std::size_t position() const { return position_; }
-  [[noreturn]] void fail(const std::string& problem) const;
-
- private:
-  void need(std::size_t size, const char* what) const;
-
-  const std::vector<std::uint8_t>& bytes_;
-  std::string context_;
-  std::size_t position_ = 0;
-};
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, fsync,
-/// rename over `path`, fsync of the folder. @throws PolicyFileError on an I/O error.
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
-/// The first half of writeFileAtomically: writes `bytes` to a new temporary file beside
-/// `path` (PATH.tmp.XXXXXX) and fsyncs it; `path` is untouched.
-/// @return the temporary file's path. @throws PolicyFileError on an I/O error (nothing left behind).
-std::string stageFile(const std::string& path, const std::vector<std::uint8_t>& bytes);
-/// The second half: renames the staged `temp` over `path` and fsyncs the folder.
-/// @throws PolicyFileError if the rename fails (`temp` is removed, `path` untouched).
-void commitStagedFile(const std::string& temp, const std::string& path);
-/// Reads a whole file of at most `max_bytes` bytes.
-/// @throws PolicyFileError if it cannot be read or is larger.
-std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes);
 
 }  // namespace trpo_ros

@@ -27,6 +27,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,14 @@ struct IterationResult {
   double update_seconds = 0.0;     ///< all of update()
 };
 
+/// A trainer checkpoint that cannot be read, written or restored (malformed, corrupted,
+/// or made by a trainer of another architecture); the message names the file and the
+/// problem.
+class CheckpointError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 class Trainer {
  public:
   /// Builds the policy (StochasticPolicy(architecture, seed)) and the value function.
@@ -122,8 +131,8 @@ class Trainer {
   std::uint64_t iteration() const { return iteration_; }  ///< updates done
   std::uint64_t envSteps() const { return env_steps_; }
 
-  /// Writes the complete trainer state atomically (policy_file.h primitives).
-  /// @throws PolicyFileError on an I/O error; std::invalid_argument while a value fit is
+  /// Writes the complete trainer state atomically (atomic_file.h).
+  /// @throws CheckpointError on an I/O error; std::invalid_argument while a value fit is
   ///         pending (the state would mix two iterations).
   void saveCheckpoint(const std::string& path) const;
   /// The bytes saveCheckpoint writes (for writes that must go with others, all or
@@ -131,13 +140,15 @@ class Trainer {
   std::vector<std::uint8_t> checkpointBytes() const;
   /// Restores a state written by saveCheckpoint from a trainer with the same
   /// architecture and value-function layout. Leaves *this unchanged on error.
-  /// @throws PolicyFileError naming the file and the problem.
+  /// @throws CheckpointError naming the file and the problem.
   void loadCheckpoint(const std::string& path);
   /// loadCheckpoint from bytes already read; `context` (a file name) prefixes errors.
-  /// @throws PolicyFileError naming the problem.
+  /// @throws CheckpointError naming the problem.
   void loadCheckpointBytes(const std::vector<std::uint8_t>& bytes, const std::string& context);
 
  private:
+  /// loadCheckpointBytes; errors are BinaryFormatError.
+  void restoreCheckpoint(const std::vector<std::uint8_t>& bytes, const std::string& context);
   void checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const;
   /// update() after the checks.
   /// updatePolicy() after the checks; leaves the value fit pending.

@@ -45,7 +45,4 @@ class Rng {
   State state_;
 };
 
-/// One splitmix64 step: advances `x` and returns the next output (a 64-bit mix).
-std::uint64_t splitmix64(std::uint64_t* x);
-
 }  // namespace trpo_ros
