@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/core/progress_csv.h"
 #include "trpo_ros/sim/deployable_policy.h"
 
 namespace trpo_ros {
@@ -112,12 +113,6 @@ StepRule stepRuleOf(const std::string& algorithm) {
   return StepRule::kTrpo;
 }
 
-std::string number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  return buffer;
-}
-
 }  // namespace
 
 const std::vector<std::string>& experimentAlgorithms() {
@@ -145,28 +140,13 @@ void setExperimentParameter(const std::string& key, const std::string& value,
 }
 
 const std::string& experimentProgressHeader() {
-  static const std::string header =
-      "iteration,policy_version,env_steps,episodes,wall_seconds,mean_return,kl,max_kl,entropy,"
-      "surrogate_before,surrogate_after,surrogate_improvement,expected_improvement,"
-      "cg_iterations,cg_residual,line_search_steps,step_accepted,value_loss,sampling_seconds,"
-      "update_seconds,eval_return";
+  static const std::string header = progressHeader() + ",eval_return";
   return header;
 }
 
 std::string experimentProgressLine(const ExperimentRow& row) {
-  const IterationResult& r = row.result;
-  const TrpoStats& p = r.trpo;
-  std::ostringstream line;
-  line << r.iteration << ',' << r.policy_version << ',' << r.env_steps << ',' << r.episodes << ','
-       << number(row.wall_seconds) << ',' << number(r.mean_return) << ',' << number(p.mean_kl)
-       << ',' << number(p.max_kl) << ',' << number(p.entropy) << ','
-       << number(p.surrogate_before) << ',' << number(p.surrogate_after) << ','
-       << number(p.actual_improvement) << ',' << number(p.expected_improvement) << ','
-       << p.cg_iterations << ',' << number(p.cg_residual) << ',' << p.line_search_steps << ','
-       << (p.accepted ? 1 : 0) << ',' << number(r.value_loss) << ','
-       << number(row.sampling_seconds) << ',' << number(r.update_seconds) << ','
-       << number(row.eval_return) << '\n';
-  return line.str();
+  return progressRow(row.result, row.wall_seconds, row.sampling_seconds) + ',' +
+         exactNumber(row.eval_return) + '\n';
 }
 
 Experiment::Experiment(const ExperimentSettings& settings) : settings_(settings) {
