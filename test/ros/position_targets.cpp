@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,6 +14,7 @@
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
+#include "trpo_ros/sim/deployable_policy.h"
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
@@ -42,24 +41,11 @@ PolicyFileContents armPolicy() {
   a.hidden_sizes = {8};
   a.output_scale = 0.9;
   a.observation_clip = 5.0;
-  StochasticPolicy policy(a, 5);
-  PolicyFileContents c = policyFileContents(policy);
-  c.task = task.name;
-  c.joint_names = task.observationJoints();
-  c.action_low = environment.controlLow();
-  c.action_high = environment.controlHigh();
-  std::ifstream in(kTask);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string definition = text.str();
+  PolicyFileContents c = deployablePolicy(environment, StochasticPolicy(a, 5), 0);
+  std::string& definition = c.recipe.task_definition;
   const std::string model_line = "model: pd_arm.xml";
   definition.replace(definition.find(model_line), model_line.size(),
                      "model: /nonexistent/robot_computer_has_no_model.xml");
-  c.recipe.task_definition = definition;
-  c.recipe.actuator_names = task.actuators;
-  c.recipe.actuator_gear = environment.actuatorGear();
-  c.recipe.control_period = environment.dt();
-  c.recipe.actuator_joints = environment.actuatorJoints();
   return c;
 }
 
