@@ -6,6 +6,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include "trpo_ros/sim/base_orientation.h"
+
 namespace trpo_ros {
 namespace {
 
@@ -102,17 +104,6 @@ BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source) {
   }
   for (std::size_t i = 0; i < parts.size(); ++i) needs.description += (i ? "; " : "") + parts[i];
   return needs;
-}
-
-void setBaseOrientation(const Eigen::Vector4d& quaternion, TaskInputs* inputs) {
-  // The Environment's own formulas (updateInputs), through the same MuJoCo routine, so
-  // that a deployed observation equals the simulated one to the last bit.
-  mjtNum q[4] = {quaternion[0], quaternion[1], quaternion[2], quaternion[3]};
-  mjtNum rotation[9];  // base to world, row-major
-  mju_quat2Mat(rotation, q);
-  for (int i = 0; i < 4; ++i) inputs->base_quaternion[i] = quaternion[i];
-  for (int i = 0; i < 3; ++i) inputs->base_gravity[i] = -rotation[6 + i];
-  inputs->base_tilt = std::acos(std::clamp(rotation[8], -1.0, 1.0));
 }
 
 void baseStateFromOdometry(const nav_msgs::Odometry& msg, bool orientation, TaskInputs* inputs) {

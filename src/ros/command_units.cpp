@@ -32,6 +32,15 @@ Eigen::VectorXd commandScale(const mjModel_* model, CommandUnits units) {
   return scale;
 }
 
+CommandMapping commandMapping(const Environment& environment, CommandUnits units) {
+  if (environment.task().action_mode == ActionMode::kPosition && units == CommandUnits::kEffort) {
+    return positionMapping(environment.task().pd);
+  }
+  const Eigen::VectorXd scale = commandScale(environment.model(), units);
+  return CommandMapping{Eigen::VectorXd::Zero(scale.size()), scale, environment.controlLow(),
+                        environment.controlHigh()};
+}
+
 std_msgs::MultiArrayLayout commandLayout(const std::vector<std::string>& actuators) {
   std_msgs::MultiArrayLayout layout;
   layout.dim.resize(1);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -202,8 +203,7 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
   const CommandUnits units = parseCommandUnits(settings_.command_units);
   const bool position = task.action_mode == ActionMode::kPosition;
   const bool physical = units == CommandUnits::kEffort;
-  controller->command_scale = Eigen::VectorXd::Ones(task.controlSize());
-  controller->command_offset = Eigen::VectorXd::Zero(task.controlSize());
+  Eigen::VectorXd gear = Eigen::VectorXd::Ones(task.controlSize());
   std::vector<std::string> joints;
   if (self_contained && recipe.actuator_joints.size() == task.actuators.size()) {
     joints = recipe.actuator_joints;
@@ -222,7 +222,7 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
     try {
       const Environment model(environment);
       controller->period = model.dt();
-      if (physical && !position) controller->command_scale = commandScale(model.model(), units);
+      if (physical && !position) gear = commandScale(model.model(), units);
       joints = model.actuatorJoints();
     } catch (const ModelError& error) {
       throw std::invalid_argument(error.what());
@@ -237,15 +237,20 @@ void PolicyRos::setPolicyLocked(const PolicyFileContents& contents) {
                                       ": efforts cannot be computed; use ~command_units normalized");
         }
       }
-      controller->command_scale = recipe.actuator_gear;
+      gear = recipe.actuator_gear;
     }
   }
+  // JointGroupPositionController: target q* = default + scale x action (m or rad); else
+  // efforts (gear x control) or the control, within the policy's action bounds.
+  const Eigen::Index n = task.controlSize();
+  const bool bounded = contents.action_low.size() == n;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd low = bounded ? contents.action_low : Eigen::VectorXd::Constant(n, -inf);
+  const Eigen::VectorXd high = bounded ? contents.action_high : Eigen::VectorXd::Constant(n, inf);
   if (physical && position) {
-    // JointGroupPositionController: target q* = default + scale x action (m or rad).
-    for (int a = 0; a < task.controlSize(); ++a) {
-      controller->command_offset[a] = task.pd[static_cast<std::size_t>(a)].default_position;
-      controller->command_scale[a] = task.pd[static_cast<std::size_t>(a)].scale;
-    }
+    controller->command = positionMapping(task.pd);
+  } else {
+    controller->command = CommandMapping{Eigen::VectorXd::Zero(n), gear, low, high};
   }
   if (settings_.control_rate > 0.0) controller->period = 1.0 / settings_.control_rate;
   controller->observation.resize(task.observationSize());
@@ -546,7 +551,7 @@ void PolicyRos::publishControl(const Eigen::Ref<const Eigen::VectorXd>& control)
   command->data.resize(static_cast<std::size_t>(control.size()));
   for (Eigen::Index a = 0; a < control.size(); ++a) {
     command->data[static_cast<std::size_t>(a)] =
-        controller_->command_offset(a) + controller_->command_scale(a) * control(a);
+        controller_->command.command(a, control(a));
   }
   command_publisher_.publish(command);
 }

@@ -72,19 +72,7 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
   settings_.task = environment_->task().name;  // a task file names its own task
   environment_->reset();
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
-  const CommandUnits units = parseCommandUnits(settings_.command_units);
-  command_offset_ = Eigen::VectorXd::Zero(environment_->controlSize());
-  if (environment_->task().action_mode == ActionMode::kPosition && units == CommandUnits::kEffort) {
-    // Position targets (m, rad): action = (q* - default) / scale, then the Environment's PD.
-    command_scale_.resize(environment_->controlSize());
-    for (int a = 0; a < environment_->controlSize(); ++a) {
-      const PdGains& gains = environment_->task().pd[static_cast<std::size_t>(a)];
-      command_offset_[a] = gains.default_position;
-      command_scale_[a] = gains.scale;
-    }
-  } else {
-    command_scale_ = commandScale(environment_->model(), units);
-  }
+  command_mapping_ = commandMapping(*environment_, parseCommandUnits(settings_.command_units));
   paused_ = settings_.start_paused;
 
   joint_state_.name = environment_->jointNames();
@@ -340,7 +328,7 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
   }
   // Efforts (N, N m) to controls, or position targets to actions: command_ holds what
   // Environment::stepControl takes.
-  command_ = (command_ - command_offset_).cwiseQuotient(command_scale_);
+  command_mapping_.toControl(command_, &command_);
   ++commands_;
   awaiting_command_ = false;
 }

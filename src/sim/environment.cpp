@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "trpo_ros/sim/base_orientation.h"
+
 namespace trpo_ros {
 
 namespace {
@@ -372,8 +374,8 @@ void Environment::bindModel() {
       pd_dof_.push_back(model_->jnt_dofadr[joint]);
       pd_gear_.push_back(model_->actuator_gear[6 * a]);
     }
-    targets_.resize(nu);
-    for (int a = 0; a < nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
+    position_targets_ = positionMapping(task_.pd);
+    targets_ = position_targets_.offset;
     control_low_ = Eigen::VectorXd::Constant(nu, -1.0);
     control_high_ = Eigen::VectorXd::Constant(nu, 1.0);
   } else {
@@ -406,7 +408,7 @@ void Environment::reset() {
   mj_forward(model_, data_);
   episode_step_ = 0;
   if (task_.action_mode == ActionMode::kPosition) {
-    for (int a = 0; a < model_->nu; ++a) targets_[a] = task_.pd[static_cast<std::size_t>(a)].default_position;
+    targets_ = position_targets_.offset;
   }
   updateObservation();
 }
@@ -437,10 +439,7 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   }
   const bool position = task_.action_mode == ActionMode::kPosition;
   if (position) {
-    for (int a = 0; a < model_->nu; ++a) {
-      const PdGains& gains = task_.pd[static_cast<std::size_t>(a)];
-      targets_[a] = gains.default_position + gains.scale * std::clamp(control[a], -1.0, 1.0);
-    }
+    for (int a = 0; a < model_->nu; ++a) targets_[a] = position_targets_.command(a, control[a]);
   } else {
     for (int a = 0; a < model_->nu; ++a) {
       data_->ctrl[a] = std::clamp(control[a], control_low_[a], control_high_[a]);
@@ -566,18 +565,13 @@ void Environment::updateInputs() {
     const mjtNum* position = data_->qpos + base_qpos_;
     const mjtNum* quaternion = position + 3;
     const mjtNum* velocity = data_->qvel + base_dof_;
-    mjtNum rotation[9];  // base to world, row-major
-    mju_quat2Mat(rotation, quaternion);
+    BaseRotation rotation;  // base to world
+    setBaseOrientation(Eigen::Map<const Eigen::Vector4d>(quaternion), &inputs_, &rotation);
     inputs_.base_height = position[2];
-    for (int i = 0; i < 4; ++i) inputs_.base_quaternion[i] = quaternion[i];
     // Free joint velocities: linear in the world frame (here turned into the base
     // frame), angular in the body frame.
-    mju_mulMatTVec(inputs_.base_linear_velocity.data(), rotation, velocity, 3, 3);
-    for (int i = 0; i < 3; ++i) {
-      inputs_.base_angular_velocity[i] = velocity[3 + i];
-      inputs_.base_gravity[i] = -rotation[6 + i];
-    }
-    inputs_.base_tilt = std::acos(std::clamp(rotation[8], -1.0, 1.0));
+    mju_mulMatTVec(inputs_.base_linear_velocity.data(), rotation.data(), velocity, 3, 3);
+    for (int i = 0; i < 3; ++i) inputs_.base_angular_velocity[i] = velocity[3 + i];
   }
   if (!contact_body_ids_.empty()) {
     contactForces(contact_body_ids_.data(), contact_body_ids_.size(), contact_forces_.data());

@@ -52,10 +52,6 @@ struct BaseStateNeeds {
 /// @throws std::invalid_argument if the observation reads contact forces.
 BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source);
 
-/// Sets inputs->base_quaternion (w, x, y, z), base_gravity and base_tilt from a unit
-/// quaternion, exactly as the Environment derives them from its free joint.
-void setBaseOrientation(const Eigen::Vector4d& quaternion, TaskInputs* inputs);
-
 /// Reads height and linear velocity, and (with `orientation`) the orientation and angular
 /// velocity, of an Odometry message into *inputs.
 /// @throws std::invalid_argument naming the field that is not finite, or an orientation

@@ -169,9 +169,7 @@ class PolicyRos {
     Eigen::VectorXd observation;
     Eigen::VectorXd action;
     Eigen::VectorXd control;   ///< controlSize()
-    Eigen::VectorXd command_scale;  ///< command units per control unit, controlSize()
-    /// command = offset + scale x control: the PD default pose for position targets, else 0
-    Eigen::VectorXd command_offset;
+    CommandMapping command;    ///< control to command (command_mapping.h)
     /// The task's binding to the last joint-state layout.
     JointStateBinding joint_state_binding;
     BaseStateNeeds base_needs;  ///< base-state messages the observation reads

@@ -171,9 +171,7 @@ class SimulatorRos {
   SimulatorSettings settings_;
   std::unique_ptr<Environment> environment_;
   Eigen::VectorXd command_;  ///< held command as a control (ctrl units), controlSize()
-  Eigen::VectorXd command_scale_;  ///< command units per control unit (commandScale)
-  /// command = offset + scale x control: the PD default pose for position targets, else 0
-  Eigen::VectorXd command_offset_;
+  CommandMapping command_mapping_;  ///< ~command_units to controls (commandMapping)
   bool paused_ = false;
   bool episode_over_ = false;  ///< ended without auto_reset: hold until ~reset or ~set_state
   double clock_ = 0.0;           ///< simulated seconds since start (the /clock value)

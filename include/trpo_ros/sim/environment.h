@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "trpo_ros/sim/command_mapping.h"
 #include "trpo_ros/sim/random.h"
 #include "trpo_ros/sim/sim_state.h"
 #include "trpo_ros/sim/task.h"
@@ -201,6 +202,7 @@ class Environment {
   std::vector<int> pd_qpos_;
   std::vector<int> pd_dof_;
   std::vector<double> pd_gear_;
+  CommandMapping position_targets_;  ///< q* = default + scale x clamp(action, -1, 1)
   Eigen::VectorXd targets_;
   Eigen::VectorXd actuator_gear_;
   std::vector<std::string> actuator_joints_;
