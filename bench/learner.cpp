@@ -38,6 +38,7 @@
 #include <trpo_ros/TrainingStats.h>
 #include <trpo_ros/TrajectoryBatch.h>
 
+#include "command_line.h"
 #include "ros_harness.h"
 #include "trpo_ros/core/normal_source.h"
 #include "trpo_ros/ros/batch_conversions.h"
@@ -52,18 +53,6 @@ using bench::secondsSince;
 
 constexpr int kWorkers = 1;
 constexpr std::uint64_t kActionNoiseSeed = 12;  ///< the replayed actions' noise (restamp)
-
-std::vector<int> parseList(const std::string& text) {
-  std::vector<int> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    const int value = std::atoi(item.c_str());
-    if (value < 1) fail("'" + text + "' is not a list of positive numbers");
-    values.push_back(value);
-  }
-  return values;
-}
 
 // The recorded workers: answer every request of the current policy version at once
 // with a batch of the asked size, sampled once per size.
@@ -246,32 +235,31 @@ class RecordedWorkers {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace tools = trpo_ros::tools;
+  const std::string usage =
+      "usage: ./trpo bench learner [--task T] [--sizes B1,B2,..] [--iterations K1,K2,..] "
+      "[--overlap 0|1]\n";
   std::string task = "hopper";
   std::vector<int> sizes = {2048, 25000, 100000};
   std::vector<int> iterations = {40, 8, 4};
   bool overlap = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) fail("missing value after " + arg);
-    if (arg == "--task") {
-      task = argv[++i];
-    } else if (arg == "--sizes") {
-      sizes = parseList(argv[++i]);
-    } else if (arg == "--iterations") {
-      iterations = parseList(argv[++i]);
-    } else if (arg == "--overlap") {
-      overlap = std::string(argv[++i]) != "0";
-    } else {
-      fail("unknown argument " + arg +
-           " (usage: ./trpo bench learner [--task T] [--sizes B1,B2,..] [--iterations K1,K2,..] "
-           "[--overlap 0|1])");
+  std::string sizes_text, iterations_text;
+  tools::po::options_description options("options");
+  options.add_options()
+      ("task", tools::po::value(&task)->default_value(task), "task (config/<task>.yaml)")
+      ("sizes", tools::po::value(&sizes_text), "batch sizes, e.g. 2048,25000,100000")
+      ("iterations", tools::po::value(&iterations_text),
+       "iterations per size (>= 2: the first is not timed), or one for all; default 40,8,4")
+      ("overlap", tools::po::value(&overlap)->default_value(overlap), "~overlap_value_fit, 0 or 1");
+  tools::parseOrExit("bench learner", usage, [&] {
+    const auto values = tools::parseCommandLine(argc, argv, options, usage);
+    if (values.count("sizes")) sizes = tools::parseIntList("--sizes", sizes_text, 1);
+    if (values.count("iterations")) iterations = tools::parseIntList("--iterations", iterations_text, 2);
+    if (iterations.size() == 1) iterations.resize(sizes.size(), iterations[0]);
+    if (iterations.size() != sizes.size()) {
+      throw tools::BadArguments("give one --iterations per size, or one for all");
     }
-  }
-  if (iterations.size() == 1) iterations.resize(sizes.size(), iterations[0]);
-  if (iterations.size() != sizes.size()) fail("give one --iterations per size, or one for all");
-  for (int k : iterations) {
-    if (k < 2) fail("--iterations must be >= 2 (the first iteration is not timed)");
-  }
+  });
   const std::string config = std::string(TRPO_SOURCE_DIR) + "/config/" + task + ".yaml";
   if (!std::filesystem::exists(config)) fail("no config " + config + " for task " + task);
 

@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/sim/samplers.h"
 
@@ -62,35 +63,33 @@ struct Rate {
   }
 };
 
+constexpr char kUsage[] =
+    "usage: ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]\n";
+
 [[noreturn]] void usage(const char* problem) {
-  std::fprintf(stderr, "bench sampler: %s\nusage: ./trpo bench sampler [--task T] [--steps N] [--repeats R] [--policy FILE]\n",
-               problem);
+  std::fprintf(stderr, "bench sampler: %s\n%s", problem, kUsage);
   std::exit(2);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace tools = trpo_ros::tools;
   std::string task = "hopper";
   int steps = 20000;
   int repeats = 3;
   std::string policy_file;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
-    if (arg == "--task") {
-      task = argv[++i];
-    } else if (arg == "--steps") {
-      steps = std::atoi(argv[++i]);
-    } else if (arg == "--repeats") {
-      repeats = std::atoi(argv[++i]);
-    } else if (arg == "--policy") {
-      policy_file = argv[++i];
-    } else {
-      usage(("unknown argument " + arg).c_str());
-    }
-  }
-  if (steps < 1 || repeats < 1) usage("--steps and --repeats must be positive");
+  tools::po::options_description options("options");
+  options.add_options()
+      ("task", tools::po::value(&task)->default_value(task), "task")
+      ("steps", tools::po::value(&steps)->default_value(steps), "environment steps per batch, >= 1")
+      ("repeats", tools::po::value(&repeats)->default_value(repeats), "batches, >= 1")
+      ("policy", tools::po::value(&policy_file), "a policy file to sample with");
+  tools::parseOrExit("bench sampler", kUsage, [&] {
+    tools::parseCommandLine(argc, argv, options, kUsage);
+    tools::requireAtLeast("--steps", steps, 1);
+    tools::requireAtLeast("--repeats", repeats, 1);
+  });
 
   trpo_ros::PolicyFileContents contents;
   if (!policy_file.empty()) {

@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "command_line.h"
 #include "ros_harness.h"
 
 namespace {
@@ -81,31 +82,26 @@ std::string field(const std::vector<std::pair<std::string, std::string>>& row, c
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace tools = trpo_ros::tools;
   std::string task = "hopper";
   int iterations = 100;
   int workers = 2;
   int seed = 0;
   bool overlap = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) fail("missing value after " + arg);
-    if (arg == "--task") {
-      task = argv[++i];
-    } else if (arg == "--iterations") {
-      iterations = std::atoi(argv[++i]);
-    } else if (arg == "--workers") {
-      workers = std::atoi(argv[++i]);
-    } else if (arg == "--seed") {
-      seed = std::atoi(argv[++i]);
-    } else if (arg == "--overlap") {
-      overlap = std::string(argv[++i]) != "0";
-    } else {
-      fail("unknown argument " + arg +
-           " (usage: ./trpo bench train [--task T] [--iterations N] [--workers W] [--seed S] "
-           "[--overlap 0|1])");
-    }
-  }
-  if (iterations < 1 || workers < 1 || seed < 0) fail("--iterations and --workers must be >= 1, --seed >= 0");
+  tools::po::options_description options("options");
+  options.add_options()
+      ("task", tools::po::value(&task)->default_value(task), "task (config/<task>.yaml)")
+      ("iterations", tools::po::value(&iterations)->default_value(iterations), "iterations, >= 1")
+      ("workers", tools::po::value(&workers)->default_value(workers), "rollout nodes, >= 1")
+      ("seed", tools::po::value(&seed)->default_value(seed), "seed, >= 0")
+      ("overlap", tools::po::value(&overlap)->default_value(overlap), "~overlap_value_fit, 0 or 1");
+  tools::parseOrExit("bench train", "usage: ./trpo bench train [--task T] [--iterations N] "
+                     "[--workers W] [--seed S] [--overlap 0|1]\n", [&] {
+    tools::parseCommandLine(argc, argv, options, "usage: ./trpo bench train [OPTIONS]\n");
+    tools::requireAtLeast("--iterations", iterations, 1);
+    tools::requireAtLeast("--workers", workers, 1);
+    tools::requireAtLeast("--seed", seed, 0);
+  });
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
 
   const std::filesystem::path folder =

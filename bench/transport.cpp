@@ -44,6 +44,7 @@
 #include <trpo_ros/SampleRequest.h>
 #include <trpo_ros/TrajectoryBatch.h>
 
+#include "command_line.h"
 #include "ros_harness.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/ros/batch_conversions.h"
@@ -90,13 +91,8 @@ struct Rate {
   double perCpuSecond() const { return steps / cpu; }
 };
 
-[[noreturn]] void usage(const std::string& problem) {
-  std::fprintf(stderr,
-               "bench transport: %s\nusage: ./trpo bench transport [--task T] [--steps N] "
-               "[--rounds R] [--repeats K]\n",
-               problem.c_str());
-  std::exit(2);
-}
+constexpr char kUsage[] =
+    "usage: ./trpo bench transport [--task T] [--steps N] [--rounds R] [--repeats K]\n";
 
 // The learner's side of the protocol: policy, requests, batches.
 class Learner {
@@ -217,26 +213,23 @@ Rate inProcess(const trpo_ros::PolicyFileContents& policy, const std::string& ta
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace tools = trpo_ros::tools;
   std::string task = "hopper";
   int steps = 12500;  // per worker and round: a 25000-step batch (config/hopper.yaml)
   int rounds = 4;
   int repeats = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) usage("missing value after " + arg);
-    if (arg == "--task") {
-      task = argv[++i];
-    } else if (arg == "--steps") {
-      steps = std::atoi(argv[++i]);
-    } else if (arg == "--rounds") {
-      rounds = std::atoi(argv[++i]);
-    } else if (arg == "--repeats") {
-      repeats = std::atoi(argv[++i]);
-    } else {
-      usage("unknown argument " + arg);
-    }
-  }
-  if (steps < 1 || rounds < 1 || repeats < 1) usage("--steps, --rounds and --repeats must be positive");
+  tools::po::options_description options("options");
+  options.add_options()
+      ("task", tools::po::value(&task)->default_value(task), "task")
+      ("steps", tools::po::value(&steps)->default_value(steps), "steps per worker and round, >= 1")
+      ("rounds", tools::po::value(&rounds)->default_value(rounds), "rounds, >= 1")
+      ("repeats", tools::po::value(&repeats)->default_value(repeats), "repeats, >= 1");
+  tools::parseOrExit("bench transport", kUsage, [&] {
+    tools::parseCommandLine(argc, argv, options, kUsage);
+    tools::requireAtLeast("--steps", steps, 1);
+    tools::requireAtLeast("--rounds", rounds, 1);
+    tools::requireAtLeast("--repeats", repeats, 1);
+  });
 
   // A 64-64 tanh Gaussian policy (categorical for a discrete task) for the task.
   trpo_ros::EnvironmentSettings environment_settings;

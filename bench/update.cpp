@@ -36,6 +36,7 @@
 
 #include <Eigen/Core>
 
+#include "command_line.h"
 #include "trpo_ros/core/fisher.h"
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/surrogate.h"
@@ -229,19 +230,18 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
 
 int main(int argc, char** argv) {
   Eigen::setNbThreads(1);
+  namespace tools = trpo_ros::tools;
+  const std::string usage = "usage: ./trpo bench update [--sizes N1,N2,...] (\"\" for none)\n";
   std::vector<int> sizes = {2048, 25000, 100000};
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--sizes" && i + 1 < argc) {
-      sizes.clear();
-      std::stringstream in(argv[++i]);
-      std::string item;
-      while (std::getline(in, item, ',')) sizes.push_back(std::atoi(item.c_str()));
-    } else {
-      std::fprintf(stderr, "usage: ./trpo bench update [--sizes N1,N2,...] (\"\" for none)\n");
-      return 2;
+  std::string sizes_text;
+  tools::po::options_description options("options");
+  options.add_options()("sizes", tools::po::value(&sizes_text),
+                        "batch sizes of the step timings, default 2048,25000,100000");
+  tools::parseOrExit("bench update", usage, [&] {
+    if (tools::parseCommandLine(argc, argv, options, usage).count("sizes")) {
+      sizes = tools::parseIntList("--sizes", sizes_text, 1);
     }
-  }
+  });
   PolicyArchitecture architecture;
   architecture.distribution = "gaussian";
   architecture.observation_size = 11;

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "tool_main.h"
 #include "trpo_ros/sim/experiment.h"
 #include "trpo_ros/sim/task.h"
@@ -56,24 +57,6 @@ constexpr char kUsage[] =
 using trpo_ros::tools::BadArguments;
 
 
-double parseNumber(const std::string& option, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(value)) {
-    throw BadArguments(option + " needs a number, got '" + text + "'");
-  }
-  return value;
-}
-
-/// An option's value that must be a whole number >= 1 (a count).
-int parseCount(const std::string& option, const std::string& text) {
-  const double value = parseNumber(option, text);
-  if (value < 1 || value != std::floor(value) || value > std::numeric_limits<int>::max()) {
-    throw BadArguments(option + " must be an integer >= 1");
-  }
-  return static_cast<int>(value);
-}
-
 struct Options {
   ExperimentSettings settings;
   std::string out;
@@ -81,58 +64,40 @@ struct Options {
 };
 
 Options parse(int argc, char** argv) {
+  namespace po = trpo_ros::tools::po;
   Options o;
-  std::vector<std::pair<std::string, std::string>> params;
-  int iterations = 0;
+  std::vector<std::string> params;
+  int iterations = 0, eval_episodes = o.settings.eval_episodes, eval_every = o.settings.eval_every;
+  long long seed = 0;
   double steps = -1.0, natural_step = -1.0;
-  bool have_task = false, have_algorithm = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "-h" || option == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw BadArguments(option + " needs a value");
-    const std::string value = argv[++i];
-    if (option == "--task") {
-      o.settings.task = value;
-      have_task = true;
-    } else if (option == "--algorithm") {
-      o.settings.algorithm = value;
-      have_algorithm = true;
-    } else if (option == "--seed") {
-      const double seed = parseNumber(option, value);
-      if (seed < 0 || seed != std::floor(seed)) throw BadArguments("--seed must be an integer >= 0");
-      o.settings.seed = static_cast<std::uint64_t>(seed);
-    } else if (option == "--out" || option == "--output") {
-      o.out = value;
-    } else if (option == "--iterations") {
-      iterations = parseCount(option, value);
-    } else if (option == "--steps") {
-      steps = parseNumber(option, value);
-      if (steps <= 0) throw BadArguments("--steps must be > 0");
-    } else if (option == "--natural-step") {
-      natural_step = parseNumber(option, value);
-      if (natural_step <= 0) throw BadArguments("--natural-step must be > 0");
-    } else if (option == "--eval-episodes") {
-      o.settings.eval_episodes = parseCount(option, value);
-    } else if (option == "--eval-every") {
-      o.settings.eval_every = parseCount(option, value);
-    } else if (option == "--param") {
-      const auto equals = value.find('=');
-      if (equals == std::string::npos || equals == 0) {
-        throw BadArguments("--param needs KEY=VALUE, got '" + value + "'");
-      }
-      params.emplace_back(value.substr(0, equals), value.substr(equals + 1));
-    } else if (option == "--task-file") {
-      o.settings.task_file = value;
-      have_task = true;
-    } else if (option == "--save-policy") {
-      o.policy_file = value;
-    } else {
-      throw BadArguments("unknown option '" + option + "'");
-    }
-  }
+  po::options_description options("options");
+  options.add_options()
+      ("task", po::value(&o.settings.task), "a built-in task")
+      ("task-file", po::value(&o.settings.task_file), "a task file (YAML), instead of --task")
+      ("algorithm", po::value(&o.settings.algorithm), "the algorithm")
+      ("seed", po::value(&seed)->default_value(0), "seed, >= 0")
+      ("out", po::value(&o.out), "output folder")
+      ("output", po::value(&o.out), "the same as --out")
+      ("iterations", po::value(&iterations), "iterations, >= 1")
+      ("steps", po::value(&steps), "environment steps instead of --iterations, > 0")
+      ("natural-step", po::value(&natural_step), "natural_gradient's fixed step, > 0")
+      ("eval-episodes", po::value(&eval_episodes)->default_value(eval_episodes), "evaluation episodes, >= 1")
+      ("eval-every", po::value(&eval_every)->default_value(eval_every), "iterations between evaluations, >= 1")
+      ("param", po::value(&params)->composing(), "KEY=VALUE, a learner parameter (repeatable)")
+      ("save-policy", po::value(&o.policy_file), "write the trained policy file here");
+  const po::variables_map given = trpo_ros::tools::parseCommandLine(argc, argv, options, kUsage);
+  const bool have_task = given.count("task") || given.count("task-file");
+  const bool have_algorithm = given.count("algorithm") > 0;
+  trpo_ros::tools::requireAtLeast("--seed", seed, 0LL);
+  o.settings.seed = static_cast<std::uint64_t>(seed);
+  if (given.count("iterations")) trpo_ros::tools::requireAtLeast("--iterations", iterations, 1);
+  if (given.count("steps")) trpo_ros::tools::requirePositive("--steps", steps);
+  if (given.count("natural-step")) trpo_ros::tools::requirePositive("--natural-step", natural_step);
+  trpo_ros::tools::requireAtLeast("--eval-episodes", eval_episodes, 1);
+  trpo_ros::tools::requireAtLeast("--eval-every", eval_every, 1);
+  o.settings.eval_episodes = eval_episodes;
+  o.settings.eval_every = eval_every;
+  if (given.count("out") && given.count("output")) throw BadArguments("give --out or --output, not both");
   if (!have_task) throw BadArguments("--task is required; one of: " + joinNames(trpo_ros::taskNames()));
   const std::vector<std::string> tasks = trpo_ros::taskNames();
   if (o.settings.task_file.empty() &&
@@ -155,7 +120,13 @@ Options parse(int argc, char** argv) {
     throw BadArguments("--natural-step is for --algorithm natural_gradient only");
   }
   try {
-    for (const auto& p : params) trpo_ros::setExperimentParameter(p.first, p.second, &o.settings);
+    for (const std::string& p : params) {
+      const auto equals = p.find('=');
+      if (equals == std::string::npos || equals == 0) {
+        throw BadArguments("--param needs KEY=VALUE, got '" + p + "'");
+      }
+      trpo_ros::setExperimentParameter(p.substr(0, equals), p.substr(equals + 1), &o.settings);
+    }
   } catch (const std::invalid_argument& error) {
     throw BadArguments(error.what());
   }

@@ -39,6 +39,7 @@
 
 #include <Eigen/Core>
 
+#include "command_line.h"
 #include "tool_main.h"
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/surrogate.h"
@@ -57,16 +58,6 @@ constexpr char kUsage[] =
     "         [--warmup-steps S] [--param KEY=VALUE ...]\n";
 
 using trpo_ros::tools::BadArguments;
-
-int parseCount(const std::string& option, const std::string& text, int minimum) {
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || value < minimum || value > 1000000000L) {
-    throw BadArguments(option + " needs an integer >= " + std::to_string(minimum) + ", got '" +
-                       text + "'");
-  }
-  return static_cast<int>(value);
-}
 
 /// What one batch gives: its gradient, cost and step.
 struct BatchResult {
@@ -148,41 +139,37 @@ struct Options {
 };
 
 Options parse(int argc, char** argv) {
+  namespace po = trpo_ros::tools::po;
   Options o;
-  o.settings.task = "";
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "-h" || option == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
+  long long seed = 0;
+  std::vector<std::string> params;
+  po::options_description options("options");
+  options.add_options()
+      ("task", po::value(&o.settings.task)->required(), "a built-in Gaussian task")
+      ("seed", po::value(&seed)->default_value(0), "seed, >= 0")
+      ("batches", po::value(&o.batches)->default_value(o.batches), "batches per scheme, >= 2")
+      ("warmup-iterations", po::value(&o.warmup_iterations)->default_value(o.warmup_iterations),
+       "TRPO iterations before the check, >= 0")
+      ("warmup-steps", po::value(&o.warmup_steps)->default_value(o.warmup_steps),
+       "environment steps per warm-up iteration, >= 1")
+      ("param", po::value(&params)->composing(), "KEY=VALUE, a learner parameter (repeatable)");
+  trpo_ros::tools::parseCommandLine(argc, argv, options, kUsage);
+  trpo_ros::tools::requireAtLeast("--seed", seed, 0LL);
+  o.settings.seed = static_cast<std::uint64_t>(seed);
+  trpo_ros::tools::requireAtLeast("--batches", o.batches, 2);
+  trpo_ros::tools::requireAtLeast("--warmup-iterations", o.warmup_iterations, 0);
+  trpo_ros::tools::requireAtLeast("--warmup-steps", o.warmup_steps, 1);
+  for (const std::string& p : params) {
+    const auto equals = p.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw BadArguments("--param needs KEY=VALUE, got '" + p + "'");
     }
-    if (i + 1 >= argc) throw BadArguments(option + " needs a value");
-    const std::string value = argv[++i];
-    if (option == "--task") {
-      o.settings.task = value;
-    } else if (option == "--seed") {
-      o.settings.seed = static_cast<std::uint64_t>(parseCount(option, value, 0));
-    } else if (option == "--batches") {
-      o.batches = parseCount(option, value, 2);
-    } else if (option == "--warmup-iterations") {
-      o.warmup_iterations = parseCount(option, value, 0);
-    } else if (option == "--warmup-steps") {
-      o.warmup_steps = parseCount(option, value, 1);
-    } else if (option == "--param") {
-      const auto equals = value.find('=');
-      if (equals == std::string::npos || equals == 0) {
-        throw BadArguments("--param needs KEY=VALUE, got '" + value + "'");
-      }
-      try {
-        setExperimentParameter(value.substr(0, equals), value.substr(equals + 1), &o.settings);
-      } catch (const std::invalid_argument& error) {
-        throw BadArguments(error.what());
-      }
-    } else {
-      throw BadArguments("unknown option '" + option + "'");
+    try {
+      setExperimentParameter(p.substr(0, equals), p.substr(equals + 1), &o.settings);
+    } catch (const std::invalid_argument& error) {
+      throw BadArguments(error.what());
     }
   }
-  if (o.settings.task.empty()) throw BadArguments("--task is required");
   return o;
 }
 

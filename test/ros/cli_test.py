@@ -9,6 +9,8 @@
 - Two rollout nodes through the graph train what trpo_experiment's workers=2 trains, bit
   for bit.
 - trpo_experiment refuses --save-policy into a missing folder before it trains.
+- The C++ tools and benchmarks refuse a bad argument before anything runs (exit 2),
+  naming the option and the value.
 - `./trpo bench learner` runs its 40 iterations at 2048 steps to the BENCH line.
 - Resuming a checkpoint made with other settings is refused, naming each difference,
   unless --resume: three cart-pole runs of scripts/train.py in one output folder.
@@ -171,6 +173,29 @@ class CommandLine(unittest.TestCase):
         self.assertEqual(done.returncode, 2, done.stdout + done.stderr)
         self.assertIn(f"no folder {folder / 'missing'}", done.stderr)
         self.assertFalse((folder / "run" / "progress.csv.partial").exists())
+
+    def test_bad_arguments_are_named_before_anything_runs(self):
+        cases = [
+            (["trpo_experiment", "--task", "cartpole", "--algorithm", "single_path", "--out",
+              "/tmp/never_written", "--iterations", "1x"],
+             "the argument ('1x') for option '--iterations' is invalid"),
+            (["trpo_experiment", "--task", "cartpole", "--algorithm", "single_path", "--out",
+              "/tmp/never_written", "--iteration", "3"], "unrecognised option '--iteration'"),
+            (["vine_gradient_check", "--task", "hopper", "--batches", "1"],
+             "--batches must be >= 2, got 1"),
+            (["bench_train", "--workers", "0"], "--workers must be >= 1, got 0"),
+            (["bench_train", "--seed", "-1x"], "for option '--seed' is invalid"),
+            (["bench_learner", "--sizes", "2048,abc"], "'abc' in '2048,abc' is not one"),
+            (["bench_update", "--sizes"], "the required argument for option '--sizes' is missing"),
+        ]
+        for command, message in cases:
+            with self.subTest(command=command):
+                done = subprocess.run(["rosrun", "trpo_ros", *command], capture_output=True,
+                                      text=True, timeout=60)
+                self.assertEqual(done.returncode, 2, done.stdout + done.stderr)
+                self.assertIn(message, done.stderr)
+                self.assertIn("usage", done.stderr)
+        self.assertFalse(pathlib.Path("/tmp/never_written").exists())
 
     def test_bench_learner_keeps_its_batches_plausible(self):
         # The recorded batch is replayed for 40 iterations: its actions were the first
