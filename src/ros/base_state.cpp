@@ -84,6 +84,16 @@ BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source) {
         needs.odometry = true;
         add("base_height from nav_msgs/Odometry pose.pose.position.z");
         break;
+      case Quantity::kBaseQposQuaternion:
+        throw std::invalid_argument(
+            "task '" + task.name + "' observes the base quaternion as MuJoCo integrates it (" +
+            entry.key + ", form: qpos), whose sign depends on the path, which no estimator "
+            "reproduces; train with form: gravity (robots/ant) or quaternion to deploy");
+      case Quantity::kBaseWorldLinearVelocity:
+        throw std::invalid_argument(
+            "task '" + task.name + "' observes the base linear velocity in the world frame (" +
+            entry.key + ", frame: world), whose heading a robot's odometry or IMU does not share "
+            "with the simulation; train with frame: base (robots/ant) to deploy");
       case Quantity::kBaseLinearVelocity:
         needs.odometry = true;
         add("base_linear_velocity from nav_msgs/Odometry twist.twist.linear");

@@ -12,7 +12,7 @@ void setBaseOrientation(const Eigen::Ref<const Eigen::Vector4d>& quaternion, Tas
   const mjtNum q[4] = {quaternion[0], quaternion[1], quaternion[2], quaternion[3]};
   BaseRotation r;
   mju_quat2Mat(r.data(), q);
-  inputs->base_quaternion = quaternion;
+  inputs->base_quaternion = canonicalQuaternion(quaternion);
   for (int i = 0; i < 3; ++i) inputs->base_gravity[i] = -r(2, i);
   inputs->base_tilt = std::acos(std::clamp(r(2, 2), -1.0, 1.0));
   if (rotation) *rotation = r;

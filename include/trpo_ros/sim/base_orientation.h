@@ -17,8 +17,9 @@ namespace trpo_ros {
 /// R(q), row-major as MuJoCo's.
 using BaseRotation = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
-/// Sets inputs->base_quaternion, base_gravity and base_tilt from the unit quaternion
-/// `quaternion` (w, x, y, z); *rotation (if given) is R(q).
+/// Sets inputs->base_quaternion (in canonical sign, canonicalQuaternion: q and -q read
+/// the same), base_gravity and base_tilt from the unit quaternion `quaternion`
+/// (w, x, y, z); *rotation (if given) is R(q).
 void setBaseOrientation(const Eigen::Ref<const Eigen::Vector4d>& quaternion, TaskInputs* inputs,
                         BaseRotation* rotation = nullptr);
 
