@@ -37,6 +37,7 @@
 #include "trpo_ros/ros/base_state.h"
 #include "trpo_ros/ros/policy_conversions.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
+#include "trpo_ros/sim/base_orientation.h"
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
