@@ -101,21 +101,9 @@ SimulatorRos::SimulatorRos(ros::NodeHandle node, ros::NodeHandle private_node)
       static_cast<int>(std::lround(stand_in.joint_state_delay / environment_->dt())),
       static_cast<std::uint64_t>(settings_.seed));
   command_ = Eigen::VectorXd::Zero(environment_->controlSize());
-  const CommandUnits units = parseCommandUnits(settings_.command_units);
-  command_offset_ = Eigen::VectorXd::Zero(environment_->controlSize());
-  if (environment_->task().action_mode == ActionMode::kPosition && units == CommandUnits::kEffort) {
-    // Position targets (m, rad): action = (q* - default) / scale, then the Environment's PD.
-    command_scale_.resize(environment_->controlSize());
-    for (int a = 0; a < environment_->controlSize(); ++a) {
-      const PdGains& gains = environment_->task().pd[static_cast<std::size_t>(a)];
-      command_offset_[a] = gains.default_position;
-      command_scale_[a] = gains.scale;
-    }
-  } else {
-    command_scale_ = commandScale(environment_->model(), units);
-  }
-  // After the command scale: that is the nominal model's gear (a controller's), which a
-  // motor-strength draw at reset must not change.
+  command_mapping_ = commandMapping(*environment_, parseCommandUnits(settings_.command_units));
+  // After the command mapping: its gears are the nominal model's (a controller's), which
+  // a motor-strength draw at reset must not change.
   environment_->reset();
   paused_ = settings_.start_paused;
 
@@ -392,7 +380,7 @@ void SimulatorRos::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg) {
   }
   // Efforts (N, N m) to controls, or position targets to actions: command_ holds what
   // Environment::stepControl takes.
-  command_ = (command_ - command_offset_).cwiseQuotient(command_scale_);
+  command_mapping_.toControl(command_, &command_);
   ++commands_;
   awaiting_command_ = false;
 }

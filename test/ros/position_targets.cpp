@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,6 +17,7 @@
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
+#include "trpo_ros/sim/deployable_policy.h"
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
@@ -45,23 +45,14 @@ PolicyFileContents armPolicy(const std::string& task_file) {
   a.hidden_sizes = {8};
   a.output_scale = 0.9;
   a.observation_clip = 5.0;
-  StochasticPolicy policy(a, 5);
-  PolicyFileContents c = policyFileContents(policy);
-  c.task = task.name;
-  c.joint_names = task.observationJoints();
-  c.action_low = environment.controlLow();
-  c.action_high = environment.controlHigh();
-  std::ifstream in(task_file);
+  PolicyFileContents c = deployablePolicy(environment, StochasticPolicy(a, 5), 0);
+  std::istringstream in(c.recipe.task_definition);
   std::string line, definition;
   while (std::getline(in, line)) {
     if (line.rfind("model:", 0) == 0) line = "model: /nonexistent/robot_computer_has_no_model.xml";
     definition += line + "\n";
   }
   c.recipe.task_definition = definition;
-  c.recipe.actuator_names = task.actuators;
-  c.recipe.actuator_gear = environment.actuatorGear();
-  c.recipe.control_period = environment.dt();
-  c.recipe.actuator_joints = environment.actuatorJoints();
   return c;
 }
 

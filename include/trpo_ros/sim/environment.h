@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "trpo_ros/sim/command_mapping.h"
 #include "trpo_ros/sim/disturbances.h"
 #include "trpo_ros/sim/domain_randomization.h"
 #include "trpo_ros/sim/observation_history.h"
@@ -238,6 +239,7 @@ class Environment {
   std::vector<int> pd_qpos_;
   std::vector<int> pd_dof_;
   std::vector<double> pd_gear_;
+  CommandMapping position_targets_;  ///< q* = default + scale x clamp(action, -1, 1)
   Eigen::VectorXd targets_;
   Eigen::VectorXd actuator_gear_;
   std::vector<std::string> actuator_joints_;
