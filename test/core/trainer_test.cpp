@@ -665,7 +665,7 @@ TEST_F(TrainerCheckpointTest, RewardNormalizationResumesBitIdentical) {
   try {
     off.loadCheckpoint(path);
     ADD_FAILURE() << "a trainer without reward normalisation loaded its checkpoint";
-  } catch (const PolicyFileError& e) {
+  } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("reward_normalization/enabled true"), std::string::npos)
         << e.what();
   }
@@ -675,7 +675,7 @@ TEST_F(TrainerCheckpointTest, RewardNormalizationResumesBitIdentical) {
   try {
     b.loadCheckpoint(folder_ + "/c.ckpt");
     ADD_FAILURE() << "loaded a checkpoint without reward statistics";
-  } catch (const PolicyFileError& e) {
+  } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("without reward normalisation"), std::string::npos)
         << e.what();
   }
