@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Per-seed table of the reward-normalisation walker runs in this folder beside the
-default config's runs on the same seeds (docs/results.md, sessions 9 and 10), and the
+default config's runs on the same seeds (docs/results.md: 2026-12-18, 6aa8cad to b8272ec), and the
 statistics over the seeds that both have: mean +- std, median, runs below 3000.
 
     /usr/bin/python3 docs/runs/walker2d-reward-norm-r11/summary.py
