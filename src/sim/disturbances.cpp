@@ -16,23 +16,6 @@ bool allFinite(const std::vector<double>& values) {
   return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
 }
 
-std::string observationTypeOf(Quantity quantity) {
-  switch (quantity) {
-    case Quantity::kJointPosition: return "joint_position";
-    case Quantity::kJointVelocity: return "joint_velocity";
-    case Quantity::kBaseHeight: return "base_height";
-    case Quantity::kBaseQuaternion:
-    case Quantity::kBaseQposQuaternion:
-    case Quantity::kBaseGravity: return "base_orientation";
-    case Quantity::kBaseLinearVelocity:
-    case Quantity::kBaseWorldLinearVelocity: return "base_linear_velocity";
-    case Quantity::kBaseAngularVelocity: return "base_angular_velocity";
-    case Quantity::kBaseTilt: return "base_tilt";
-    case Quantity::kContactForce: return "contact_force";
-    default: return "";
-  }
-}
-
 }  // namespace
 
 ObservationNoise::ObservationNoise(const Task& task) {
@@ -51,7 +34,7 @@ ObservationNoise::ObservationNoise(const Task& task) {
       if (e.lag > 0 || e.quantity == Quantity::kLastAction) continue;
       const bool match =
           term.index >= 0 ? static_cast<int>(i) == term.index
-                          : observationTypeOf(e.quantity) == term.type &&
+                          : observationTypeName(e.quantity) == term.type &&
                                 (term.joints.empty() ||
                                  std::find(term.joints.begin(), term.joints.end(), e.name) != term.joints.end());
       if (match) term_of[i] = static_cast<int>(t);

@@ -101,32 +101,13 @@ bool isJointType(const std::string& type) {
   return type == "joint_position" || type == "joint_velocity";
 }
 
-// The observation type name of an entry (the file's `type:`), as noise terms name it.
-std::string typeNameOf(const ObservationEntry& entry) {
-  switch (entry.quantity) {
-    case Quantity::kJointPosition: return "joint_position";
-    case Quantity::kJointVelocity: return "joint_velocity";
-    case Quantity::kBaseHeight: return "base_height";
-    case Quantity::kBaseQuaternion:
-    case Quantity::kBaseQposQuaternion:
-    case Quantity::kBaseGravity: return "base_orientation";
-    case Quantity::kBaseLinearVelocity:
-    case Quantity::kBaseWorldLinearVelocity: return "base_linear_velocity";
-    case Quantity::kBaseAngularVelocity: return "base_angular_velocity";
-    case Quantity::kBaseTilt: return "base_tilt";
-    case Quantity::kContactForce: return "contact_force";
-    case Quantity::kObservation: return "observation";
-    case Quantity::kLastAction: return "last_action";
-  }
-  return "";
-}
 
 void readObservationNoise(const Reader& r, const YAML::Node& list, Task* task) {
   const std::string key = "observation_noise";
   r.requireSequence(list, key);
   std::vector<std::string> observed_types;
   for (const ObservationEntry& entry : task->observation) {
-    const std::string type = typeNameOf(entry);
+    const std::string type = observationTypeName(entry.quantity);
     if (type != "last_action" &&
         std::find(observed_types.begin(), observed_types.end(), type) == observed_types.end()) {
       observed_types.push_back(type);
@@ -163,7 +144,7 @@ void readObservationNoise(const Reader& r, const YAML::Node& list, Task* task) {
         for (std::size_t j = 0; j < term.joints.size(); ++j) {
           const bool observed = std::any_of(
               task->observation.begin(), task->observation.end(), [&](const ObservationEntry& e) {
-                return typeNameOf(e) == term.type && e.name == term.joints[j];
+                return observationTypeName(e.quantity) == term.type && e.name == term.joints[j];
               });
           if (!observed) {
             r.fail(Reader::index(k + ".joints", j),

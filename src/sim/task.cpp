@@ -77,6 +77,25 @@ inline double valueOf(Quantity quantity, int index, const TaskInputs& in) {
 
 }  // namespace
 
+std::string observationTypeName(Quantity quantity) {
+  switch (quantity) {
+    case Quantity::kJointPosition: return "joint_position";
+    case Quantity::kJointVelocity: return "joint_velocity";
+    case Quantity::kBaseHeight: return "base_height";
+    case Quantity::kBaseQuaternion:
+    case Quantity::kBaseQposQuaternion:
+    case Quantity::kBaseGravity: return "base_orientation";
+    case Quantity::kBaseLinearVelocity:
+    case Quantity::kBaseWorldLinearVelocity: return "base_linear_velocity";
+    case Quantity::kBaseAngularVelocity: return "base_angular_velocity";
+    case Quantity::kBaseTilt: return "base_tilt";
+    case Quantity::kContactForce: return "contact_force";
+    case Quantity::kObservation: return "observation";
+    case Quantity::kLastAction: return "last_action";
+  }
+  return "";
+}
+
 bool isBaseQuantity(Quantity quantity) {
   switch (quantity) {
     case Quantity::kBaseHeight:

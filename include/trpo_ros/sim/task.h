@@ -57,6 +57,10 @@ enum class Quantity {
 /// True for the quantities that need a free-joint base.
 bool isBaseQuantity(Quantity quantity);
 
+/// The task file's observation `type:` of a quantity (e.g. "joint_velocity"; every base
+/// orientation form is "base_orientation"), as observation-noise terms name it.
+std::string observationTypeName(Quantity quantity);
+
 /// One observation entry, clipped to [-clip, clip].
 struct ObservationEntry {
   Quantity quantity = Quantity::kJointPosition;
