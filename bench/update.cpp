@@ -19,9 +19,19 @@
 /// learner does per batch (TrajectoryBatch -> ExperienceBatch, fromMsg). Per size one line
 ///   STEP update samples=<N> grad_ms= fvp_ms= fvp_full_ms= line_search_try_ms= update_ms=
 ///        update_hopper_ms= update_hopper_wall_ms= update_hopper_2threads_wall_ms=
-///        value_fit_ms= value_fit_double_ms= fit_loss= fit_loss_double= convert_ms=
+///        value_fit_ms= value_fit_double_ms= fit_loss= fit_loss_double= value_fit_wall_ms=
+///        value_fit_2threads_wall_ms= fit_loss_2threads= convert_ms=
+/// (value_function/threads 2: the fit's minibatches in 2 blocks on 2 threads, wall time)
+/// and then, per size, the learner's steps around the update with config/hopper.yaml's
+/// trainer (wall ms, median of 3): Trainer::update and its three parts, the normaliser
+/// merge, screening, the trainer copy the learner updates, the checkpoint's bytes and
+/// their atomic write
+///   STEP learner samples=<N> update_wall_ms= advantage_ms= policy_ms= value_fit_ms=
+///        normalizer_merge_ms= screen_ms= trainer_copy_ms= checkpoint_bytes_ms=
+///        checkpoint_write_ms= checkpoint_kib=
 
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -31,15 +41,18 @@
 #include <vector>
 
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <string>
 
 #include <Eigen/Core>
 
 #include "command_line.h"
+#include "trpo_ros/core/experience_screen.h"
 #include "trpo_ros/core/fisher.h"
 #include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/surrogate.h"
+#include "trpo_ros/core/trainer.h"
 #include "trpo_ros/core/trpo.h"
 #include "trpo_ros/core/value_function.h"
 #include "trpo_ros/ros/batch_conversions.h"
@@ -192,9 +205,10 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
   value_settings.minibatch_size = 128;
   const Eigen::VectorXd targets = 100.0 * batch.advantages.array().tanh();
   // The fit in float (the default) and in double, on the same batch from the same state.
-  const auto fitTiming = [&](bool single_precision, double* loss_after) {
+  const auto fitTiming = [&](bool single_precision, double* loss_after, int threads = 1) {
     trpo_ros::ValueFunctionSettings s = value_settings;
     s.single_precision = single_precision;
+    s.threads = threads;
     trpo_ros::ValueFunction value_function(policy.observationSize(), s, 3);
     const trpo_ros::ValueFunctionState initial = value_function.state();
     return median(
@@ -207,6 +221,8 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
   double loss_float = 0.0, loss_double = 0.0;
   const Timing value_fit = fitTiming(true, &loss_float);
   const Timing value_fit_double = fitTiming(false, &loss_double);
+  double loss_threads = 0.0;
+  const Timing value_fit_threads = fitTiming(true, &loss_threads, 2);
   const trpo_ros::TrajectoryBatch message = hopperMessage(batch);
   const Timing convert = median(
       [&] {
@@ -218,11 +234,81 @@ void stepTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_ol
       "STEP update samples=%d grad_ms=%.2f fvp_ms=%.2f fvp_full_ms=%.2f line_search_try_ms=%.2f "
       "update_ms=%.2f update_hopper_ms=%.2f update_hopper_wall_ms=%.2f "
       "update_hopper_2threads_wall_ms=%.2f value_fit_ms=%.2f value_fit_double_ms=%.2f "
-      "fit_loss=%.4f fit_loss_double=%.4f convert_ms=%.2f%s\n",
+      "fit_loss=%.4f fit_loss_double=%.4f value_fit_wall_ms=%.2f value_fit_2threads_wall_ms=%.2f "
+      "fit_loss_2threads=%.4f convert_ms=%.2f%s\n",
       samples, grad.cpu_ms, fvp.cpu_ms, fvp_full.cpu_ms, line_search.cpu_ms, update.cpu_ms,
       update_hopper.cpu_ms, update_hopper.wall_ms, update_hopper_threads.wall_ms,
-      value_fit.cpu_ms, value_fit_double.cpu_ms, loss_float, loss_double, convert.cpu_ms,
+      value_fit.cpu_ms, value_fit_double.cpu_ms, loss_float, loss_double, value_fit.wall_ms,
+      value_fit_threads.wall_ms, loss_threads, convert.cpu_ms,
       sink == 12345.678 ? " " : "");
+  std::fflush(stdout);
+}
+
+/// The learner's steps around the update at one batch size, with config/hopper.yaml's
+/// trainer settings; prints its STEP learner line. Wall-clock ms, median of 3: the
+/// Trainer's update in its three parts (advantages: normaliser merge, normalisation,
+/// values, GAE and the forward pass at theta_old; the policy step; the value fit), and
+/// what the learner does per iteration besides: the normaliser merge alone, screening a
+/// batch, copying the trainer (the learner updates a copy), the checkpoint's bytes and
+/// their atomic write (fsync).
+void learnerTimings(const StochasticPolicy& policy, const Eigen::VectorXd& theta_old,
+                    int samples) {
+  const TrpoBatch batch = hopperBatch(policy, theta_old, samples);
+  const trpo_ros::TrajectoryBatch message = hopperMessage(batch);
+  trpo_ros::ExperienceBatch experience = trpo_ros::fromMsg(message);
+  trpo_ros::TrainerSettings settings;  // config/hopper.yaml's
+  settings.gamma = 0.995;
+  settings.trpo.cg_iterations = 15;
+  settings.trpo.fvp_subsample = 1.0;
+  settings.trpo.fvp_threads = 2;
+  settings.value_function.epochs = 10;
+  settings.value_function.minibatch_size = 128;
+  trpo_ros::Trainer trainer(policy.architecture(), settings, 0);
+  std::vector<double> advantage, policy_step, value, whole;
+  for (int i = 0; i < kStepRepeats + 1; ++i) {  // the first is a warm-up
+    experience.policy_version = trainer.policyVersion();
+    const auto start = std::chrono::steady_clock::now();
+    const trpo_ros::IterationResult r = trainer.update({experience});
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (i == 0) continue;
+    advantage.push_back(1e3 * r.advantage_seconds);
+    policy_step.push_back(1e3 * r.policy_seconds);
+    value.push_back(1e3 * r.value_seconds);
+    whole.push_back(ms);
+  }
+  const auto mid = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  trpo_ros::ObservationNormalizer normalizer = policy.normalizer();
+  const Timing normalizer_merge = median([&] {
+    normalizer = policy.normalizer();
+    normalizer.update(experience.paths.observations);
+  }, kStepRepeats);
+  trpo_ros::ExperienceBounds bounds;
+  bounds.observation = Eigen::VectorXd::Constant(policy.observationSize(), 1e9);
+  experience.policy_version = 0;
+  const Timing screen = median([&] { trpo_ros::screenExperience(experience, policy, bounds); },
+                               kStepRepeats);
+  double sink = 0.0;
+  const Timing copy = median([&] {
+    const trpo_ros::Trainer next(trainer);
+    sink += static_cast<double>(next.iteration());
+  }, kStepRepeats);
+  std::vector<std::uint8_t> bytes;
+  const Timing checkpoint_bytes = median([&] { bytes = trainer.checkpointBytes(); }, kStepRepeats);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("bench_update_" + std::to_string(::getpid()) + ".ckpt")).string();
+  const Timing checkpoint_write = median([&] { trainer.saveCheckpoint(path); }, kStepRepeats);
+  std::filesystem::remove(path);
+  std::printf(
+      "STEP learner samples=%d update_wall_ms=%.2f advantage_ms=%.2f policy_ms=%.2f "
+      "value_fit_ms=%.2f normalizer_merge_ms=%.2f screen_ms=%.2f trainer_copy_ms=%.2f "
+      "checkpoint_bytes_ms=%.2f checkpoint_write_ms=%.2f checkpoint_kib=%zu%s\n",
+      samples, mid(whole), mid(advantage), mid(policy_step), mid(value), normalizer_merge.wall_ms,
+      screen.wall_ms, copy.wall_ms, checkpoint_bytes.wall_ms, checkpoint_write.wall_ms,
+      bytes.size() / 1024, sink == 12345.678 ? " " : "");
   std::fflush(stdout);
 }
 
@@ -258,6 +344,11 @@ int main(int argc, char** argv) {
               kStepRepeats);
   for (int samples : sizes) {
     if (samples > 0) stepTimings(policy, theta_old, samples);
+  }
+  std::printf("the learner's steps around it (config/hopper.yaml's trainer), wall ms (median of %d):\n",
+              kStepRepeats);
+  for (int samples : sizes) {
+    if (samples > 0) learnerTimings(policy, theta_old, samples);
   }
   const TrpoBatch batch = hopperBatch(policy, theta_old);
 

@@ -58,3 +58,4 @@ value_function:
   epochs: 10               # Adam passes over the batch per iteration
   minibatch_size: 64       # samples per Adam step
   learning_rate: 1.0e-3    # Adam step size
+  threads: 1               # threads of the fit: each minibatch in this many fixed sample blocks (results depend on this number, not on timing)

@@ -1,9 +1,14 @@
 #include "trpo_ros/core/trpo.h"
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "trpo_ros/core/block_threads.h"
+#include "trpo_ros/core/column_blocks.h"
 #include "trpo_ros/core/conjugate_gradient.h"
 #include "trpo_ros/core/setting_problem.h"
 
@@ -56,6 +61,32 @@ void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& thet
   BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher, workspace);
   *fvp_states = static_cast<int>(fvp.states().size());
   conjugateGradient(fvp.asOperator(), g, cg_settings, cg);
+}
+
+/// policy.distributions(theta, observations) into *params, with the columns split into
+/// `blocks` on as many threads (started on first use): each column bit for bit as in
+/// one pass. One block: one pass in w->batch, as without threads.
+void blockDistributions(const StochasticPolicy& policy, const Eigen::VectorXd& theta,
+                        const Eigen::MatrixXd& observations,
+                        const std::vector<std::pair<Eigen::Index, Eigen::Index>>& blocks,
+                        std::unique_ptr<BlockThreads>* threads, TrpoWorkspace* w,
+                        Eigen::MatrixXd* params) {
+  if (blocks.size() == 1) {
+    policy.distributions(theta, observations, &w->batch, params);
+    return;
+  }
+  if (!*threads) *threads = std::make_unique<BlockThreads>(static_cast<int>(blocks.size()));
+  if (w->block_forward.size() != blocks.size()) w->block_forward.resize(blocks.size());
+  if (params->rows() != policy.distributionSize() || params->cols() != observations.cols()) {
+    params->resize(policy.distributionSize(), observations.cols());
+  }
+  (*threads)->run([&](int b) {
+    const Eigen::Index begin = blocks[b].first, columns = blocks[b].second - blocks[b].first;
+    TrpoWorkspace::BlockForward& own = w->block_forward[b];
+    policy.distributions(theta, observations.middleCols(begin, columns), &own.forward,
+                         &own.params);
+    params->middleCols(begin, columns) = own.params;
+  });
 }
 
 }  // namespace
@@ -181,12 +212,14 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   const bool bound_max = settings.step_rule == StepRule::kMaxKl;
 
   // Backtracking line search (for the fixed-step natural gradient: the one step, unchecked).
+  const auto blocks = columnBlocks(batch.observations.cols(), settings.fvp_threads);
+  std::unique_ptr<BlockThreads> threads;
   Eigen::VectorXd candidate(theta_old.size());
   double fraction = 1.0;
   for (int j = 0; j < max_tries; ++j, fraction *= settings.backtrack_ratio) {
     candidate = theta_old + fraction * full_step;
     ++stats.line_search_steps;
-    policy.distributions(candidate, batch.observations, &w.batch, &params);
+    blockDistributions(policy, candidate, batch.observations, blocks, &threads, &w, &params);
     const double value = surrogate.value(params);
     const KlSummary kl = klSummary(distribution, batch.old_distributions, params);
     const bool finite = std::isfinite(value) && std::isfinite(kl.max);

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include "trpo_ros/core/column_blocks.h"
 #include "trpo_ros/core/setting_problem.h"
 #include "trpo_ros/core/splitmix64.h"
 
@@ -15,6 +18,8 @@ namespace {
 
 // Keeps the output rescaling finite when every target is equal.
 constexpr double kMinTargetStd = 1e-6;
+// Most threads one fit may start (a sanity bound on a setting).
+constexpr int kMaxFitThreads = 64;
 // Columns per forward pass of predict(): 64-unit layers of 128 columns are 64 KiB each.
 constexpr Eigen::Index kPredictColumns = 128;
 
@@ -47,6 +52,9 @@ std::string valueFunctionSettingsProblem(const ValueFunctionSettings& s) {
   if (!(s.beta1 >= 0.0 && s.beta1 < 1.0)) return got("beta1 must be in [0, 1)", s.beta1);
   if (!(s.beta2 >= 0.0 && s.beta2 < 1.0)) return got("beta2 must be in [0, 1)", s.beta2);
   if (!std::isfinite(s.output_scale)) return got("output_scale must be finite", s.output_scale);
+  if (s.threads < 1 || s.threads > kMaxFitThreads) {
+    return got("threads must be in [1, " + std::to_string(kMaxFitThreads) + "]", s.threads);
+  }
   return "";
 }
 
@@ -170,6 +178,32 @@ void ValueFunction::minibatchGradient(const Eigen::Ref<const Eigen::MatrixXd>& o
   }
 }
 
+void ValueFunction::blockGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                  const Eigen::MatrixXf& observations_f, int start, int batch,
+                                  int b) {
+  FitBlock& block = blocks_[static_cast<std::size_t>(b)];
+  const Eigen::Index columns = block.end - block.begin;
+  const auto targets = minibatch_targets_.segment(block.begin, columns);
+  if (settings_.single_precision) {
+    for (Eigen::Index j = 0; j < columns; ++j) {
+      block.observations_f.col(j) = observations_f.col(order_[start + block.begin + j]);
+    }
+    network_.forward(theta_f_, block.observations_f, &block.workspace_f, &block.outputs_f);
+    block.outputs_f.row(0) -= targets.transpose().cast<float>();
+    block.outputs_f *= 1.0f / static_cast<float>(batch);
+    network_.vjp(theta_f_, block.outputs_f, &block.workspace_f, &block.gradient_f);
+    block.gradient = block.gradient_f.cast<double>();
+  } else {
+    for (Eigen::Index j = 0; j < columns; ++j) {
+      block.observations.col(j) = observations.col(order_[start + block.begin + j]);
+    }
+    network_.forward(state_.theta, block.observations, &block.workspace, &block.outputs);
+    block.outputs.row(0) -= targets.transpose();
+    block.outputs /= static_cast<double>(batch);
+    network_.vjp(state_.theta, block.outputs, &block.workspace, &block.gradient);
+  }
+}
+
 double ValueFunction::batchLoss(const Eigen::Ref<const Eigen::MatrixXd>& observations,
                                 const Eigen::MatrixXf& observations_f,
                                 const Eigen::Ref<const Eigen::VectorXd>& targets) {
@@ -217,6 +251,29 @@ ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observ
   } else if (minibatch_observations_.cols() != batch) {
     minibatch_observations_.resize(observationSize(), batch);
   }
+  // settings_.threads > 1: the minibatch in fixed blocks, one thread each, their
+  // gradients added in block order.
+  const auto column_blocks = columnBlocks(batch, settings_.threads);
+  std::unique_ptr<BlockThreads> threads;
+  int step_start = 0;  // the minibatch's first position in order_, for the blocks
+  const std::function<void(int)> block_work = [&](int b) {
+    blockGradient(observations, observations_f, step_start, batch, b);
+  };
+  if (column_blocks.size() > 1) {
+    threads = std::make_unique<BlockThreads>(static_cast<int>(column_blocks.size()));
+    blocks_.resize(column_blocks.size());
+    for (std::size_t b = 0; b < column_blocks.size(); ++b) {
+      FitBlock& block = blocks_[b];
+      block.begin = column_blocks[b].first;
+      block.end = column_blocks[b].second;
+      const Eigen::Index columns = block.end - block.begin;
+      if (settings_.single_precision) {
+        if (block.observations_f.cols() != columns) block.observations_f.resize(observationSize(), columns);
+      } else if (block.observations.cols() != columns) {
+        block.observations.resize(observationSize(), columns);
+      }
+    }
+  }
   // The shuffle depends only on (seed, fit index): a restored state replays it exactly.
   std::mt19937_64 rng(splitmix64(state_.seed ^ splitmix64(state_.fits)));
   const double inv_std = 1.0 / state_.target_std;
@@ -230,7 +287,15 @@ ValueFitStats ValueFunction::fit(const Eigen::Ref<const Eigen::MatrixXd>& observ
       for (int j = 0; j < batch; ++j) {
         minibatch_targets_(j) = (targets(order_[start + j]) - state_.target_mean) * inv_std;
       }
-      minibatchGradient(observations, observations_f, start, batch);
+      if (threads) {
+        if (settings_.single_precision) theta_f_ = state_.theta.cast<float>();
+        step_start = start;
+        threads->run(block_work);
+        gradient_ = blocks_[0].gradient;
+        for (std::size_t b = 1; b < blocks_.size(); ++b) gradient_ += blocks_[b].gradient;
+      } else {
+        minibatchGradient(observations, observations_f, start, batch);
+      }
       adamStep();
       ++stats.steps;
     }

@@ -247,6 +247,49 @@ TEST(ValueFunction, RejectsBadInput) {
   EXPECT_THROW(ValueFunction(3, settings, 1), std::invalid_argument);
 }
 
+// value_function/threads: each minibatch in fixed blocks on as many threads. The fit is
+// the one-thread fit to rounding, the same bits on every run (never the timing), and
+// depends on the blocks only: 3 threads make the 2 blocks of a 128-sample minibatch, as
+// 2 do. threads 1 is the one-pass fit bit for bit (the default's results unchanged).
+TEST(ValueFunction, ThreadsGiveTheOneThreadFitToRoundingAndTheSameBitsEveryRun) {
+  for (bool single : {true, false}) {
+    ValueFunctionSettings settings;
+    settings.epochs = 10;
+    settings.minibatch_size = 128;
+    settings.single_precision = single;
+    const Eigen::MatrixXd x = gaussianMatrix(11, 2085, 40);
+    const Eigen::VectorXd y = syntheticTargets(x) + 10.0 * x.row(5).transpose();
+    const auto fitTwice = [&](int threads, ValueFitStats* last) {
+      ValueFunctionSettings s = settings;
+      s.threads = threads;
+      ValueFunction vf(11, s, 4);
+      vf.fit(x, y);
+      *last = vf.fit(x, 0.5 * y);  // a second fit reuses the blocks' buffers
+      return vf.theta();
+    };
+    ValueFitStats one_stats, two_stats, again_stats, three_stats;
+    const Eigen::VectorXd one = fitTwice(1, &one_stats);
+    const Eigen::VectorXd two = fitTwice(2, &two_stats);
+    const Eigen::VectorXd three = fitTwice(3, &three_stats);
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      ASSERT_TRUE(bitEqual(fitTwice(2, &again_stats), two)) << "run " << repeat;
+    }
+    EXPECT_TRUE(bitEqual(three, two));
+    EXPECT_FALSE(bitEqual(two, one)) << "the blocks' sum is not the one-pass sum";
+    EXPECT_EQ(two_stats.steps, one_stats.steps);
+    EXPECT_NEAR(two_stats.loss_after, one_stats.loss_after, 1e-4 * one_stats.loss_after);
+    EXPECT_LT((two - one).norm(), 1e-3 * one.norm());
+    // The default settings' fit, one pass: threads 1 is it.
+    ValueFunction reference(11, settings, 4);
+    reference.fit(x, y);
+    reference.fit(x, 0.5 * y);
+    EXPECT_TRUE(bitEqual(reference.theta(), one));
+  }
+  ValueFunctionSettings bad;
+  bad.threads = 0;
+  EXPECT_EQ(valueFunctionSettingsProblem(bad), "threads must be in [1, 64], got 0");
+}
+
 }  // namespace
 }  // namespace trpo_ros
 

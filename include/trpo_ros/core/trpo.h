@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -51,7 +52,9 @@ struct TrpoSettings {
   /// ~1e-6 relative error in A v; CG, the step and the line search stay double.
   bool fvp_single_precision = true;
   /// Threads the Fisher-vector products run on: the states split into this many fixed
-  /// blocks (FisherSettings::blocks), so results depend on it but not on timing.
+  /// blocks (FisherSettings::blocks), so results depend on it but not on timing. The
+  /// line search's forward passes run on as many threads, in column blocks
+  /// (column_blocks.h): there every state's result is bit for bit that of one thread.
   int fvp_threads = 1;
   double backtrack_ratio = 0.8;    ///< step fraction shrink per line-search step
   int max_backtracks = 10;         ///< candidate steps tried: fractions ratio^j, j < this
@@ -93,6 +96,12 @@ struct TrpoWorkspace {
   Eigen::MatrixXd params_gradient;  ///< D x S
   PolicyWorkspace fvp;              ///< FVP forward pass (double precision)
   PolicyWorkspaceF fvp_single;      ///< FVP forward pass (single precision)
+  /// The line search's forward passes, one per column block (fvp_threads > 1).
+  struct BlockForward {
+    PolicyWorkspace forward;
+    Eigen::MatrixXd params;  ///< D x the block's states
+  };
+  std::vector<BlockForward> block_forward;
   /// Set by a caller whose last policy.distributions() into `batch` was at the next
   /// trpoUpdate's theta_old, on its batch's observations, into batch.old_distributions
   /// (the Trainer computes pi_old so): trpoUpdate then takes that forward pass instead

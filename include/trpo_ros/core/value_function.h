@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "trpo_ros/core/block_threads.h"
 #include "trpo_ros/core/mlp.h"
 
 namespace trpo_ros {
@@ -46,6 +47,11 @@ struct ValueFunctionSettings {
   /// Measured on a fixed problem: the same loss after a fit (value_function_test.cpp);
   /// `./trpo bench update` prints both fits' times.
   bool single_precision = true;
+  /// Threads of the fit: each minibatch split into this many fixed blocks of its samples
+  /// (column_blocks.h; a 128-sample minibatch makes at most 2), their forward and
+  /// backward passes on as many threads, the blocks' gradients added in block order. The
+  /// result depends on this number (float rounding), never on timing; 1 is one pass.
+  int threads = 1;
 };
 
 /// The first setting out of its range, named as in the config with its value
@@ -131,6 +137,22 @@ class ValueFunction {
   /// observations_f: the batch in float (single precision only, else empty).
   void minibatchGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
                          const Eigen::MatrixXf& observations_f, int start, int batch);
+  /// Block b's part of that gradient into blocks_[b].gradient (settings_.threads > 1;
+  /// single precision: at theta_f_, set before).
+  void blockGradient(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                     const Eigen::MatrixXf& observations_f, int start, int batch, int b);
+
+  /// One block of a minibatch (settings_.threads > 1): its samples' columns
+  /// [begin, end) of the minibatch and its buffers, in the fit's precision.
+  struct FitBlock {
+    Eigen::Index begin = 0, end = 0;
+    Eigen::MatrixXd observations, outputs;
+    MlpWorkspace workspace;
+    Eigen::MatrixXf observations_f, outputs_f;
+    MlpWorkspaceF workspace_f;
+    Eigen::VectorXf gradient_f;
+    Eigen::VectorXd gradient;
+  };
 
   ValueFunctionSettings settings_;
   Mlp network_;
@@ -147,6 +169,7 @@ class ValueFunction {
   Eigen::VectorXf theta_f_;
   Eigen::VectorXf gradient_f_;
   MlpWorkspaceF workspace_f_;
+  std::vector<FitBlock> blocks_;
 };
 
 }  // namespace trpo_ros

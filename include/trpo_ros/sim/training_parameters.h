@@ -90,6 +90,7 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
   visit("value_function/epochs", &t.value_function.epochs);
   visit("value_function/minibatch_size", &t.value_function.minibatch_size);
   visit("value_function/learning_rate", &t.value_function.learning_rate);
+  visit("value_function/threads", &t.value_function.threads);
 }
 
 /// The learner's parameters that are not training knobs but say how a run is carried
