@@ -415,9 +415,9 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
         "observations far beyond the task's range?)");
   }
   // Into the kept workspace: a fresh one is megabytes of pages to fault in per update.
-  policy_.distributions(policy_.theta(), batch.observations, &trpo_workspace_.batch,
+  policy_.distributions(policy_.theta(), batch.observations, &buffers_.trpo.batch,
                         &batch.old_distributions);
-  trpo_workspace_.batch_holds_theta_old = true;  // trpoUpdate's first forward pass
+  buffers_.trpo.batch_holds_theta_old = true;  // trpoUpdate's first forward pass
   Eigen::VectorXd behaviour_kl;
   policy_.distribution().kl(behaviour, batch.old_distributions, &behaviour_kl);
   result.behaviour_kl = behaviour_kl.mean();
@@ -428,7 +428,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   TrpoSettings trpo = settings_.trpo;
   trpo.fvp_seed = deriveSeed(seed_, kFisherStream, iteration_);
   Eigen::VectorXd theta = policy_.theta();
-  result.trpo = trpoUpdate(policy_, batch, trpo, &theta, &trpo_workspace_);
+  result.trpo = trpoUpdate(policy_, batch, trpo, &theta, &buffers_.trpo);
   if (!std::isfinite(result.trpo.surrogate_before)) {
     throw std::invalid_argument(
         "Trainer::update: the surrogate of the batches is not finite at the current policy "

@@ -246,7 +246,9 @@ bool Learner::commitIteration(const std::vector<ExperienceBatch>& batches,
   // The update runs on a copy of the trainer, the new policy is checked as a policy
   // file, and the outputs are written; only then does the copy replace the trainer.
   auto next = std::make_unique<Trainer>(*trainer_);
+  next->takeBuffers(trainer_.get());  // a cache, megabytes at large batches: moved, not copied
   const auto failed = [&](const std::exception& e) {
+    trainer_->takeBuffers(next.get());
     *error = "the update of policy version " + std::to_string(trainer_->policyVersion()) +
              " on the batches of " + collector_->senders() + " failed, nothing changed: " +
              e.what();

@@ -363,6 +363,31 @@ TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
   EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
 }
 
+// The learner updates a copy of its trainer with the original's buffers moved in
+// (takeBuffers): a cache, so the copy's updates are the original's bit for bit, whether
+// it has the buffers or starts without them, and the original still updates after.
+TEST_F(TrainerCheckpointTest, ACopyWithMovedBuffersUpdatesBitIdentically) {
+  Trainer a(balanceArchitecture(), smallSettings(), 7);
+  Balance task(8);
+  a.update({singlePathBatch(a, &task, 400)});
+  Trainer without(a);  // no buffers
+  Trainer with(a);
+  with.takeBuffers(&a);
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<ExperienceBatch> batches = {singlePathBatch(a, &task, 400)};
+    const IterationResult ra = a.update(batches);
+    const IterationResult rw = with.update(batches);
+    const IterationResult ro = without.update(batches);
+    EXPECT_EQ(ra.trpo.surrogate_after, rw.trpo.surrogate_after);
+    EXPECT_EQ(ra.trpo.surrogate_after, ro.trpo.surrogate_after);
+    expectSameState(a, with);
+    expectSameState(a, without);
+  }
+  a.saveCheckpoint(folder_ + "/a.ckpt");
+  with.saveCheckpoint(folder_ + "/w.ckpt");
+  EXPECT_EQ(fileBytes(folder_ + "/a.ckpt"), fileBytes(folder_ + "/w.ckpt"));
+}
+
 // The overlapped order of the learner (publish the policy, fit V while the next batch
 // is sampled) gives bit-identical iterations to update() on the same batches.
 TEST_F(TrainerCheckpointTest, PolicyThenValueFitEqualsUpdate) {

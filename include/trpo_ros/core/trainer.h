@@ -33,6 +33,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -130,6 +131,12 @@ class Trainer {
   /// True between updatePolicy() and fitValueFunction().
   bool valueFitPending() const { return value_fit_pending_; }
 
+  /// Moves `other`'s update buffers (a cache: the results do not depend on them) into
+  /// this trainer, so that a copy updates without allocating them again; `other` keeps
+  /// working and allocates them anew if it updates again. A copy of a trainer starts
+  /// without them.
+  void takeBuffers(Trainer* other) { std::swap(buffers_, other->buffers_); }
+
   /// The current policy (theta and normaliser): what workers should sample with next.
   const StochasticPolicy& policy() const { return policy_; }
   const ValueFunction& valueFunction() const { return value_function_; }
@@ -180,8 +187,18 @@ class Trainer {
   std::uint64_t iteration_ = 0;
   std::uint64_t env_steps_ = 0;
   // Buffers of trpoUpdate, reused: batches have the same size every iteration. A cache
-  // only, not part of a checkpoint.
-  TrpoWorkspace trpo_workspace_;
+  // only, not part of the state or a checkpoint, so a copy of the trainer starts without
+  // them (some 4 KB per sample: copying them took longer than the update itself at
+  // 25,000 samples, `./trpo bench update`'s trainer_copy_ms); takeBuffers moves them.
+  struct Buffers {
+    Buffers() = default;
+    Buffers(const Buffers&) {}
+    Buffers& operator=(const Buffers&) { return *this; }
+    Buffers(Buffers&&) = default;
+    Buffers& operator=(Buffers&&) = default;
+    TrpoWorkspace trpo;
+  };
+  Buffers buffers_;
   // The value fit between updatePolicy() and fitValueFunction(): its data, the policy
   // part's time (for update_seconds), and the copy the fit runs on.
   bool value_fit_pending_ = false;
