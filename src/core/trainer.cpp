@@ -11,6 +11,7 @@
 
 #include "trpo_ros/core/atomic_file.h"
 #include "trpo_ros/core/binary_io.h"
+#include "trpo_ros/core/block_threads.h"
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/setting_problem.h"
@@ -355,9 +356,12 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   behaviour.resize(policy_.distributionSize(), states);
   if (!vine) value_targets.resize(samples);
 
-  Eigen::MatrixXd normalized, normalized_final;
-  Eigen::VectorXd values, final_values, advantages, targets;
-  PathBatch scaled;  // a batch with its rewards normalised, when they are
+  // First the batches' states, normalised, side by side; then two independent parts,
+  // on two threads when the update has them (trpo/fvp_threads > 1): the values and GAE,
+  // and the policy's forward pass at theta_old. Each computes what it did alone, so the
+  // results are the same bits either way.
+  Eigen::MatrixXd normalized;
+  std::vector<Eigen::MatrixXd> normalized_final(batches.size());
   int state_offset = 0, sample_offset = 0;
   for (std::size_t i = 0; i < batches.size(); ++i) {
     const ExperienceBatch& b = batches[i];
@@ -373,26 +377,51 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
       sample_offset += s * k;
       continue;
     }
-    if (scale_rewards) {
-      scaled = b.paths;
-      scaled.rewards = scaled_rewards_[i];
-    }
-    const PathBatch& p = scale_rewards ? scaled : b.paths;
+    const PathBatch& p = b.paths;
     const int n = p.numSteps();
     if (n == 0) continue;
     normalizer.normalizeBatch(p.observations, &normalized);
-    normalizer.normalizeBatch(p.final_observations, &normalized_final);
-    value_function_.predict(normalized, &values);
-    value_function_.predict(normalized_final, &final_values);
-    generalizedAdvantages(p, settings_.gamma, settings_.gae_lambda, values, final_values,
-                          &advantages, &targets);
+    normalizer.normalizeBatch(p.final_observations, &normalized_final[i]);
     batch.observations.middleCols(state_offset, n) = normalized;
     behaviour.middleCols(state_offset, n) = p.distributions;
     batch.actions.middleCols(sample_offset, n) = p.actions;
-    batch.advantages.segment(sample_offset, n) = advantages;
-    value_targets.segment(sample_offset, n) = targets;
     state_offset += n;
     sample_offset += n;
+  }
+  const auto valuesAndAdvantages = [&] {
+    Eigen::VectorXd values, final_values, advantages, targets;
+    PathBatch scaled;  // a batch with its rewards normalised, when they are
+    int offset = 0;
+    for (std::size_t i = 0; i < batches.size(); ++i) {
+      if (scale_rewards) {
+        scaled = batches[i].paths;
+        scaled.rewards = scaled_rewards_[i];
+      }
+      const PathBatch& p = scale_rewards ? scaled : batches[i].paths;
+      const int n = p.numSteps();
+      if (n == 0) continue;
+      value_function_.predict(batch.observations.middleCols(offset, n), &values);
+      value_function_.predict(normalized_final[i], &final_values);
+      generalizedAdvantages(p, settings_.gamma, settings_.gae_lambda, values, final_values,
+                            &advantages, &targets);
+      batch.advantages.segment(offset, n) = advantages;
+      value_targets.segment(offset, n) = targets;
+      offset += n;
+    }
+  };
+  // Into the kept workspace: a fresh one is megabytes of pages to fault in per update.
+  const auto forwardAtThetaOld = [&] {
+    policy_.distributions(policy_.theta(), batch.observations, &buffers_.trpo.batch,
+                          &batch.old_distributions);
+  };
+  if (vine) {
+    forwardAtThetaOld();
+  } else if (settings_.trpo.fvp_threads > 1) {
+    BlockThreads threads(2);
+    threads.run([&](int part) { part == 0 ? valuesAndAdvantages() : forwardAtThetaOld(); });
+  } else {
+    valuesAndAdvantages();
+    forwardAtThetaOld();
   }
   if (!value_targets.allFinite()) {
     throw std::invalid_argument(
@@ -414,9 +443,6 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
         "Trainer::update: the batches make the advantages non-finite (rewards, Q-values or "
         "observations far beyond the task's range?)");
   }
-  // Into the kept workspace: a fresh one is megabytes of pages to fault in per update.
-  policy_.distributions(policy_.theta(), batch.observations, &buffers_.trpo.batch,
-                        &batch.old_distributions);
   buffers_.trpo.batch_holds_theta_old = true;  // trpoUpdate's first forward pass
   Eigen::VectorXd behaviour_kl;
   policy_.distribution().kl(behaviour, batch.old_distributions, &behaviour_kl);

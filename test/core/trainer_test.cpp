@@ -363,6 +363,36 @@ TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
   EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
 }
 
+// With trpo/fvp_threads > 1 the values and GAE run beside the forward pass at theta_old:
+// everything the update computes before the Fisher-vector products (whose blocks do
+// change the rounding) is bit for bit the one-thread update's.
+TEST(Trainer, ThreadsLeaveTheAdvantagesAndTheGradientBitForBit) {
+  TrainerSettings two = smallSettings();
+  two.trpo.fvp_threads = 2;
+  for (int workers : {1, 2}) {
+    Trainer a(balanceArchitecture(), smallSettings(), 3), b(balanceArchitecture(), two, 3);
+    Balance task(4);
+    std::vector<ExperienceBatch> batches;
+    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 700));
+    a.update(batches);  // a fitted value function: values that are not all zero
+    b.update(batches);
+    batches.clear();
+    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 700));
+    // b's policy differs from a's in its last bits (the FVP's blocks): b continues from a.
+    Trainer c(a);
+    Trainer d(balanceArchitecture(), two, 3);
+    d.loadCheckpointBytes(c.checkpointBytes(), "a");
+    const IterationResult rc = c.update(batches);
+    const IterationResult rd = d.update(batches);
+    EXPECT_EQ(rc.behaviour_kl, rd.behaviour_kl);
+    EXPECT_EQ(rc.value_loss_before, rd.value_loss_before);
+    EXPECT_EQ(rc.trpo.surrogate_before, rd.trpo.surrogate_before);
+    EXPECT_EQ(rc.trpo.entropy, rd.trpo.entropy);
+    EXPECT_EQ(rc.trpo.gradient_norm, rd.trpo.gradient_norm);
+    EXPECT_GT(rc.value_loss_before, 0.0);
+  }
+}
+
 // The learner updates a copy of its trainer with the original's buffers moved in
 // (takeBuffers): a cache, so the copy's updates are the original's bit for bit, whether
 // it has the buffers or starts without them, and the original still updates after.
