@@ -33,7 +33,8 @@ std::vector<int> subsampleIndices(int n, double fraction, std::uint64_t seed) {
 template <typename Scalar>
 BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
     const StochasticPolicy& policy, const Eigen::Ref<const Eigen::VectorXd>& theta_old,
-    const TrpoBatch& batch, const FisherSettings& settings, BasicPolicyWorkspace<Scalar>* workspace)
+    const TrpoBatch& batch, const FisherSettings& settings, BasicPolicyWorkspace<Scalar>* workspace,
+    BlockThreads* threads, std::vector<BasicPolicyWorkspace<Scalar>>* block_workspaces)
     : policy_(policy),
       settings_(settings),
       theta_old_(theta_old.cast<Scalar>()),
@@ -64,15 +65,22 @@ BasicFisherVectorProduct<Scalar>::BasicFisherVectorProduct(
   const int m = static_cast<int>(states_.size());
   const int count = std::min(settings.blocks, m);
   blocks_.resize(static_cast<std::size_t>(count));
+  if (block_workspaces != nullptr && count > 1) block_workspaces->resize(count - 1);
   for (int b = 0; b < count; ++b) {
     Block& block = blocks_[static_cast<std::size_t>(b)];
     block.first = static_cast<int>(static_cast<long long>(m) * b / count);
     block.count = static_cast<int>(static_cast<long long>(m) * (b + 1) / count) - block.first;
     block.workspace = b == 0 && workspace != nullptr ? workspace : &block.own_workspace;
+    if (b > 0 && block_workspaces != nullptr) block.workspace = &(*block_workspaces)[b - 1];
   }
   if (count > 1) {
-    threads_ = std::make_unique<BlockThreads>(count);
-    threads_->run([&](int b) { prepare(batch, &blocks_[static_cast<std::size_t>(b)]); });
+    if (threads != nullptr && threads->blocks() == count) {
+      run_threads_ = threads;
+    } else {
+      threads_ = std::make_unique<BlockThreads>(count);
+      run_threads_ = threads_.get();
+    }
+    run_threads_->run([&](int b) { prepare(batch, &blocks_[static_cast<std::size_t>(b)]); });
   } else {
     prepare(batch, &blocks_[0]);
   }
@@ -139,8 +147,8 @@ void BasicFisherVectorProduct<Scalar>::apply(const Eigen::Ref<const Eigen::Vecto
   const double scale = largest > 0.0 ? largest : 1.0;
   tangent_ = (v / scale).cast<Scalar>();
   const Vector* product = &blocks_[0].product;
-  if (threads_) {
-    threads_->run([this](int b) { multiply(&blocks_[static_cast<std::size_t>(b)]); });
+  if (run_threads_ != nullptr) {
+    run_threads_->run([this](int b) { multiply(&blocks_[static_cast<std::size_t>(b)]); });
     product_ = blocks_[0].product;
     for (std::size_t b = 1; b < blocks_.size(); ++b) product_ += blocks_[b].product;
     product = &product_;

@@ -416,9 +416,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   };
   if (vine) {
     forwardAtThetaOld();
-  } else if (settings_.trpo.fvp_threads > 1) {
-    BlockThreads threads(2);
-    threads.run([&](int part) { part == 0 ? valuesAndAdvantages() : forwardAtThetaOld(); });
+  } else if (BlockThreads* threads = buffers_.trpo.threadsFor(settings_.trpo.fvp_threads)) {
+    threads->run([&](int part) {
+      if (part == 0) valuesAndAdvantages();
+      if (part == 1) forwardAtThetaOld();
+    });
   } else {
     valuesAndAdvantages();
     forwardAtThetaOld();

@@ -56,31 +56,32 @@ template <typename Scalar>
 void searchDirection(const StochasticPolicy& policy, const Eigen::VectorXd& theta_old,
                      const TrpoBatch& batch, const FisherSettings& fisher,
                      const ConjugateGradientSettings& cg_settings, const Eigen::VectorXd& g,
-                     BasicPolicyWorkspace<Scalar>* workspace, ConjugateGradientResult* cg,
-                     int* fvp_states) {
-  BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher, workspace);
+                     BasicPolicyWorkspace<Scalar>* workspace,
+                     std::vector<BasicPolicyWorkspace<Scalar>>* block_workspaces,
+                     BlockThreads* threads, ConjugateGradientResult* cg, int* fvp_states) {
+  BasicFisherVectorProduct<Scalar> fvp(policy, theta_old, batch, fisher, workspace, threads,
+                                       block_workspaces);
   *fvp_states = static_cast<int>(fvp.states().size());
   conjugateGradient(fvp.asOperator(), g, cg_settings, cg);
 }
 
 /// policy.distributions(theta, observations) into *params, with the columns split into
-/// `blocks` on as many threads (started on first use): each column bit for bit as in
-/// one pass. One block: one pass in w->batch, as without threads.
+/// `blocks` on `threads` (at least as many blocks): each column bit for bit as in one
+/// pass. One block: one pass in w->batch, as without threads.
 void blockDistributions(const StochasticPolicy& policy, const Eigen::VectorXd& theta,
                         const Eigen::MatrixXd& observations,
                         const std::vector<std::pair<Eigen::Index, Eigen::Index>>& blocks,
-                        std::unique_ptr<BlockThreads>* threads, TrpoWorkspace* w,
-                        Eigen::MatrixXd* params) {
+                        BlockThreads* threads, TrpoWorkspace* w, Eigen::MatrixXd* params) {
   if (blocks.size() == 1) {
     policy.distributions(theta, observations, &w->batch, params);
     return;
   }
-  if (!*threads) *threads = std::make_unique<BlockThreads>(static_cast<int>(blocks.size()));
   if (w->block_forward.size() != blocks.size()) w->block_forward.resize(blocks.size());
   if (params->rows() != policy.distributionSize() || params->cols() != observations.cols()) {
     params->resize(policy.distributionSize(), observations.cols());
   }
-  (*threads)->run([&](int b) {
+  threads->run([&](int b) {
+    if (b >= static_cast<int>(blocks.size())) return;  // fewer columns than threads
     const Eigen::Index begin = blocks[b].first, columns = blocks[b].second - blocks[b].first;
     TrpoWorkspace::BlockForward& own = w->block_forward[b];
     policy.distributions(theta, observations.middleCols(begin, columns), &own.forward,
@@ -181,10 +182,12 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   cg_settings.residual_tolerance = settings.cg_residual_tol;
   ConjugateGradientResult cg;
   if (settings.fvp_single_precision) {
-    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp_single, &cg,
+    searchDirection<float>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp_single,
+                           &w.fvp_single_blocks, w.threadsFor(settings.fvp_threads), &cg,
                            &stats.fvp_states);
   } else {
-    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp, &cg,
+    searchDirection<double>(policy, theta_old, batch, fisher, cg_settings, g, &w.fvp,
+                            &w.fvp_blocks, w.threadsFor(settings.fvp_threads), &cg,
                             &stats.fvp_states);
   }
   stats.cg_iterations = cg.iterations;
@@ -213,13 +216,13 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
 
   // Backtracking line search (for the fixed-step natural gradient: the one step, unchecked).
   const auto blocks = columnBlocks(batch.observations.cols(), settings.fvp_threads);
-  std::unique_ptr<BlockThreads> threads;
+  BlockThreads* threads = w.threadsFor(settings.fvp_threads);
   Eigen::VectorXd candidate(theta_old.size());
   double fraction = 1.0;
   for (int j = 0; j < max_tries; ++j, fraction *= settings.backtrack_ratio) {
     candidate = theta_old + fraction * full_step;
     ++stats.line_search_steps;
-    blockDistributions(policy, candidate, batch.observations, blocks, &threads, &w, &params);
+    blockDistributions(policy, candidate, batch.observations, blocks, threads, &w, &params);
     const double value = surrogate.value(params);
     const KlSummary kl = klSummary(distribution, batch.old_distributions, params);
     const bool finite = std::isfinite(value) && std::isfinite(kl.max);

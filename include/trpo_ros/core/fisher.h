@@ -61,10 +61,15 @@ class BasicFisherVectorProduct {
   /// this object).
   /// @throws std::invalid_argument on shape mismatch, subsample outside (0, 1],
   /// negative damping, or blocks < 1.
+  /// `threads` (optional, blocks() equal to the block count) runs the blocks instead of
+  /// threads started here, and `block_workspaces` (optional, resized) holds the forward
+  /// passes of blocks 1.., both kept by the caller from one update to the next.
   BasicFisherVectorProduct(const StochasticPolicy& policy,
                            const Eigen::Ref<const Eigen::VectorXd>& theta_old,
                            const TrpoBatch& batch, const FisherSettings& settings,
-                           BasicPolicyWorkspace<Scalar>* workspace = nullptr);
+                           BasicPolicyWorkspace<Scalar>* workspace = nullptr,
+                           BlockThreads* threads = nullptr,
+                           std::vector<BasicPolicyWorkspace<Scalar>>* block_workspaces = nullptr);
   // asOperator() captures this, and workspace_ may point into this object.
   BasicFisherVectorProduct(const BasicFisherVectorProduct&) = delete;
   BasicFisherVectorProduct& operator=(const BasicFisherVectorProduct&) = delete;
@@ -99,7 +104,8 @@ class BasicFisherVectorProduct {
   std::vector<int> states_;
   int actions_per_state_;
   std::vector<Block> blocks_;
-  std::unique_ptr<BlockThreads> threads_;  ///< blocks_.size() > 1 only
+  std::unique_ptr<BlockThreads> threads_;  ///< blocks_.size() > 1 without the caller's
+  BlockThreads* run_threads_ = nullptr;    ///< threads_ or the caller's (blocks_.size() > 1)
   Vector tangent_;                         ///< v in Scalar
   Vector product_;                         ///< J^T M J v summed over the blocks (> 1)
 };

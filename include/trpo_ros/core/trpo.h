@@ -7,6 +7,7 @@
 /// theta_old + beta 0.8^j s until the KL bound holds and L improves.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -96,6 +97,20 @@ struct TrpoWorkspace {
   Eigen::MatrixXd params_gradient;  ///< D x S
   PolicyWorkspace fvp;              ///< FVP forward pass (double precision)
   PolicyWorkspaceF fvp_single;      ///< FVP forward pass (single precision)
+  /// The FVP's forward passes of its blocks 1.. (fvp_threads > 1).
+  std::vector<PolicyWorkspace> fvp_blocks;
+  std::vector<PolicyWorkspaceF> fvp_single_blocks;
+  /// Threads of the update (fvp_threads > 1; the FVP's blocks, the line search's, the
+  /// Trainer's advantages), kept for the next update: starting threads per update took
+  /// tens of ms on a loaded machine (`./trpo bench update`'s advantage_ms).
+  std::unique_ptr<BlockThreads> threads;
+  /// `threads` with `blocks` blocks (started, or restarted for another count); nullptr
+  /// for one block.
+  BlockThreads* threadsFor(int blocks) {
+    if (blocks <= 1) return nullptr;
+    if (!threads || threads->blocks() != blocks) threads = std::make_unique<BlockThreads>(blocks);
+    return threads.get();
+  }
   /// The line search's forward passes, one per column block (fvp_threads > 1).
   struct BlockForward {
     PolicyWorkspace forward;
