@@ -1,6 +1,5 @@
 #include "trpo_ros/ros/base_state.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -54,67 +53,7 @@ void setXyz(const mjtNum* v, Xyz* msg) {
   msg->z = v[2];
 }
 
-bool readsOrientation(Quantity q) {
-  return q == Quantity::kBaseQuaternion || q == Quantity::kBaseGravity ||
-         q == Quantity::kBaseTilt || q == Quantity::kBaseAngularVelocity;
-}
-
 }  // namespace
-
-BaseOrientationSource parseBaseOrientationSource(const std::string& source) {
-  if (source == "odometry") return BaseOrientationSource::kOdometry;
-  if (source == "imu") return BaseOrientationSource::kImu;
-  throw std::invalid_argument("~base_orientation_source must be 'odometry' (nav_msgs/Odometry) "
-                              "or 'imu' (sensor_msgs/Imu), got '" + source + "'");
-}
-
-BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source) {
-  BaseStateNeeds needs;
-  std::vector<std::string> parts;
-  const auto add = [&](const std::string& part) {
-    if (std::find(parts.begin(), parts.end(), part) == parts.end()) parts.push_back(part);
-  };
-  const bool imu = source == BaseOrientationSource::kImu;
-  for (const ObservationEntry& entry : task.observation) {
-    switch (entry.quantity) {
-      case Quantity::kContactForce:
-        throw std::invalid_argument("task '" + task.name + "' observes contact forces (" +
-                                    entry.key + "), which no standard message carries");
-      case Quantity::kBaseHeight:
-        needs.odometry = true;
-        add("base_height from nav_msgs/Odometry pose.pose.position.z");
-        break;
-      case Quantity::kBaseQposQuaternion:
-        throw std::invalid_argument(
-            "task '" + task.name + "' observes the base quaternion as MuJoCo integrates it (" +
-            entry.key + ", form: qpos), whose sign depends on the path, which no estimator "
-            "reproduces; train with form: gravity (robots/ant) or quaternion to deploy");
-      case Quantity::kBaseWorldLinearVelocity:
-        throw std::invalid_argument(
-            "task '" + task.name + "' observes the base linear velocity in the world frame (" +
-            entry.key + ", frame: world), whose heading a robot's odometry or IMU does not share "
-            "with the simulation; train with frame: base (robots/ant) to deploy");
-      case Quantity::kBaseLinearVelocity:
-        needs.odometry = true;
-        add("base_linear_velocity from nav_msgs/Odometry twist.twist.linear");
-        break;
-      case Quantity::kBaseAngularVelocity:
-        (imu ? needs.imu : needs.odometry) = true;
-        add(imu ? "base_angular_velocity from sensor_msgs/Imu angular_velocity"
-                : "base_angular_velocity from nav_msgs/Odometry twist.twist.angular");
-        break;
-      default:
-        if (readsOrientation(entry.quantity)) {
-          (imu ? needs.imu : needs.odometry) = true;
-          add(imu ? "base_orientation from sensor_msgs/Imu orientation"
-                  : "base_orientation from nav_msgs/Odometry pose.pose.orientation");
-        }
-        break;
-    }
-  }
-  for (std::size_t i = 0; i < parts.size(); ++i) needs.description += (i ? "; " : "") + parts[i];
-  return needs;
-}
 
 void baseStateFromOdometry(const nav_msgs::Odometry& msg, bool orientation, TaskInputs* inputs) {
   checkFinite(msg.pose.pose.position.z, "nav_msgs/Odometry pose.pose.position.z");

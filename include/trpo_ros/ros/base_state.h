@@ -27,6 +27,7 @@
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/Imu.h>
 
+#include "trpo_ros/sim/base_state_sync.h"
 #include "trpo_ros/sim/task.h"
 
 struct mjModel_;
@@ -34,24 +35,7 @@ struct mjData_;
 
 namespace trpo_ros {
 
-/// Where a controller takes the base orientation and angular velocity from.
-enum class BaseOrientationSource { kOdometry, kImu };
-
-/// "odometry" or "imu". @throws std::invalid_argument naming the accepted values.
-BaseOrientationSource parseBaseOrientationSource(const std::string& source);
-
-/// The messages a task's observation needs (file comment), and a line saying which
-/// quantity comes from which one.
-struct BaseStateNeeds {
-  bool odometry = false;  ///< nav_msgs/Odometry
-  bool imu = false;       ///< sensor_msgs/Imu
-  std::string description;  ///< e.g. "base_height from nav_msgs/Odometry pose.pose.position.z, ..."
-};
-
-/// What `task`'s observation reads of the base. Healthy bounds are not read (a deployed
-/// controller does not terminate episodes).
-/// @throws std::invalid_argument if the observation reads contact forces.
-BaseStateNeeds baseStateNeeds(const Task& task, BaseOrientationSource source);
+// BaseOrientationSource, BaseStateNeeds, baseStateNeeds: sim/base_state_sync.h.
 
 /// Reads height and linear velocity, and (with `orientation`) the orientation and angular
 /// velocity, of an Odometry message into *inputs.

@@ -16,32 +16,13 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <std_msgs/MultiArrayLayout.h>
 
 #include "trpo_ros/sim/command_mapping.h"
-#include "trpo_ros/sim/environment.h"
-
-struct mjModel_;
 
 namespace trpo_ros {
 
-enum class CommandUnits { kEffort, kNormalized };
-
-/// "effort" or "normalized". @throws std::invalid_argument naming the accepted values.
-CommandUnits parseCommandUnits(const std::string& units);
-
-/// Per actuator, the command per unit of control: gear x gain for kEffort (the
-/// Environment's actuatorGear), 1 for kNormalized.
-/// @throws std::invalid_argument for kEffort if an actuator's gear is 0 or not finite (no
-/// effort could be turned back into a control).
-Eigen::VectorXd commandScale(const mjModel_* model, CommandUnits units);
-
-/// How `environment`'s controls and the commands in `units` map (command_mapping.h):
-/// position targets for a position-mode task in effort units, else the gears
-/// (kEffort, commandScale) or 1 (kNormalized), clamped to the control range.
-/// @throws std::invalid_argument as commandScale.
-CommandMapping commandMapping(const Environment& environment, CommandUnits units);
+// CommandUnits, parseCommandUnits, commandScale, commandMapping: command_mapping.h.
 
 /// The layout described in the file comment.
 std_msgs::MultiArrayLayout commandLayout(const std::vector<std::string>& actuators);

@@ -12,6 +12,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 
+#include "trpo_ros/sim/joint_state_observation.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -23,25 +24,17 @@ namespace trpo_ros {
 void commandFromMsg(const std_msgs::Float64MultiArray& msg,
                     const std::vector<std::string>& actuators, Eigen::VectorXd* command);
 
-/// A task's binding to the joint names of the last joint state (rebound when they change).
-struct JointStateBinding {
-  bool bound = false;  ///< names and binding are set (an empty name list is a layout too)
-  std::vector<std::string> names;
-  JointBinding binding;
-};
-
-/// The observation of `task` (observationSize(), resized) from a joint state: as many
-/// positions and velocities as names, no joint outside `known_joints` unless
-/// `ignore_extra_joints`, every joint the task observes present, every observed value
-/// finite. `cache` keeps the binding while the names repeat.
+/// The observation of `task` (observationSize(), resized) from a joint state: its names,
+/// positions and velocities checked and read as observeJointState
+/// (sim/joint_state_observation.h) does.
 /// @throws std::invalid_argument naming the problem.
 void observationFromJointState(const sensor_msgs::JointState& msg, const Task& task,
                                const std::vector<std::string>& known_joints,
                                bool ignore_extra_joints, JointStateBinding* cache,
                                Eigen::VectorXd* observation);
 
-/// Same for a floating-base task: the base quantities come from `base` (its joint and
-/// contact pointers are ignored; base_state.h fills the base fields from Odometry / Imu).
+/// Same for a floating-base task: the base quantities come from `base` (base_state.h fills
+/// its base fields from Odometry / Imu).
 void observationFromJointState(const sensor_msgs::JointState& msg, const Task& task,
                                const std::vector<std::string>& known_joints,
                                bool ignore_extra_joints, const TaskInputs& base,

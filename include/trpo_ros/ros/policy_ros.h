@@ -1,18 +1,16 @@
 #pragma once
 /// @file policy_ros.h
-/// PolicyRos (`policy_node`, default name /controller): a trained policy as a
-/// controller. It reads `joint_states` (sensor_msgs/JointState; joints matched by name,
-/// in any order) and publishes `command` (std_msgs/Float64MultiArray, one effort per
-/// actuator in the task's actuator order: the contract of ros_control's
-/// JointGroupEffortController) from the policy's mean action, clamped to the policy's
-/// control range: by default in N or N m (gear x control), or the control itself with
-/// ~command_units normalized; the layout names the actuators (command_units.h).
-/// A task in position mode (task.h PdGains) commands instead, by default, joint-position
-/// targets q* = default + scale x clamp(action, -1, 1) (m or rad, one per actuator's
-/// joint in actuator order, the layout naming the joints): the contract of ros_control's
-/// JointGroupPositionController, the robot's own PD doing the rest; with ~command_units
-/// normalized, the action itself. The watchdog's "zero effort" is then action 0: the
-/// default pose.
+/// PolicyRos (`policy_node`, default name /controller): PolicyController
+/// (sim/policy_controller.h: the policy, its command mapping, schedule and observation)
+/// on ROS. It reads `joint_states` (sensor_msgs/JointState; joints matched by name, in
+/// any order) and publishes `command` (std_msgs/Float64MultiArray): efforts, one per
+/// actuator in the task's actuator order (ros_control's JointGroupEffortController), or
+/// for a position-mode task joint-position targets, one per actuator's joint
+/// (JointGroupPositionController); the layout names them (command_units.h). With
+/// `~command_units normalized` it publishes the control (position mode: the action)
+/// itself. A command
+/// answers the joint state it was computed from, at the control rate; stamps and ages are
+/// in ROS time (simulated time under /use_sim_time).
 ///
 /// Policy: the file `~policy` if given, and every valid trpo_ros/PolicyParams on the
 /// `policy` topic (the learner's latched /policy) replaces the running one. A file that
@@ -21,58 +19,39 @@
 /// problem. A malformed message is rejected with an error naming the problem; the node
 /// keeps the policy it has (or, given no file, waits for one) and keeps serving.
 ///
-/// Control rate: 1/dt of the policy's task (dt = frame skip x MuJoCo timestep), or
-/// `~control_rate`. A command answers the first joint state stamped at or after the
-/// next control instant (period dt, with half a period of tolerance for jitter), so a
-/// faster joint-state stream is decimated to the control rate and the command follows
-/// its joint state without waiting for a timer. A state stamped at the instant of the
-/// last command is answered again: it is the same state offered again (simulator_node
-/// re-publishes its first state until a command reaches it, and the first answer may be
-/// lost to a connection not made yet). Stamps and ages are in ROS time (simulated time
-/// under /use_sim_time).
-///
 /// Bad input, each rejected with a throttled error (no command from it): an unknown
 /// joint (not one the policy reads, unless `~ignore_extra_joints`), a missing joint,
 /// position/velocity arrays not matching the names, a non-finite position or velocity.
 /// Watchdog: while no good joint state arrived for `~watchdog_timeout` seconds (or none
-/// yet), zero effort is commanded at the control rate.
+/// yet), zero effort (position mode: action 0, the default pose) is commanded at the
+/// control rate.
 ///
-/// Floating base: a policy whose observation reads base quantities (height, orientation,
-/// base-frame velocities) also subscribes `~odometry_topic` (default `odom`,
-/// nav_msgs/Odometry) and, with `~base_orientation_source imu`, `~imu_topic` (default
-/// `imu`, sensor_msgs/Imu) for the orientation and angular velocity; which field feeds
-/// which quantity is in base_state.h (the values are used as the Environment computes
-/// them, so a simulated state gives the simulated observation). A joint state is answered
-/// once each base message it needs is stamped no more than `~base_state_max_lag` (default
-/// half a control period) before it: either may arrive first. A base message with a
+/// Floating base: a policy whose observation reads base quantities also subscribes
+/// `~odometry_topic` (nav_msgs/Odometry) and, with `~base_orientation_source imu`,
+/// `~imu_topic` (sensor_msgs/Imu); base_state.h maps their fields, BaseStateSync
+/// (sim/base_state_sync.h) holds a joint state until the base messages of its instant
+/// (stamped at most `~base_state_max_lag` before it) arrived. A base message with a
 /// non-finite field or a non-unit quaternion is rejected with a throttled error naming the
-/// field (the last good one is kept). A joint state waits (at most ~watchdog_timeout) for
-/// its base state; while the last good base message is older (receipt) than
-/// ~watchdog_timeout, a joint state that cannot be answered is refused with an error saying
-/// so (before any base message: a warning that it waits), and, no state being good, the
-/// watchdog commands zero effort. A task observing contact forces
-/// is refused (no standard message carries them).
+/// field (the last good one is kept); a joint state whose base state is missing or stale
+/// is refused with an error saying so (a warning while none arrived yet), and the
+/// watchdog commands zero effort.
 ///
-/// Threads: with `~inline_joint_states` (default) each joint state is handled in the
-/// thread that delivers it (roscpp's network thread for a TCP publisher; in a nodelet
-/// manager, the publishing driver's own thread, zero-copy), not queued for the spinner:
-/// the queue costs a thread wake-up per state, which is most of the latency tail on a
-/// loaded machine (`./trpo bench controller` measures both). Policy messages, the
-/// watchdog timer and diagnostics run on the node's callback queue; a mutex serialises
-/// them with the joint-state handler. Commands are published as shared pointers, so a
-/// subscriber in the same process (a nodelet) receives the message object itself.
+/// Threads: with `~inline_joint_states` (default) joint-state and base-state messages
+/// are handled in the thread that delivers them (roscpp's network thread; in a nodelet
+/// manager the publisher's own thread, zero-copy), not queued for the spinner: the queue
+/// costs a thread wake-up per state, most of the latency tail on a loaded machine
+/// (`./trpo bench controller`). Policy messages, the watchdog timer and diagnostics run
+/// on the node's callback queue; a mutex serialises them with the handlers. Commands are
+/// published as shared pointers, so a subscriber in the same process receives the
+/// message object itself.
 ///
-/// Diagnostics (diagnostic_updater, on /diagnostics every ~diagnostic_period s, default
-/// 1): status "controller: controller" (the node or nodelet name, without its leading slash,
-/// then the task) with the keys policy version, task, target rate
-/// (Hz), achieved rate (Hz: commands answering joint states per second since the last
-/// report), watchdog (ok / waiting for joint states / tripped), base state (not observed /
-/// ok / why it cannot be used: missing or older than watchdog_timeout), seconds since good joint
-/// state, joint states received, rejected joint states, rejected base states (Odometry,
-/// Imu), commands published, zero-effort
-/// commands, non-finite actions, rejected policies, last rejection. Level: ERROR without
-/// a policy or once the watchdog tripped after joint states had arrived (zero effort),
-/// WARN while waiting for a first joint state, OK while controlling.
+/// Diagnostics (/diagnostics every ~diagnostic_period s): status "controller: <node name>"
+/// with policy version, task, target and achieved rate (Hz), watchdog (ok / waiting for
+/// joint states / tripped), base state (not observed / ok / why not), seconds since good
+/// joint state, and counters (joint states received and rejected, rejected base states,
+/// commands, zero-effort commands, non-finite actions, rejected policies, last
+/// rejection). Level: ERROR without a policy or once the watchdog tripped, WARN while
+/// waiting for a first joint state, OK while controlling.
 
 #include <cstdint>
 #include <memory>
@@ -87,13 +66,10 @@
 #include <std_msgs/Float64MultiArray.h>
 #include <trpo_ros/PolicyParams.h>
 
-#include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/ros/base_state.h"
-#include "trpo_ros/ros/command_units.h"
-#include "trpo_ros/ros/control_conversions.h"
-#include "trpo_ros/sim/observation_history.h"
-#include "trpo_ros/sim/task.h"
+#include "trpo_ros/sim/base_state_sync.h"
+#include "trpo_ros/sim/policy_controller.h"
 
 namespace trpo_ros {
 
@@ -157,87 +133,46 @@ class PolicyRos {
   /// Control period of the running policy (s); 0 without a policy.
   double controlPeriod() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return controller_ ? controller_->period : 0.0;
+    return controller_ ? controller_->period() : 0.0;
   }
 
  private:
-  /// Everything derived from one policy.
-  struct Controller {
-    PolicyFileContents contents;
-    Task task;
-    std::unique_ptr<StochasticPolicy> policy;
-    double period = 0.0;       ///< control period (s)
-    Eigen::VectorXd observation;
-    Eigen::VectorXd action;
-    Eigen::VectorXd control;   ///< controlSize()
-    CommandMapping command;    ///< control to command (command_mapping.h)
-    /// The task's binding to the last joint-state layout.
-    JointStateBinding joint_state_binding;
-    BaseStateNeeds base_needs;  ///< base-state messages the observation reads
-    /// Names of the command entries: joints (position targets) or actuators.
-    std::vector<std::string> command_joints;
-    /// last_action and history entries (observation_history.h): built from the joint
-    /// states answered and the commands published, as the simulator builds them.
-    ObservationHistory history;
-  };
-
-  /// One base-state message stream.
-  struct BaseSourceStatus {
-    bool have = false;    ///< a good message arrived since the policy was set
-    double stamp = 0.0;   ///< its stamp (s; receipt time if unstamped)
-    ros::Time received;   ///< its receipt time (ROS time)
-  };
-
   static PolicyNodeSettings readSettings(const ros::NodeHandle& private_node);
+  PolicyControllerSettings controllerSettings() const;
 
   void onJointState(const sensor_msgs::JointState::ConstPtr& msg);
   void onPolicy(const PolicyParams::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
   void onImu(const sensor_msgs::Imu::ConstPtr& msg);
-  /// The rest with mutex_ held. answer(): observation (with base_inputs_), schedule,
-  /// control, command.
+  /// The rest with mutex_ held. answer(): the controller's answer to `msg`, published.
   void answer(const sensor_msgs::JointState& msg);
   /// Answers pending_joint_state_ once the base messages it needs are there.
   void answerPending();
-  bool readsBase() const;
-  /// Empty, or why the base state cannot be used (missing, older than watchdog_timeout).
-  std::string staleBaseState() const;
-  void markReceived(const std_msgs::Header& header, BaseSourceStatus* source);
   void onBadBaseState(const std::string& what, const std::string& problem);
-  /// Subscribes the base topics the running policy needs (once), resets their status.
+  /// Runs `controller` from now on (mutex_ held): topics, layout, synchroniser, watchdog.
+  void installController(std::unique_ptr<PolicyController> controller);
+  /// Subscribes the base topics the running policy needs (once); a fresh synchroniser.
   void subscribeBaseState();
   std::string baseStateSummary() const;
+  /// The stamp of `header` (s), or now if unstamped.
   static double stampOf(const std_msgs::Header& header);
+  /// ROS time now (s); the clock may read 0 (use_sim_time before the first /clock).
+  static double rosNow();
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
-  /// Everything derived from one policy, built without mutex_ (it reads only settings_):
-  /// from the recipe of a policy file or message, no task file or model is read; else the
-  /// task resolves by name or ~task_file, and its model is loaded where needed.
-  /// @throws std::invalid_argument naming the problem.
-  std::unique_ptr<Controller> makeController(const PolicyFileContents& contents) const;
-  /// Runs `controller` from now on (mutex_ held): topics, layout, schedule, watchdog.
-  void installController(std::unique_ptr<Controller> controller);
-
-  /// controller_->control: the clamped control of the mean action at the observation.
-  /// @return false if it is not finite.
-  bool computeControl();
-  void publishControl(const Eigen::Ref<const Eigen::VectorXd>& control);
+  void publishCommand();
 
   PolicyNodeSettings settings_;
   BaseOrientationSource orientation_source_;  ///< settings_.base_orientation_source, parsed
-  std::unique_ptr<Controller> controller_;
-  double next_command_ = 0.0;  ///< next control instant (s, joint-state stamp time); 0: none
-  double last_command_stamp_ = -1.0;  ///< stamp (s) of the state the last command answered
+  std::unique_ptr<PolicyController> controller_;
   ros::Time last_good_state_;  ///< receipt time of the last accepted joint state
   bool have_good_state_ = false;
   bool stale_ = true;          ///< watchdog state, for logging transitions once
   std::string policy_error_;   ///< why there is no policy (repeated while joint states arrive)
   TaskInputs base_inputs_;     ///< the last good base state (base fields only)
-  BaseSourceStatus odometry_;
-  BaseSourceStatus imu_;
-  /// A joint state waiting for the base state of its instant.
+  BaseStateSync base_sync_;    ///< the running policy's base-state messages
+  /// A joint state waiting for the base state of its instant (base_sync_.pending()).
   sensor_msgs::JointState::ConstPtr pending_joint_state_;
-  ros::Time pending_received_;  ///< its receipt time (ROS time)
 
   // Counters for diagnostics, since start.
   std::uint64_t joint_states_ = 0;
