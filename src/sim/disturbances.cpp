@@ -6,17 +6,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "trpo_ros/sim/sim_state.h"
 #include "trpo_ros/sim/task_file.h"
 
 namespace trpo_ros {
-
-namespace {
-
-bool allFinite(const std::vector<double>& values) {
-  return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
-}
-
-}  // namespace
 
 ObservationNoise::ObservationNoise(const Task& task) {
   const std::vector<ObservationEntry>& entries = task.observation;
@@ -144,7 +137,7 @@ void CommandDelay::restoreState(std::uint32_t delay_steps, const std::vector<dou
                                 std::to_string(commands_) + " per command, at most " +
                                 std::to_string(slots) + " commands)");
   }
-  if (!allFinite(queued)) throw std::invalid_argument("SimState.queued_commands: non-finite entry");
+  checkFiniteEntries("queued_commands", queued);
   for (std::size_t k = 0; k < due_steps.size(); ++k) {
     if (static_cast<std::int64_t>(due_steps[k]) < now || (k > 0 && due_steps[k] < due_steps[k - 1]) ||
         static_cast<std::int64_t>(due_steps[k]) > now + delay_steps) {
@@ -222,7 +215,7 @@ void ObservationDelay::restoreState(std::uint32_t delay_steps, const std::vector
                                 " values, expected 1 to " + std::to_string(columns) + " readings of " +
                                 std::to_string(size));
   }
-  if (!allFinite(readings)) throw std::invalid_argument("SimState.delayed_readings: non-finite entry");
+  checkFiniteEntries("delayed_readings", readings);
   delay_steps_ = static_cast<int>(delay_steps);
   head_ = 0;
   count_ = static_cast<int>(readings.size() / size);
@@ -320,7 +313,7 @@ void PushSchedule::restoreState(const std::vector<std::uint32_t>& next,
                                 ", " + std::to_string(force.size()) + " entries; the task has " +
                                 std::to_string(n) + " perturbation terms (3 force values each)");
   }
-  if (!allFinite(force)) throw std::invalid_argument("SimState.push_force: non-finite entry");
+  checkFiniteEntries("push_force", force);
   for (std::size_t k = 0; k < n; ++k) {
     if (static_cast<std::int64_t>(next[k]) < now) {
       throw std::invalid_argument("SimState.push_next[" + std::to_string(k) + "]: step " +

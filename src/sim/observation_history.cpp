@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "trpo_ros/sim/sim_state.h"
+
 namespace trpo_ros {
 
 ObservationHistory::ObservationHistory(const Task& task)
@@ -125,13 +127,8 @@ void ObservationHistory::restoreState(const std::vector<double>& past,
     throw std::invalid_argument("SimState.last_action: " + std::to_string(last_command.size()) +
                                 " values, expected " + std::to_string(commands));
   }
-  const auto finite = [](double v) { return std::isfinite(v); };
-  if (!std::all_of(past.begin(), past.end(), finite)) {
-    throw std::invalid_argument("SimState.observation_history: non-finite entry");
-  }
-  if (!std::all_of(last_command.begin(), last_command.end(), finite)) {
-    throw std::invalid_argument("SimState.last_action: non-finite entry");
-  }
+  checkFiniteEntries("observation_history", past);
+  checkFiniteEntries("last_action", last_command);
   started_ = !past.empty() && depth_ > 0;
   head_ = 0;
   for (int k = 0; started_ && k < depth_; ++k) {

@@ -595,6 +595,46 @@ TEST(Environment, CartPoleFailsAtTwelveDegreesOrTheTrackEnd) {
   EXPECT_FALSE(env.isTerminal());
 }
 
+// Every field of two snapshots equal (SCOPED_TRACE or `what` says which comparison).
+void expectSameSnapshot(const SimSnapshot& a, const SimSnapshot& b, const std::string& what = "") {
+  EXPECT_EQ(a.task, b.task) << what;
+  EXPECT_EQ(a.qpos, b.qpos) << what;
+  EXPECT_EQ(a.qvel, b.qvel) << what;
+  EXPECT_EQ(a.act, b.act) << what;
+  EXPECT_EQ(a.ctrl, b.ctrl) << what;
+  EXPECT_EQ(a.qacc_warmstart, b.qacc_warmstart) << what;
+  EXPECT_EQ(a.mocap_pos, b.mocap_pos) << what;
+  EXPECT_EQ(a.mocap_quat, b.mocap_quat) << what;
+  EXPECT_EQ(a.rng_state, b.rng_state) << what;
+  EXPECT_EQ(a.time, b.time) << what;
+  EXPECT_EQ(a.episode_step, b.episode_step) << what;
+  EXPECT_EQ(a.observation, b.observation) << what;
+  EXPECT_EQ(a.randomization, b.randomization) << what;
+  EXPECT_EQ(a.action_delay_steps, b.action_delay_steps) << what;
+  EXPECT_EQ(a.queued_commands, b.queued_commands) << what;
+  EXPECT_EQ(a.command_due_steps, b.command_due_steps) << what;
+  EXPECT_EQ(a.pd_targets, b.pd_targets) << what;
+  EXPECT_EQ(a.observation_history, b.observation_history) << what;
+  EXPECT_EQ(a.last_action, b.last_action) << what;
+  EXPECT_EQ(a.push_next, b.push_next) << what;
+  EXPECT_EQ(a.push_remaining, b.push_remaining) << what;
+  EXPECT_EQ(a.push_force, b.push_force) << what;
+  EXPECT_EQ(a.observation_delay_steps, b.observation_delay_steps) << what;
+  EXPECT_EQ(a.delayed_readings, b.delayed_readings) << what;
+}
+
+// Restoring `good` with `change` applied is refused with a message naming `field`, and
+// changes nothing: the environment's snapshot is still `good`.
+template <typename Change>
+void expectRestoreRejects(Environment* env, const SimSnapshot& good, const Change& change,
+                          const std::string& field) {
+  SimSnapshot bad = good;
+  change(&bad);
+  const std::string message = messageOf<std::invalid_argument>([&] { env->restore(bad); });
+  EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
+  expectSameSnapshot(env->snapshot(), good, field);
+}
+
 // Restore, then replay the same controls: bit-identical, also after the model was
 // stepped and reset in between, and in another Environment instance.
 TEST(Environment, RestoreReplaysBitIdentically) {
@@ -630,26 +670,7 @@ TEST(Environment, RestoreReplaysBitIdentically) {
 
     // A snapshot right after restore is the saved state.
     env.restore(saved);
-    const SimSnapshot again = env.snapshot();
-    EXPECT_EQ(again.qpos, saved.qpos);
-    EXPECT_EQ(again.qvel, saved.qvel);
-    EXPECT_EQ(again.qacc_warmstart, saved.qacc_warmstart);
-    EXPECT_EQ(again.ctrl, saved.ctrl);
-    EXPECT_EQ(again.rng_state, saved.rng_state);
-    EXPECT_EQ(again.time, saved.time);
-    EXPECT_EQ(again.episode_step, saved.episode_step);
-    EXPECT_EQ(again.observation, saved.observation);
-    EXPECT_EQ(again.randomization, saved.randomization);
-    EXPECT_EQ(again.action_delay_steps, saved.action_delay_steps);
-    EXPECT_EQ(again.queued_commands, saved.queued_commands);
-    EXPECT_EQ(again.command_due_steps, saved.command_due_steps);
-    EXPECT_EQ(again.observation_history, saved.observation_history);
-    EXPECT_EQ(again.last_action, saved.last_action);
-    EXPECT_EQ(again.push_next, saved.push_next);
-    EXPECT_EQ(again.push_remaining, saved.push_remaining);
-    EXPECT_EQ(again.push_force, saved.push_force);
-    EXPECT_EQ(again.observation_delay_steps, saved.observation_delay_steps);
-    EXPECT_EQ(again.delayed_readings, saved.delayed_readings);
+    expectSameSnapshot(env.snapshot(), saved);
   }
 }
 
@@ -755,57 +776,27 @@ TEST(Environment, RestoreValidatesEveryFieldAndChangesNothingOnError) {
   Environment env(settingsFor("hopper"));
   env.step(Eigen::Vector3d(0.1, 0.2, 0.3));
   const SimSnapshot good = env.snapshot();
-  const auto expectRejected = [&](SimSnapshot bad, const std::string& field) {
-    const std::string message = messageOf<std::invalid_argument>([&] { env.restore(bad); });
-    EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
-    const SimSnapshot now = env.snapshot();
-    EXPECT_EQ(now.qpos, good.qpos) << field;
-    EXPECT_EQ(now.rng_state, good.rng_state) << field;
-    EXPECT_EQ(now.episode_step, good.episode_step) << field;
-  };
-  SimSnapshot bad = good;
-  bad.task = "walker2d";
-  expectRejected(bad, "task");
-  bad = good;
-  bad.qpos.pop_back();
-  expectRejected(bad, "qpos");
-  bad = good;
-  bad.qvel[2] = NAN;
-  expectRejected(bad, "qvel");
-  bad = good;
-  bad.act.push_back(0.0);
-  expectRejected(bad, "act");
-  bad = good;
-  bad.ctrl.push_back(0.0);
-  expectRejected(bad, "ctrl");
-  bad = good;
-  bad.qacc_warmstart[0] = INFINITY;
-  expectRejected(bad, "qacc_warmstart");
-  bad = good;
-  bad.mocap_pos.push_back(0.0);
-  expectRejected(bad, "mocap_pos");
-  bad = good;
-  bad.mocap_quat = {1, 0, 0, 0};
-  expectRejected(bad, "mocap_quat");
-  bad = good;
-  bad.rng_state = {0, 0, 0, 0};
-  expectRejected(bad, "rng_state");
-  bad = good;
-  bad.rng_state.pop_back();
-  expectRejected(bad, "rng_state");
-  bad = good;
-  bad.time = NAN;
-  expectRejected(bad, "time");
-  bad = good;
-  bad.episode_step = 1001;
-  expectRejected(bad, "episode_step");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->task = "walker2d"; }, "task");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->qpos.pop_back(); }, "qpos");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->qvel[2] = NAN; }, "qvel");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->act.push_back(0.0); }, "act");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->ctrl.push_back(0.0); }, "ctrl");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->qacc_warmstart[0] = INFINITY; },
+                       "qacc_warmstart");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->mocap_pos.push_back(0.0); },
+                       "mocap_pos");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->mocap_quat = {1, 0, 0, 0}; },
+                       "mocap_quat");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->rng_state = {0, 0, 0, 0}; },
+                       "rng_state");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->rng_state.pop_back(); }, "rng_state");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->time = NAN; }, "time");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->episode_step = 1001; }, "episode_step");
   // A task without sim-to-real terms has none of their state.
-  bad = good;
-  bad.randomization = {1.0};
-  expectRejected(bad, "randomization");
-  bad = good;
-  bad.last_action = {0.0, 0.0, 0.0};
-  expectRejected(bad, "last_action: set, but task 'hopper' has no sim-to-real terms");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->randomization = {1.0}; },
+                       "randomization");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->last_action = {0.0, 0.0, 0.0}; },
+                       "last_action: set, but task 'hopper' has no sim-to-real terms");
 }
 
 TEST(Environment, RestoreRefusesImpossibleSimToRealStateAndChangesNothing) {
@@ -813,64 +804,37 @@ TEST(Environment, RestoreRefusesImpossibleSimToRealStateAndChangesNothing) {
   for (int i = 0; i < 20; ++i) env.step(Eigen::Vector3d(0.3, -0.2, 0.1));
   const SimSnapshot good = env.snapshot();
   ASSERT_FALSE(good.queued_commands.empty() && good.action_delay_steps > 0);
-  const auto expectRejected = [&](SimSnapshot bad, const std::string& field) {
-    const std::string message = messageOf<std::invalid_argument>([&] { env.restore(bad); });
-    EXPECT_NE(message.find("SimState." + field), std::string::npos) << message;
-    const SimSnapshot now = env.snapshot();
-    EXPECT_EQ(now.qpos, good.qpos) << field;
-    EXPECT_EQ(now.randomization, good.randomization) << field;
-    EXPECT_EQ(now.observation, good.observation) << field;
-    EXPECT_EQ(now.observation_history, good.observation_history) << field;
-    EXPECT_EQ(now.push_next, good.push_next) << field;
-  };
-  SimSnapshot bad = good;
-  bad.randomization[0] = 0.0;  // a mass scale of 0
-  expectRejected(bad, "randomization[0] (randomization[0])");
-  bad = good;
-  bad.randomization[0] = -1.0;
-  expectRejected(bad, "randomization[0]");
-  bad = good;
-  bad.randomization[4] = -100.0;  // the torso's added mass: no mass left
-  expectRejected(bad, "randomization[4]");
-  bad = good;
-  bad.randomization.pop_back();
-  expectRejected(bad, "randomization");
-  bad = good;
-  bad.observation.pop_back();
-  expectRejected(bad, "observation");
-  bad = good;
-  bad.observation[3] = NAN;
-  expectRejected(bad, "observation");
-  bad = good;
-  bad.action_delay_steps = 1000;
-  expectRejected(bad, "action_delay_steps");
-  bad = good;
-  bad.queued_commands.push_back(0.0);
-  expectRejected(bad, "queued_commands");
-  bad = good;
-  bad.observation_history.pop_back();
-  expectRejected(bad, "observation_history");
-  bad = good;
-  bad.last_action.push_back(0.0);
-  expectRejected(bad, "last_action");
-  bad = good;
-  bad.push_next[0] = 0;  // already past
-  expectRejected(bad, "push_next[0]");
-  bad = good;
-  bad.push_force.pop_back();
-  expectRejected(bad, "push_next / push_remaining / push_force");
-  bad = good;
-  bad.push_remaining[1] = 1000;
-  expectRejected(bad, "push_remaining[1]");
-  bad = good;
-  bad.pd_targets = {0.0, 0.0, 0.0};
-  expectRejected(bad, "pd_targets");
-  bad = good;
-  bad.delayed_readings.pop_back();
-  expectRejected(bad, "delayed_readings");
-  bad = good;
-  bad.observation_delay_steps = 100;
-  expectRejected(bad, "observation_delay_steps");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->randomization[0] = 0.0; },
+                       "randomization[0] (randomization[0])");  // a mass scale of 0
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->randomization[0] = -1.0; },
+                       "randomization[0]");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->randomization[4] = -100.0; },
+                       "randomization[4]");  // the torso's added mass: no mass left
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->randomization.pop_back(); },
+                       "randomization");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->observation.pop_back(); },
+                       "observation");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->observation[3] = NAN; }, "observation");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->action_delay_steps = 1000; },
+                       "action_delay_steps");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->queued_commands.push_back(0.0); },
+                       "queued_commands");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->observation_history.pop_back(); },
+                       "observation_history");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->last_action.push_back(0.0); },
+                       "last_action");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->push_next[0] = 0; },
+                       "push_next[0]");  // already past
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->push_force.pop_back(); },
+                       "push_next / push_remaining / push_force");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->push_remaining[1] = 1000; },
+                       "push_remaining[1]");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->pd_targets = {0.0, 0.0, 0.0}; },
+                       "pd_targets");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->delayed_readings.pop_back(); },
+                       "delayed_readings");
+  expectRestoreRejects(&env, good, [](SimSnapshot* s) { s->observation_delay_steps = 100; },
+                       "observation_delay_steps");
 }
 
 }  // namespace

@@ -226,7 +226,7 @@ TEST(SimToReal, HistoryHoldsThePreviousObservationsNewestFirst) {
   }
 }
 
-// What policy_node does (policy_ros.cpp answer()): the observation from the joint state
+// What policy_node does (PolicyController::answer): the observation from the joint state
 // (Task::observationFromJoints), completed by its own ObservationHistory fed with the
 // commands it sends; a state offered again (the same stamp) is repeated. It equals the
 // simulator's observation bit for bit, at every step and after resets.

@@ -189,10 +189,16 @@ class Environment {
   const mjData_* data() const { return data_; }
 
  private:
-  void load();
+  /// Binds the task's names to the model (environment_binding.cpp).
+  /// @throws TaskFileError or ModelError naming what does not fit.
   void bindModel();
   void updateInputs();
   void updateObservation();
+  /// Before a step: the positions the forward_velocity terms start from.
+  void startRewardTerms();
+  /// After a step: each term's value (term_values_) and the reward, from the step's mean
+  /// |u|^2 `control_cost`, its mean foot `impact` and whether it ended unhealthy.
+  double rewardOfStep(double control_cost, double impact, bool unhealthy);
   /// Sum over impact geoms of max(0, F / (M g) - 1)^2 at the current contacts.
   double impactNow() const;
   /// Contact forces (world frame, N) on each of `count` bodies into out (3 per body).

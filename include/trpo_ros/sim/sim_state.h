@@ -38,4 +38,8 @@ struct SimSnapshot {
   std::vector<double> delayed_readings; ///< the readings kept for that, newest first
 };
 
+/// Checks the entries of SimState field `field` (e.g. "qvel") before a restore.
+/// @throws std::invalid_argument "SimState.<field>: non-finite entry".
+void checkFiniteEntries(const char* field, const std::vector<double>& values);
+
 }  // namespace trpo_ros
