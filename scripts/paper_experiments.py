@@ -43,6 +43,7 @@ import yaml
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import plot_runs  # noqa: E402  (mean_std, interpolate)
 import launch_process  # noqa: E402  (read_csv)
+from experiment_params import flatten  # noqa: E402  (a config's knobs by name)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOCS_RUNS = ROOT / "docs" / "runs" / "paper"
@@ -166,18 +167,6 @@ EXPERIMENTS = {
                {"trpo/cg_iterations": 25, "value_function/epochs": 20})])
        for task in ("walker2d", "swimmer")},
 }
-
-
-def flatten(params, prefix=""):
-    """A config's nested mapping as the learner's parameter names: {"trpo/max_kl": 0.01}."""
-    flat = {}
-    for key, value in params.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            flat.update(flatten(value, name + "/"))
-        else:
-            flat[name] = value
-    return flat
 
 
 def text(value):

@@ -19,34 +19,40 @@ void checkFinite(const std::vector<double>& values, const char* field) {
   }
 }
 
+// SimSnapshot and SimState name their fields alike: one list copies either way.
+template <typename From, typename To>
+void copyFields(const From& from, To* to) {
+  to->task = from.task;
+  to->time = from.time;
+  to->qpos = from.qpos;
+  to->qvel = from.qvel;
+  to->act = from.act;
+  to->ctrl = from.ctrl;
+  to->qacc_warmstart = from.qacc_warmstart;
+  to->mocap_pos = from.mocap_pos;
+  to->mocap_quat = from.mocap_quat;
+  to->rng_state = from.rng_state;
+  to->episode_step = from.episode_step;
+  to->observation = from.observation;
+  to->randomization = from.randomization;
+  to->action_delay_steps = from.action_delay_steps;
+  to->queued_commands = from.queued_commands;
+  to->command_due_steps = from.command_due_steps;
+  to->pd_targets = from.pd_targets;
+  to->observation_history = from.observation_history;
+  to->last_action = from.last_action;
+  to->push_next = from.push_next;
+  to->push_remaining = from.push_remaining;
+  to->push_force = from.push_force;
+  to->observation_delay_steps = from.observation_delay_steps;
+  to->delayed_readings = from.delayed_readings;
+}
+
 }  // namespace
 
 SimState toMsg(const SimSnapshot& state) {
   SimState msg;
-  msg.task = state.task;
-  msg.time = state.time;
-  msg.qpos = state.qpos;
-  msg.qvel = state.qvel;
-  msg.act = state.act;
-  msg.ctrl = state.ctrl;
-  msg.qacc_warmstart = state.qacc_warmstart;
-  msg.mocap_pos = state.mocap_pos;
-  msg.mocap_quat = state.mocap_quat;
-  msg.rng_state = state.rng_state;
-  msg.episode_step = state.episode_step;
-  msg.observation = state.observation;
-  msg.randomization = state.randomization;
-  msg.action_delay_steps = state.action_delay_steps;
-  msg.queued_commands = state.queued_commands;
-  msg.command_due_steps = state.command_due_steps;
-  msg.pd_targets = state.pd_targets;
-  msg.observation_history = state.observation_history;
-  msg.last_action = state.last_action;
-  msg.push_next = state.push_next;
-  msg.push_remaining = state.push_remaining;
-  msg.push_force = state.push_force;
-  msg.observation_delay_steps = state.observation_delay_steps;
-  msg.delayed_readings = state.delayed_readings;
+  copyFields(state, &msg);
   return msg;
 }
 
@@ -75,30 +81,7 @@ SimSnapshot fromMsg(const SimState& msg) {
                                 std::to_string(Rng::kStateWords));
   }
   SimSnapshot state;
-  state.task = msg.task;
-  state.time = msg.time;
-  state.qpos = msg.qpos;
-  state.qvel = msg.qvel;
-  state.act = msg.act;
-  state.ctrl = msg.ctrl;
-  state.qacc_warmstart = msg.qacc_warmstart;
-  state.mocap_pos = msg.mocap_pos;
-  state.mocap_quat = msg.mocap_quat;
-  state.rng_state = msg.rng_state;
-  state.episode_step = msg.episode_step;
-  state.observation = msg.observation;
-  state.randomization = msg.randomization;
-  state.action_delay_steps = msg.action_delay_steps;
-  state.queued_commands = msg.queued_commands;
-  state.command_due_steps = msg.command_due_steps;
-  state.pd_targets = msg.pd_targets;
-  state.observation_history = msg.observation_history;
-  state.last_action = msg.last_action;
-  state.push_next = msg.push_next;
-  state.push_remaining = msg.push_remaining;
-  state.push_force = msg.push_force;
-  state.observation_delay_steps = msg.observation_delay_steps;
-  state.delayed_readings = msg.delayed_readings;
+  copyFields(msg, &state);
   return state;
 }
 

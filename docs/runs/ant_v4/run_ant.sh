@@ -5,23 +5,7 @@
 #   run.sh FROZEN_DIR SEED     (FROZEN_DIR: trpo_experiment, its libraries, ant_v4.yaml)
 cd "$(dirname "$0")/../../.."  # the repository
 frozen=$1; seed=$2
-params=$(/usr/bin/python3 - <<'PY'
-import yaml
-def flat(d, p=""):
-    for k, v in d.items():
-        if isinstance(v, dict): yield from flat(v, p + k + "/")
-        else: yield p + k, v
-skip = {"timeout", "max_request_steps", "iterations"}
-out = []
-for k, v in flat(yaml.safe_load(open("robots/ant/training.yaml"))):
-    if k in skip: continue
-    if isinstance(v, bool): v = "true" if v else "false"
-    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
-    out.append(f"--param {k}={v}")
-out.append("--param workers=2")
-print(" ".join(out))
-PY
-)
+params=$(/usr/bin/python3 scripts/experiment_params.py robots/ant/training.yaml workers=2) || exit 1
 mkdir -p runs
 out=runs/ant-gravity-s$seed
 LD_LIBRARY_PATH=$frozen $frozen/trpo_experiment --task-file $frozen/ant.yaml \

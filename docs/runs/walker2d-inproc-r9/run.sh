@@ -4,25 +4,7 @@
 # (2026-12-18, commit 5a5f5f4: run.sh base 0 ... run.sh base 9)
 cd "$(dirname "$0")/../../.."  # the repository
 label=$1; seed=$2; shift 2
-params=$(/usr/bin/python3 - "$@" <<'PY'
-import sys, yaml
-def flat(d, p=""):
-    for k, v in d.items():
-        if isinstance(v, dict): yield from flat(v, p + k + "/")
-        else: yield p + k, v
-skip = {"timeout", "max_request_steps", "iterations"}
-over = dict(a.split("=", 1) for a in sys.argv[1:])
-out = []
-for k, v in flat(yaml.safe_load(open("config/walker2d.yaml"))):
-    if k in skip: continue
-    v = over.pop(k, v)
-    if isinstance(v, bool): v = "true" if v else "false"
-    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
-    out.append(f"--param {k}={v}")
-out += [f"--param {k}={v}" for k, v in over.items()]
-print(" ".join(out))
-PY
-)
+params=$(/usr/bin/python3 scripts/experiment_params.py config/walker2d.yaml "$@") || exit 1
 mkdir -p runs
 out=runs/walker2d-inproc-$label-s$seed
 ./trpo env .ws/devel/lib/trpo_ros/trpo_experiment --task walker2d --algorithm single_path --seed $seed \

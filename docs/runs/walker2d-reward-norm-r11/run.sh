@@ -10,25 +10,7 @@
 cd "$(dirname "$0")/../../.."  # the repository
 frozen=$(readlink -f "$1"); label=$2; seed=$3; shift 3
 task=${TASK:-walker2d}
-params=$(/usr/bin/python3 - "$frozen/$task.yaml" "$@" <<'PY'
-import sys, yaml
-def flat(d, p=""):
-    for k, v in d.items():
-        if isinstance(v, dict): yield from flat(v, p + k + "/")
-        else: yield p + k, v
-skip = {"timeout", "max_request_steps", "iterations"}
-over = dict(a.split("=", 1) for a in sys.argv[2:])
-out = []
-for k, v in flat(yaml.safe_load(open(sys.argv[1]))):
-    if k in skip: continue
-    v = over.pop(k, v)
-    if isinstance(v, bool): v = "true" if v else "false"
-    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
-    out.append(f"--param {k}={v}")
-out += [f"--param {k}={v}" for k, v in over.items()]
-print(" ".join(out))
-PY
-)
+params=$(/usr/bin/python3 scripts/experiment_params.py "$frozen/$task.yaml" "$@") || exit 1
 mkdir -p runs
 out=runs/$task-r11-$label-s$seed
 ./trpo env bash -c "LD_LIBRARY_PATH=$frozen:\$LD_LIBRARY_PATH exec $frozen/trpo_experiment \
