@@ -1,6 +1,7 @@
 #include "trpo_ros/ros/stand_in.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -20,16 +21,21 @@ void require(bool ok, const std::string& name, double value, const std::string& 
 }  // namespace
 
 void StandInSettings::check() const {
-  require(std::isfinite(mass_scale) && mass_scale > 0.0, "mass_scale", mass_scale, "> 0");
-  require(std::isfinite(friction_scale) && friction_scale > 0.0, "friction_scale",
-          friction_scale, "> 0");
-  require(std::isfinite(motor_strength) && motor_strength > 0.0, "motor_strength",
-          motor_strength, "> 0");
-  require(std::isfinite(command_delay) && command_delay >= 0.0, "command_delay", command_delay,
-          ">= 0 s");
-  require(std::isfinite(push) && push >= 0.0, "push", push, ">= 0 m/s");
-  require(std::isfinite(joint_state_delay) && joint_state_delay >= 0.0, "joint_state_delay",
-          joint_state_delay, ">= 0 s");
+  // The model knobs share the evaluator's domains (robustness_grid.h), maximum included.
+  const auto knob = [](const std::string& name, const std::string& key, double value,
+                       bool scale, const std::string& unit) {
+    const double top = knobMaximum(key);
+    std::ostringstream range;
+    range << (scale ? "> 0" : ">= 0" + unit) << " and at most " << top << unit;
+    require(std::isfinite(value) && (scale ? value > 0.0 : value >= 0.0) && value <= top, name,
+            value, range.str());
+  };
+  knob("mass_scale", "mass_scale", mass_scale, true, "");
+  knob("friction_scale", "friction_scale", friction_scale, true, "");
+  knob("motor_strength", "motor_strength", motor_strength, true, "");
+  knob("command_delay", "action_delay", command_delay, false, " s");
+  knob("push", "push", push, false, " m/s");
+  knob("joint_state_delay", "action_delay", joint_state_delay, false, " s");
   require(std::isfinite(joint_position_noise) && joint_position_noise >= 0.0,
           "joint_position_noise", joint_position_noise, ">= 0 (rad or m)");
   require(std::isfinite(joint_velocity_noise) && joint_velocity_noise >= 0.0,

@@ -68,6 +68,10 @@ void readRandomization(const Reader& r, const YAML::Node& list, Task* task) {
     if (term.isScale() && !(term.low > 0.0)) {
       r.fail(k + ".range", "a scale must be > 0, got low " + std::to_string(term.low));
     }
+    if (term.isScale() && term.high > kMaxRobotScale) {
+      r.fail(k + ".range", "a scale must be at most 100 (no robot is its model scaled further), got high " +
+                               std::to_string(term.high));
+    }
     if (item["distribution"]) {
       const std::string distribution =
           r.choice(item["distribution"], k + ".distribution", {"uniform", "log_uniform"});
@@ -206,24 +210,23 @@ void readPerturbation(const Reader& r, const YAML::Node& list, Task* task) {
   }
 }
 
+void readDelay(const Reader& r, const YAML::Node& node, const std::string& key, DelayRange* delay) {
+  std::tie(delay->low, delay->high) = r.closedRange(node, key);
+  if (delay->low < 0.0) r.fail(key, "a delay must be >= 0 s, got low " + std::to_string(delay->low));
+  if (delay->high > kMaxRobotDelaySeconds) {
+    r.fail(key, "a delay must be at most 1 s (a robot's latency), got high " + std::to_string(delay->high));
+  }
+  delay->enabled = true;
+}
+
 }  // namespace
 
 void readRobustness(const Reader& r, const YAML::Node& root, Task* task) {
   if (root["randomization"]) readRandomization(r, root["randomization"], task);
   if (root["observation_noise"]) readObservationNoise(r, root["observation_noise"], task);
-  if (root["action_delay"]) {
-    DelayRange& delay = task->robustness.action_delay;
-    std::tie(delay.low, delay.high) = r.closedRange(root["action_delay"], "action_delay");
-    if (delay.low < 0.0) r.fail("action_delay", "a delay must be >= 0 s, got low " + std::to_string(delay.low));
-    delay.enabled = true;
-  }
+  if (root["action_delay"]) readDelay(r, root["action_delay"], "action_delay", &task->robustness.action_delay);
   if (root["observation_delay"]) {
-    DelayRange& delay = task->robustness.observation_delay;
-    std::tie(delay.low, delay.high) = r.closedRange(root["observation_delay"], "observation_delay");
-    if (delay.low < 0.0) {
-      r.fail("observation_delay", "a delay must be >= 0 s, got low " + std::to_string(delay.low));
-    }
-    delay.enabled = true;
+    readDelay(r, root["observation_delay"], "observation_delay", &task->robustness.observation_delay);
   }
   if (root["perturbation"]) readPerturbation(r, root["perturbation"], task);
 }

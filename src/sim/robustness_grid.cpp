@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 
+#include "trpo_ros/sim/robustness_spec.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -39,6 +41,12 @@ const std::vector<std::string>& sweepKeys() {
                                                 "motor_strength", "action_delay",
                                                 "observation_noise", "push"};
   return keys;
+}
+
+double knobMaximum(const std::string& key) {
+  if (key == "action_delay") return kMaxRobotDelaySeconds;
+  WorldPerturbation().get(key);  // refuses an unknown key
+  return kMaxRobotScale;         // a scale, a noise level, a push in m/s
 }
 
 double WorldPerturbation::get(const std::string& key) const {
@@ -122,6 +130,13 @@ Sweep parseSweep(const std::string& text) {
   if (isScaleKey(sweep.key) ? sweep.low <= 0.0 : sweep.low < 0.0) {
     throw std::invalid_argument("--sweep " + text + ": " + sweep.key + " must be " +
                                 (isScaleKey(sweep.key) ? "> 0 (a scale)" : ">= 0"));
+  }
+  if (sweep.high > knobMaximum(sweep.key)) {
+    std::ostringstream message;
+    message << "--sweep " << text << ": " << sweep.key << " must be at most "
+            << knobMaximum(sweep.key) << (sweep.key == "action_delay" ? " s" : "")
+            << "; past it the world is no robot's";
+    throw std::invalid_argument(message.str());
   }
   return sweep;
 }

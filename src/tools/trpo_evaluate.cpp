@@ -60,6 +60,7 @@ constexpr char kUsage[] =
     "                           0.05, height 0.01 m, tilt 0.05 rad\n"
     "    push (0)               m/s: velocity kicks of the root body (--push-body), U(-v, v)\n"
     "                           per horizontal axis, every 2 s\n"
+    "  Scales are > 0, the others >= 0; every knob at most 100 (action_delay: 1 s).\n"
     "  --task-file: the task (default: the built-in task of the policy's name); its own\n"
     "  randomization, noise, delay and pushes are replaced by each cell's.\n"
     "  --episodes N per cell (default 10); episode e of every cell starts from the same\n"

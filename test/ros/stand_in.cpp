@@ -5,6 +5,8 @@
 // stepping the paused simulator one step at a time and comparing with ~step's true state.
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <sensor_msgs/JointState.h>
@@ -15,6 +17,7 @@
 #include <trpo_ros/Step.h>
 
 #include "deploy_helpers.h"
+#include "trpo_ros/ros/stand_in.h"
 
 namespace trpo_ros {
 namespace {
@@ -26,6 +29,40 @@ struct Recorded {
   std::size_t commands = 0;
   std::vector<double> returns;
 };
+
+// The refusal simulator_node gives a stand-in parameter out of its domain, naming it.
+std::string refusal(const StandInSettings& settings) {
+  try {
+    settings.check();
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(StandIn, RefusesImpossibleRobotsNamingTheParameter) {
+  StandInSettings settings;
+  EXPECT_EQ(refusal(settings), "");
+  settings.friction_scale = 100.0;
+  settings.command_delay = 1.0;
+  EXPECT_EQ(refusal(settings), "") << "each knob's maximum is allowed";
+  settings = StandInSettings();
+  settings.friction_scale = 1e308;  // finite, but no robot
+  EXPECT_NE(refusal(settings).find("~friction_scale must be > 0 and at most 100"),
+            std::string::npos)
+      << refusal(settings);
+  settings = StandInSettings();
+  settings.mass_scale = 0.0;
+  EXPECT_NE(refusal(settings).find("~mass_scale"), std::string::npos);
+  settings = StandInSettings();
+  settings.command_delay = 1e6;
+  EXPECT_NE(refusal(settings).find("~command_delay must be >= 0 s and at most 1 s"),
+            std::string::npos)
+      << refusal(settings);
+  settings = StandInSettings();
+  settings.joint_state_delay = std::nan("");
+  EXPECT_NE(refusal(settings).find("~joint_state_delay"), std::string::npos);
+}
 
 TEST(StandIn, DelayedNoisyStandInIsDrivenAndPublishesLateNoisyStates) {
   ros::NodeHandle node;

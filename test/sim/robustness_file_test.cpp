@@ -182,6 +182,11 @@ TEST(RobustnessFile, RefusesMistakesNamingFileKeyAndChoices) {
   expectMentions(parseError("observation_noise:\n  - {scale: 1}\n"), {"observation_noise[0]", "type", "index"});
   expectMentions(parseError("action_delay: [0.02, 0.01]\n"), {"action_delay", "low must be <= high"});
   expectMentions(parseError("action_delay: [-0.01, 0.01]\n"), {"action_delay", ">= 0"});
+  // Finite but impossible: refused, not simulated.
+  expectMentions(parseError("action_delay: [0, 1.0e6]\n"), {"action_delay", "at most 1 s", "got high"});
+  expectMentions(parseError("observation_delay: [0, 2]\n"), {"observation_delay", "at most 1 s"});
+  expectMentions(parseError("randomization:\n  - {type: geom_friction, geoms: all, range: [0.5, 1.0e308]}\n"),
+                 {"randomization[0].range", "at most 100"});
   expectMentions(parseError("observation_delay: [0.02, 0.01]\n"), {"observation_delay", "low must be <= high"});
   expectMentions(parseError("observation_delay: 0.01\n"), {"observation_delay", "expected a list"});
   expectMentions(parseError("perturbation:\n  - {type: kick, body: torso, range: [0, 1], interval: [1, 2]}\n"),

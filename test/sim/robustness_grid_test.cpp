@@ -48,6 +48,16 @@ TEST(RobustnessGrid, RefusesBadSweepsNamingTheProblem) {
   EXPECT_NE(refusal("push=0:1").find("LOW:HIGH:N"), std::string::npos);
   EXPECT_NE(refusal("push").find("KEY=LOW:HIGH:N"), std::string::npos);
   EXPECT_EQ(refusal("observation_noise=0:1:3"), "");
+  // Finite but impossible: no robot is its model scaled by 1e300 or a second late.
+  EXPECT_NE(refusal("friction_scale=0.8:1e308:2").find("friction_scale must be at most 100"),
+            std::string::npos);
+  EXPECT_NE(refusal("action_delay=0:2:3").find("action_delay must be at most 1 s"),
+            std::string::npos);
+  for (const std::string& key : sweepKeys()) {
+    const std::string top = std::to_string(knobMaximum(key));
+    EXPECT_EQ(refusal(key + "=" + top + ":" + top + ":1"), "") << key << " at its maximum";
+    EXPECT_NE(refusal(key + "=1e300:1e300:1").find("at most"), std::string::npos) << key;
+  }
 }
 
 TEST(RobustnessGrid, SingleSweepsVaryOneKnobAroundTheNominalCell) {

@@ -4,7 +4,7 @@
 /// `KEY=LOW:HIGH:N` of the knobs below, each swept alone around the nominal world (plus
 /// the nominal cell), or their full product. ROS-free and MuJoCo-free: plain data.
 ///
-/// Knobs (the nominal world: 1, 1, 1, 0, 0, 0):
+/// Knobs (the nominal world: 1, 1, 1, 0, 0, 0), each at most knobMaximum():
 ///   mass_scale         every body's mass and inertia x value (> 0)
 ///   friction_scale     every geom's sliding friction x value (> 0)
 ///   motor_strength     every actuator's gear x value (> 0; the policy keeps the nominal)
@@ -21,6 +21,10 @@ namespace trpo_ros {
 
 /// The knob names, in the order above.
 const std::vector<std::string>& sweepKeys();
+
+/// The largest value of a knob that still describes a robot (robustness_spec.h): a scale
+/// of 100, a delay of 1 s, a noise level of 100, a push of 100 m/s. @throws std::invalid_argument for an unknown key.
+double knobMaximum(const std::string& key);
 
 /// One world: each knob's value (nominal by default).
 struct WorldPerturbation {
@@ -53,7 +57,7 @@ struct Sweep {
 /// Parses and checks `KEY=LOW:HIGH:N`. @throws std::invalid_argument naming the problem: an
 /// unknown key (listing the known), a value that is not a finite number, LOW > HIGH, N not
 /// an integer >= 1, N = 1 with LOW != HIGH, a value outside the knob's domain (scales
-/// > 0, the others >= 0).
+/// > 0, the others >= 0, every knob at most knobMaximum()).
 Sweep parseSweep(const std::string& text);
 
 /// One cell of the grid: the world and what it varies ("nominal", a knob's name when swept

@@ -12,6 +12,12 @@
 
 namespace trpo_ros {
 
+/// The largest scale of a model quantity and the longest delay that still describe a
+/// robot (two orders of magnitude from the model; a second of latency): past them a value
+/// is a typo, not a robot, and task files and the evaluator refuse it.
+constexpr double kMaxRobotScale = 100.0;
+constexpr double kMaxRobotDelaySeconds = 1.0;
+
 /// What a randomisation term changes, per element, relative to the model's nominal value.
 enum class RandomizedQuantity {
   kBodyMass,         ///< body_mass (and body_inertia) x draw; bodies
