@@ -193,7 +193,17 @@ void RolloutRos::samplingLoop() {
           policy_serial = serial;
         }
         const auto start = std::chrono::steady_clock::now();
+        const std::int64_t divergences = environment_->divergences();
         sampleBatch(request, policy.get(), &msg);
+        if (environment_->divergences() > divergences) {
+          ROS_WARN_STREAM_NAMED(
+              kLog, worker_name_ << ": " << environment_->divergences() - divergences
+                                 << " step(s) of request " << request.request_id
+                                 << " diverged (MuJoCo found a bad number and reset the "
+                                    "simulation): those episodes end there with reward 0; a "
+                                    "model that blows up needs a smaller timestep or softer "
+                                    "gains");
+        }
         have_answer = true;
         answer_key = keyOf(request, serial);
         ROS_DEBUG_STREAM_NAMED(

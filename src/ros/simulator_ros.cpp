@@ -268,6 +268,11 @@ void SimulatorRos::step() {
     clock.clock = ros::Time(clock_);
     clock_publisher_.publish(clock);
   }
+  if (result.diverged) {
+    ROS_WARN_STREAM_NAMED("simulator",
+                          "simulator: the simulation diverged (MuJoCo found a bad number in "
+                          "qpos, qvel or qacc and reset its data): the episode ends here");
+  }
   if (result.done()) {
     ++episodes_;
     std_msgs::Float64 episode_return;

@@ -120,11 +120,16 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   double control_cost = 0.0;
   // A delayed command may change the controls within the step: |u|^2 is then averaged.
   const bool varying = position || delay_.enabled();
-  for (int k = 0; k < task_.frame_skip; ++k) {
+  bool diverged = false;
+  for (int k = 0; k < task_.frame_skip && !diverged; ++k) {
     if (robust_) disturb(first_substep + k);
     if (position) applyPd();
     if (varying) control_cost += this->control().squaredNorm();
+    // mj_step resets mjData on a bad number and counts it in these warnings.
+    for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC}) data_->warning[w].number = 0;
     mj_step(model_, data_);
+    diverged = data_->warning[mjWARN_BADQPOS].number + data_->warning[mjWARN_BADQVEL].number +
+                   data_->warning[mjWARN_BADQACC].number > 0;
     if (watches_impacts_) impact += impactNow();
   }
   // The body positions of this state, not of the last substep's start, so that the
@@ -137,6 +142,11 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
   updateObservation();
 
   StepResult result;
+  if (diverged) {
+    ++divergences_;
+    result.diverged = result.terminated = true;
+    return result;
+  }
   const bool unhealthy = task_.unhealthy(binding_, inputs_);
   result.terminated = unhealthy && task_.terminate_when_unhealthy;
   result.truncated = !result.terminated && episode_step_ >= task_.episode_limit;

@@ -360,4 +360,10 @@ ExperimentRow Experiment::derivativeFreeStep() {
   return row;
 }
 
+std::int64_t Experiment::divergences() const {
+  std::int64_t total = environment_->divergences() + eval_environment_->divergences();
+  for (const auto& environment : worker_environments_) total += environment->divergences();
+  return total;
+}
+
 }  // namespace trpo_ros

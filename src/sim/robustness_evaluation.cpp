@@ -177,6 +177,7 @@ CellResult evaluateCell(const PolicyFileContents& policy, const Task& task,
       ++steps;
       if (r.done()) {
         if (r.terminated) ++result.falls;
+        if (r.diverged) ++result.diverged;
         break;
       }
     }
@@ -235,7 +236,8 @@ std::string robustnessCsv(const std::vector<GridCell>& cells,
   std::ostringstream out;
   out << "cell,swept";
   for (const std::string& key : sweepKeys()) out << ',' << key;
-  out << ",episodes,mean_return,std_return,min_return,falls,mean_steps,fraction_of_nominal\n";
+  out << ",episodes,mean_return,std_return,min_return,falls,mean_steps,fraction_of_nominal,"
+         "diverged\n";
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const CellResult& r = results[i];
     out << i << ',' << cells[i].swept;
@@ -243,7 +245,8 @@ std::string robustnessCsv(const std::vector<GridCell>& cells,
     const double steps = std::accumulate(r.steps.begin(), r.steps.end(), 0.0) / r.steps.size();
     out << ',' << r.returns.size() << ',' << number(r.mean()) << ',' << number(r.std()) << ','
         << number(r.min()) << ',' << r.falls << ',' << number(steps) << ','
-        << number(nominal != 0.0 ? r.mean() / nominal : std::nan("")) << '\n';
+        << number(nominal != 0.0 ? r.mean() / nominal : std::nan("")) << ',' << r.diverged
+        << '\n';
   }
   return out.str();
 }

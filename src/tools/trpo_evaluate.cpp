@@ -68,6 +68,13 @@ constexpr char kUsage[] =
     "  (default: every core). Writes DIR/robustness.csv and DIR/robustness.png (DIR:\n"
     "  --out, default the policy's folder) and prints the worst cell.\n";
 
+// Said only when it happened: episodes whose simulation blew up are no robot's falls.
+std::string diverged(const trpo_ros::CellResult& r) {
+  return r.diverged == 0 ? ""
+                         : "  (" + std::to_string(r.diverged) +
+                               " diverged: MuJoCo reset the simulation; no robot's motion)";
+}
+
 double parseNumber(const std::string& option, const std::string& text) {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
@@ -224,9 +231,9 @@ int run(const Options& o) {
       [&](std::size_t i, const trpo_ros::CellResult& r) {
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::printf("[%3zu/%zu] %-40s mean %9.2f  std %8.2f  falls %d/%zu  %.1f s\n", ++done,
+        std::printf("[%3zu/%zu] %-40s mean %9.2f  std %8.2f  falls %d/%zu  %.1f s%s\n", ++done,
                     cells.size(), describe(cells[i]).c_str(), r.mean(), r.std(), r.falls,
-                    r.returns.size(), seconds);
+                    r.returns.size(), seconds, diverged(r).c_str());
         std::fflush(stdout);
       });
   {
@@ -251,10 +258,10 @@ int run(const Options& o) {
   const double nominal = means.front();
   std::printf("nominal: mean %.2f (%d episodes, %d falls)\n", nominal, o.evaluation.episodes,
               results.front().falls);
-  std::printf("worst cell %zu: %s: mean %.2f = %.1f %% of nominal (%d episodes, %d falls)\n",
+  std::printf("worst cell %zu: %s: mean %.2f = %.1f %% of nominal (%d episodes, %d falls)%s\n",
               worst, describe(cells[worst]).c_str(), means[worst],
               nominal != 0.0 ? 100.0 * means[worst] / nominal : std::nan(""),
-              o.evaluation.episodes, results[worst].falls);
+              o.evaluation.episodes, results[worst].falls, diverged(results[worst]).c_str());
   return plotted ? 0 : 1;
 }
 

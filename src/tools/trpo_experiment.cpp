@@ -177,8 +177,19 @@ int run(const Options& o) {
             << ", output " << final_path << std::endl;
   csv << trpo_ros::experimentProgressHeader() << '\n';
   double last_eval = 0.0;
+  std::int64_t divergences = 0;
   while (!experiment->done()) {
     const ExperimentRow row = experiment->step();
+    if (experiment->divergences() > divergences) {
+      std::fprintf(stderr,
+                   "trpo_experiment: warning: %lld step(s) of iteration %llu diverged (MuJoCo "
+                   "found a bad number and reset the simulation): those episodes end there "
+                   "with reward 0; a model that blows up needs a smaller timestep or softer "
+                   "gains\n",
+                   static_cast<long long>(experiment->divergences() - divergences),
+                   static_cast<unsigned long long>(row.result.iteration));
+      divergences = experiment->divergences();
+    }
     csv << trpo_ros::experimentProgressLine(row);
     csv.flush();
     last_eval = row.eval_return;

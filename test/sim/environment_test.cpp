@@ -412,6 +412,27 @@ TEST(Environment, UrdfTaskLoadsFromAReadOnlyModelFolder) {
   std::filesystem::remove_all(folder);
 }
 
+// A state MuJoCo cannot integrate (here a velocity past its 1e10 limit: its data is reset
+// inside mj_step) ends the episode as diverged with reward 0, not as a fresh start whose
+// jump back to the initial pose would count as a huge forward velocity.
+TEST(Environment, ADivergedStepEndsTheEpisodeWithRewardZero) {
+  Environment env(settingsFor("hopper"));
+  SimSnapshot state = env.snapshot();
+  state.qvel[0] = 1e11;  // m/s, finite
+  env.restore(state);
+  const StepResult blown = env.step(Eigen::Vector3d::Zero());
+  EXPECT_TRUE(blown.diverged);
+  EXPECT_TRUE(blown.terminated);
+  EXPECT_FALSE(blown.truncated);
+  EXPECT_EQ(blown.reward, 0.0);
+  EXPECT_EQ(env.divergences(), 1);
+  env.reset();
+  const StepResult next = env.step(Eigen::Vector3d::Zero());
+  EXPECT_FALSE(next.diverged);
+  EXPECT_GT(next.reward, 0.0) << "the alive bonus of a healthy step";
+  EXPECT_EQ(env.divergences(), 1);
+}
+
 TEST(Environment, StepClampsControlsAndRejectsBadActions) {
   Environment env(settingsFor("hopper"));
   env.step(Eigen::Vector3d(5.0, -7.0, 0.25));

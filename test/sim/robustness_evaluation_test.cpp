@@ -124,7 +124,9 @@ TEST(RobustnessEvaluation, EachKnobChangesTheReturnsAndTheThreadCountDoesNot) {
             0u)
       << header;
   EXPECT_EQ(nominal.rfind("0,nominal,1,1,1,0,0,0,2,", 0), 0u) << nominal;
-  EXPECT_EQ(nominal.substr(nominal.size() - 2), ",1") << "fraction of nominal: " << nominal;
+  EXPECT_EQ(header.substr(header.size() - 29), ",fraction_of_nominal,diverged") << header;
+  EXPECT_EQ(nominal.substr(nominal.size() - 4), ",1,0")
+      << "fraction of nominal 1, no episode diverged: " << nominal;
 }
 
 // Cart-pole, the linear policy u = 0.2 x + 3 theta + 0.3 xdot + 0.5 thetadot that balances

@@ -56,6 +56,11 @@ struct StepResult {
   double reward = 0.0;
   bool terminated = false;  ///< a healthy bound was violated: terminal, value 0 after it
   bool truncated = false;   ///< episode limit reached without termination: bootstrap
+  /// The simulation blew up: MuJoCo found a NaN, an infinity or a value past 1e10 in qpos,
+  /// qvel or qacc and reset its data to the model's initial state. The step is then
+  /// terminated with reward 0 (what was simulated is no robot's motion), and the state is
+  /// not a continuation of the episode's.
+  bool diverged = false;
   bool done() const { return terminated || truncated; }
 };
 
@@ -118,6 +123,8 @@ class Environment {
 
   /// Environment steps since the last reset.
   int episodeStep() const { return episode_step_; }
+  /// Steps that diverged (StepResult::diverged) since construction: a diagnostic, not state.
+  std::int64_t divergences() const { return divergences_; }
   /// Seconds per environment step: frame_skip * timestep.
   double dt() const { return dt_; }
   /// Simulated seconds since the last reset.
@@ -271,6 +278,7 @@ class Environment {
   Eigen::VectorXd due_command_;        ///< scratch: a delayed command taking effect
   Rng rng_;
   int episode_step_ = 0;
+  std::int64_t divergences_ = 0;
   double dt_ = 0.0;
 };
 

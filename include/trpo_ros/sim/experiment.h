@@ -116,6 +116,8 @@ class Experiment {
   ExperimentRow step();
 
   const ExperimentSettings& settings() const { return settings_; }
+  /// Steps of every environment of the run that diverged so far (StepResult::diverged).
+  std::int64_t divergences() const;
   std::uint64_t iteration() const { return iteration_; }
   std::uint64_t envSteps() const { return env_steps_; }
   /// Parameters searched (CEM/CMA) or trained (TRPO: the whole theta).

@@ -54,6 +54,7 @@ struct CellResult {
   std::vector<double> returns;  ///< undiscounted return per episode
   std::vector<int> steps;       ///< environment steps per episode
   int falls = 0;                ///< episodes that terminated (a healthy bound) before the limit
+  int diverged = 0;             ///< of the falls, those whose simulation blew up (StepResult)
 
   double mean() const;
   double std() const;  ///< population standard deviation over episodes
@@ -81,7 +82,8 @@ std::vector<CellResult> evaluateGrid(
     const std::function<void(std::size_t, const CellResult&)>& progress = nullptr);
 
 /// CSV of a grid's results: header, then one line per cell (its index, what it sweeps,
-/// every knob, episodes, mean, std and min return, falls, mean steps, mean / nominal mean).
+/// every knob, episodes, mean, std and min return, falls, mean steps, mean / nominal mean,
+/// diverged episodes).
 std::string robustnessCsv(const std::vector<GridCell>& cells,
                           const std::vector<CellResult>& results);
 
