@@ -60,12 +60,20 @@ constexpr char kUsage[] =
     "                           0.05, height 0.01 m, tilt 0.05 rad\n"
     "    push (0)               m/s: velocity kicks of the root body (--push-body), U(-v, v)\n"
     "                           per horizontal axis, every 2 s\n"
+    "  Scales are > 0, the others >= 0; every knob at most 100 (action_delay: 1 s).\n"
     "  --task-file: the task (default: the built-in task of the policy's name); its own\n"
     "  randomization, noise, delay and pushes are replaced by each cell's.\n"
     "  --episodes N per cell (default 10); episode e of every cell starts from the same\n"
     "  state (seed S, stream e; default seed 0): results do not depend on --threads\n"
     "  (default: every core). Writes DIR/robustness.csv and DIR/robustness.png (DIR:\n"
     "  --out, default the policy's folder) and prints the worst cell.\n";
+
+// Said only when it happened: episodes whose simulation blew up are no robot's falls.
+std::string diverged(const trpo_ros::CellResult& r) {
+  return r.diverged == 0 ? ""
+                         : "  (" + std::to_string(r.diverged) +
+                               " diverged: MuJoCo reset the simulation; no robot's motion)";
+}
 
 double parseNumber(const std::string& option, const std::string& text) {
   char* end = nullptr;
@@ -223,9 +231,9 @@ int run(const Options& o) {
       [&](std::size_t i, const trpo_ros::CellResult& r) {
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::printf("[%3zu/%zu] %-40s mean %9.2f  std %8.2f  falls %d/%zu  %.1f s\n", ++done,
+        std::printf("[%3zu/%zu] %-40s mean %9.2f  std %8.2f  falls %d/%zu  %.1f s%s\n", ++done,
                     cells.size(), describe(cells[i]).c_str(), r.mean(), r.std(), r.falls,
-                    r.returns.size(), seconds);
+                    r.returns.size(), seconds, diverged(r).c_str());
         std::fflush(stdout);
       });
   {
@@ -250,10 +258,10 @@ int run(const Options& o) {
   const double nominal = means.front();
   std::printf("nominal: mean %.2f (%d episodes, %d falls)\n", nominal, o.evaluation.episodes,
               results.front().falls);
-  std::printf("worst cell %zu: %s: mean %.2f = %.1f %% of nominal (%d episodes, %d falls)\n",
+  std::printf("worst cell %zu: %s: mean %.2f = %.1f %% of nominal (%d episodes, %d falls)%s\n",
               worst, describe(cells[worst]).c_str(), means[worst],
               nominal != 0.0 ? 100.0 * means[worst] / nominal : std::nan(""),
-              o.evaluation.episodes, results[worst].falls);
+              o.evaluation.episodes, results[worst].falls, diverged(results[worst]).c_str());
   return plotted ? 0 : 1;
 }
 

@@ -56,6 +56,11 @@ struct StepResult {
   double reward = 0.0;
   bool terminated = false;  ///< a healthy bound was violated: terminal, value 0 after it
   bool truncated = false;   ///< episode limit reached without termination: bootstrap
+  /// The simulation blew up: MuJoCo found a NaN, an infinity or a value past 1e10 in qpos,
+  /// qvel or qacc and reset its data to the model's initial state. The step is then
+  /// terminated with reward 0 (what was simulated is no robot's motion), and the state is
+  /// not a continuation of the episode's.
+  bool diverged = false;
   bool done() const { return terminated || truncated; }
 };
 
@@ -118,6 +123,8 @@ class Environment {
 
   /// Environment steps since the last reset.
   int episodeStep() const { return episode_step_; }
+  /// Steps that diverged (StepResult::diverged) since construction: a diagnostic, not state.
+  std::int64_t divergences() const { return divergences_; }
   /// Seconds per environment step: frame_skip * timestep.
   double dt() const { return dt_; }
   /// Simulated seconds since the last reset.
@@ -189,10 +196,16 @@ class Environment {
   const mjData_* data() const { return data_; }
 
  private:
-  void load();
+  /// Binds the task's names to the model (environment_binding.cpp).
+  /// @throws TaskFileError or ModelError naming what does not fit.
   void bindModel();
   void updateInputs();
   void updateObservation();
+  /// Before a step: the positions the forward_velocity terms start from.
+  void startRewardTerms();
+  /// After a step: each term's value (term_values_) and the reward, from the step's mean
+  /// |u|^2 `control_cost`, its mean foot `impact` and whether it ended unhealthy.
+  double rewardOfStep(double control_cost, double impact, bool unhealthy);
   /// Sum over impact geoms of max(0, F / (M g) - 1)^2 at the current contacts.
   double impactNow() const;
   /// Contact forces (world frame, N) on each of `count` bodies into out (3 per body).
@@ -265,6 +278,7 @@ class Environment {
   Eigen::VectorXd due_command_;        ///< scratch: a delayed command taking effect
   Rng rng_;
   int episode_step_ = 0;
+  std::int64_t divergences_ = 0;
   double dt_ = 0.0;
 };
 
