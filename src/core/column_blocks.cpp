@@ -6,13 +6,16 @@
 
 namespace trpo_ros {
 
-std::vector<std::pair<Eigen::Index, Eigen::Index>> columnBlocks(Eigen::Index n, int blocks) {
+std::vector<std::pair<Eigen::Index, Eigen::Index>> columnBlocks(Eigen::Index n, int blocks,
+                                                                Eigen::Index min_columns) {
   if (blocks < 1 || n < 0) {
     throw std::invalid_argument("columnBlocks: need blocks >= 1 and n >= 0, got blocks " +
                                 std::to_string(blocks) + ", n " + std::to_string(n));
   }
   const Eigen::Index units = (n + kColumnAlignment - 1) / kColumnAlignment;
-  const Eigen::Index count = std::max<Eigen::Index>(1, std::min<Eigen::Index>(blocks, units));
+  const Eigen::Index count = std::max<Eigen::Index>(
+      1, std::min<Eigen::Index>({static_cast<Eigen::Index>(blocks), units,
+                                 n / std::max<Eigen::Index>(1, min_columns)}));
   std::vector<std::pair<Eigen::Index, Eigen::Index>> result;
   Eigen::Index begin = 0;
   for (Eigen::Index b = 0; b < count; ++b) {

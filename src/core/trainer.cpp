@@ -12,6 +12,7 @@
 #include "trpo_ros/core/atomic_file.h"
 #include "trpo_ros/core/binary_io.h"
 #include "trpo_ros/core/block_threads.h"
+#include "trpo_ros/core/column_blocks.h"
 #include "trpo_ros/core/estimators.h"
 #include "trpo_ros/core/policy_file.h"
 #include "trpo_ros/core/setting_problem.h"
@@ -357,8 +358,9 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   if (!vine) value_targets.resize(samples);
 
   // First the batches' states, normalised, side by side; then two independent parts,
-  // on two threads when the update has them (trpo/fvp_threads > 1): the values and GAE,
-  // and the policy's forward pass at theta_old. Each computes what it did alone, so the
+  // on two threads when the update has them (trpo/fvp_threads > 1) and the batch is
+  // large enough (column_blocks.h): the values and GAE, and the policy's forward pass
+  // at theta_old. Each computes what it did alone, so the
   // results are the same bits either way.
   Eigen::MatrixXd normalized;
   std::vector<Eigen::MatrixXd> normalized_final(batches.size());
@@ -414,9 +416,13 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     policy_.distributions(policy_.theta(), batch.observations, &buffers_.trpo.batch,
                           &batch.old_distributions);
   };
+  BlockThreads* threads = nullptr;
+  if (!vine && states >= 2 * kMinBatchColumnsPerThread) {
+    threads = buffers_.trpo.threadsFor(settings_.trpo.fvp_threads);
+  }
   if (vine) {
     forwardAtThetaOld();
-  } else if (BlockThreads* threads = buffers_.trpo.threadsFor(settings_.trpo.fvp_threads)) {
+  } else if (threads != nullptr) {
     threads->run([&](int part) {
       if (part == 0) valuesAndAdvantages();
       if (part == 1) forwardAtThetaOld();

@@ -215,8 +215,9 @@ TrpoStats trpoUpdate(const StochasticPolicy& policy, const TrpoBatch& batch,
   const bool bound_max = settings.step_rule == StepRule::kMaxKl;
 
   // Backtracking line search (for the fixed-step natural gradient: the one step, unchecked).
-  const auto blocks = columnBlocks(batch.observations.cols(), settings.fvp_threads);
-  BlockThreads* threads = w.threadsFor(settings.fvp_threads);
+  const auto blocks =
+      columnBlocks(batch.observations.cols(), settings.fvp_threads, kMinBatchColumnsPerThread);
+  BlockThreads* threads = blocks.size() > 1 ? w.threadsFor(settings.fvp_threads) : nullptr;
   Eigen::VectorXd candidate(theta_old.size());
   double fraction = 1.0;
   for (int j = 0; j < max_tries; ++j, fraction *= settings.backtrack_ratio) {

@@ -34,6 +34,10 @@ TEST(ColumnBlocks, CoverTheColumnsInOrderWithAlignedBoundaries) {
   EXPECT_EQ(columnBlocks(128, 2)[0].second, 64);
   EXPECT_EQ(columnBlocks(128, 3).size(), 2u);
   EXPECT_EQ(columnBlocks(64, 2).size(), 1u);
+  // A whole batch's forward pass splits only into blocks of kMinBatchColumnsPerThread.
+  EXPECT_EQ(columnBlocks(16000, 2, kMinBatchColumnsPerThread).size(), 1u);
+  EXPECT_EQ(columnBlocks(16384, 2, kMinBatchColumnsPerThread).size(), 2u);
+  EXPECT_EQ(columnBlocks(100000, 64, kMinBatchColumnsPerThread).size(), 12u);
   EXPECT_THROW(columnBlocks(10, 0), std::invalid_argument);
   EXPECT_THROW(columnBlocks(-1, 2), std::invalid_argument);
 }

@@ -373,11 +373,11 @@ TEST(Trainer, ThreadsLeaveTheAdvantagesAndTheGradientBitForBit) {
     Trainer a(balanceArchitecture(), smallSettings(), 3), b(balanceArchitecture(), two, 3);
     Balance task(4);
     std::vector<ExperienceBatch> batches;
-    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 700));
+    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 17000));
     a.update(batches);  // a fitted value function: values that are not all zero
     b.update(batches);
     batches.clear();
-    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 700));
+    for (int w = 0; w < workers; ++w) batches.push_back(singlePathBatch(a, &task, 17000));
     // b's policy differs from a's in its last bits (the FVP's blocks): b continues from a.
     Trainer c(a);
     Trainer d(balanceArchitecture(), two, 3);

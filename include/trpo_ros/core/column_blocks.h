@@ -16,10 +16,17 @@ namespace trpo_ros {
 
 /// Columns per alignment unit of a block boundary.
 constexpr Eigen::Index kColumnAlignment = 64;
+/// Fewest columns per block of a whole batch's forward pass (the line search, the
+/// Trainer's values): below it a thread's wake-up costs more than the block's work on a
+/// loaded machine (`./trpo bench update`, 2,048 samples: advantage_ms 1.4 on one thread,
+/// 30 on two at load 18), so small batches stay on one thread.
+constexpr Eigen::Index kMinBatchColumnsPerThread = 8192;
 
 /// [begin, end) of up to `blocks` contiguous blocks covering 0..n-1 in order, sizes as
-/// equal as the alignment allows; fewer blocks when n is small (at least one, empty for
-/// n = 0). @throws std::invalid_argument if blocks < 1 or n < 0.
-std::vector<std::pair<Eigen::Index, Eigen::Index>> columnBlocks(Eigen::Index n, int blocks);
+/// equal as the alignment allows, each of at least `min_columns` but the only one;
+/// fewer blocks when n is small (at least one, empty for n = 0).
+/// @throws std::invalid_argument if blocks < 1 or n < 0.
+std::vector<std::pair<Eigen::Index, Eigen::Index>> columnBlocks(
+    Eigen::Index n, int blocks, Eigen::Index min_columns = kColumnAlignment);
 
 }  // namespace trpo_ros
