@@ -2,6 +2,7 @@
 // the task with the cell's fixed sim-to-real terms, seeded per episode; results do not
 // depend on the thread count; a policy for another task is refused.
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <sstream>
 #include <stdexcept>
@@ -155,6 +156,54 @@ TEST(RobustnessEvaluation, PushesKickTheRootBody) {
   const CellResult kicked = evaluateCell(contents, task, pushed, 3, 0);
   EXPECT_LT(kicked.mean(), 500.0) << "3 m/s kicks of the cart every 2 s never toppled the pole";
   EXPECT_GT(kicked.min(), 2.0 / 0.02) << "an episode ended before the first push";
+}
+
+// The friction cell is the world training's geom_friction draw of that value makes: every
+// geom's sliding coefficient (not torsional or rolling) times the value, from the nominal
+// model at every reset (not compounded), whatever the task's own terms.
+TEST(RobustnessEvaluation, FrictionCellIsTrainingsDrawOfThatScale) {
+  const Task nominal_task = makeTask("hopper");
+  EnvironmentSettings nominal_settings;
+  nominal_settings.task_definition = nominal_task;
+  const Environment nominal(nominal_settings);
+  const int ngeom = nominal.model()->ngeom;
+  const std::vector<double> nominal_friction(nominal.model()->geom_friction,
+                                             nominal.model()->geom_friction + 3 * ngeom);
+  // Training: hopper with every geom's friction drawn from [0.5, 1.5], plus a mass term.
+  Task training_task = nominal_task;
+  RandomizationTerm friction;
+  friction.quantity = RandomizedQuantity::kGeomFriction;
+  friction.low = 0.5;
+  friction.high = 1.5;
+  friction.key = "randomization[0]";
+  RandomizationTerm mass;
+  mass.low = 0.8;
+  mass.high = 1.2;
+  mass.key = "randomization[1]";
+  training_task.robustness.randomization = {friction, mass};
+  EnvironmentSettings training_settings;
+  training_settings.task_definition = training_task;
+  Environment training(training_settings);
+  training.seed(4);
+  training.reset();
+  const double drawn = training.randomizationDraws()[0];
+  ASSERT_NE(drawn, 1.0);
+  WorldPerturbation world;
+  world.friction_scale = drawn;
+  EnvironmentSettings cell_settings;
+  // The training task's own terms are replaced by the cell's.
+  cell_settings.task_definition = perturbedTask(training_task, world);
+  Environment cell(cell_settings);
+  for (int reset = 0; reset < 3; ++reset) {
+    cell.seed(0, static_cast<std::uint64_t>(reset));
+    cell.reset();
+    for (int i = 0; i < 3 * ngeom; ++i) {
+      const double expected = i % 3 == 0 ? nominal_friction[i] * drawn : nominal_friction[i];
+      EXPECT_EQ(cell.model()->geom_friction[i], expected) << "reset " << reset << ", entry " << i;
+      EXPECT_EQ(cell.model()->geom_friction[i], training.model()->geom_friction[i]);
+    }
+    EXPECT_EQ(cell.model()->body_mass[1], nominal.model()->body_mass[1]) << "the mass term stayed";
+  }
 }
 
 TEST(RobustnessEvaluation, RefusesAPolicyForAnotherTask) {
