@@ -2,9 +2,10 @@
 # ./trpo train --task-file config/tasks/walker2d_robust.yaml): config/walker2d.yaml's, but 3M steps
 # and 8192-step batches. A randomised task draws a new model, delay and push schedule per
 # episode, so a 2048-step batch (about 2 hopper episodes) averages its gradient over two
-# worlds; at 8192 steps and 3M the hopper's worst cell of the held-out grid rose from
-# 7-28 % to 23-32 % of its nominal return and every delay cell from 51-65 % to 99-105 %
-# (seed 0-2 means; docs/results.md, "Robustness to the real robot"). What follows is
+# worlds. Hopper, 5 seeds each, against 1M steps in 2048-step batches: every delay cell
+# of the held-out grid kept 99-105 % of the nominal-model return (1M: 51 % at 20 ms), the
+# worst cell (friction x1.4, still failing) 21-32 % instead of 7-28 % (docs/results.md,
+# "Robustness to the real robot"). What follows is
 # config/walker2d.yaml's own header.
 #
 # Default training parameters of task walker2d.
@@ -32,7 +33,7 @@ policy:
   observation_clip: 5.0    # normalised observations are clipped to +-this
 
 # --- Single path (paper section 5.1) ---------------------------------------------------
-batch_steps: 8192          # environment steps per iteration, all workers together (4 hopper episodes or more: the gradient averages over that many drawn worlds)
+batch_steps: 8192          # environment steps per iteration, all workers together (several episodes: the gradient averages over that many drawn worlds)
 max_request_steps: 50000   # most steps one worker samples per message (larger batches: more rounds)
 
 # --- Vine (paper section 5.2) ----------------------------------------------------------

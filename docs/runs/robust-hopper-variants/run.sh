@@ -1,5 +1,5 @@
 #!/bin/bash
-# One in-process training run of a hopper robustness variant (docs/results.md, "Robustness
+# One in-process training run of a robustness variant (any TASK; docs/results.md, "Robustness
 # to the real robot"): trpo_experiment with every knob of config/TASK.yaml and 2 workers
 # (the default ./trpo train's settings), STEPS environment steps (default 3M), 5
 # mean-action evaluation episodes at the end, the policy saved:
@@ -12,26 +12,8 @@ task=$1; label=$2; seed=$3; shift 3
 steps=${STEPS:-3000000}
 task_args=(--task "$task")
 if [ "${1:-}" = --task-file ]; then task_args=(--task-file "$2"); shift 2; fi
-params=$(/usr/bin/python3 - "$task" total_steps="$steps" "$@" <<'PY'
-import sys, yaml
-def flat(d, p=""):
-    for k, v in d.items():
-        if isinstance(v, dict): yield from flat(v, p + k + "/")
-        else: yield p + k, v
-skip = {"timeout", "max_request_steps", "iterations"}
-over = dict(a.split("=", 1) for a in sys.argv[2:])
-over.setdefault("workers", "2")
-out = []
-for k, v in flat(yaml.safe_load(open(f"config/{sys.argv[1]}.yaml"))):
-    if k in skip: continue
-    v = over.pop(k, v)
-    if isinstance(v, bool): v = "true" if v else "false"
-    if isinstance(v, list): v = "[" + ",".join(map(str, v)) + "]"
-    out.append(f"--param {k}={v}")
-out += [f"--param {k}={v}" for k, v in over.items()]
-print(" ".join(out))
-PY
-)
+params=$(/usr/bin/python3 scripts/experiment_params.py "config/$task.yaml" --default workers=2 \
+  total_steps="$steps" "$@") || exit 1
 bin=${TRPO_BIN:-.ws/devel/lib/trpo_ros}
 mkdir -p runs/robust-variants
 out=runs/robust-variants/$task-$label-s$seed
