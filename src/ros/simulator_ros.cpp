@@ -219,9 +219,13 @@ void SimulatorRos::waitForController() {
   ROS_INFO_STREAM_NAMED("simulator", "simulator: lockstep: waiting for a first command on "
                                          << command_subscriber_.getTopic());
   while (running() && commands_ == 0) {
-    // The state published at construction found no controller yet: offer it again.
+    // The state published at construction found no controller yet: offer it again. Once
+    // the offer reached a subscriber, the next waits until its answer is overdue
+    // (command_timeout): a second answer still on its way would be taken for the answer
+    // to the first step's state, and every later step would apply a command one late.
     publishJointStates();
-    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(0.1);
+    const double wait = joint_state_publisher_.getNumSubscribers() > 0 ? settings_.command_timeout : 0.1;
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(wait);
     for (ros::WallTime now = ros::WallTime::now(); now < until && commands_ == 0 && running();
          now = ros::WallTime::now()) {
       serve(until - now);

@@ -1,6 +1,6 @@
 // Deploying from the policy file alone, and a floating base's state from standard
 // messages. Every policy_node here is given only ~policy (no task file, task directory
-// or model; the recipe's model path does not exist):
+// or model; the recipe's model path, test::kAbsentModel, does not exist):
 //  - deploy_file_only.test (DeployFromFileAlone): a cart-pole controller balances its
 //    simulator through whole episodes;
 //  - base_state_deploy.test (FloatingBaseDeploy): /controller, an ant (free-joint base)
@@ -45,31 +45,12 @@ namespace {
 
 const std::string kAntTask = std::string(TRPO_SOURCE_DIR) + "/robots/ant/ant.yaml";
 const std::string kCartpoleTask = std::string(TRPO_SOURCE_DIR) + "/config/tasks/cartpole.yaml";
-/// What the recipes name as their model: no such file exists, so a controller that
-/// loaded its model would fail at start.
-constexpr char kAbsentModel[] = "/nonexistent/robot_computer_has_no_model.xml";
 
 std::string readText(const std::string& path) {
   std::ifstream in(path);
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-/// The task file's text with its `model:` line naming kAbsentModel.
-std::string withoutModel(const std::string& path) {
-  std::istringstream in(readText(path));
-  std::string line, out;
-  bool replaced = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("model:", 0) == 0) {
-      line = std::string("model: ") + kAbsentModel;
-      replaced = true;
-    }
-    out += line + "\n";
-  }
-  if (!replaced) throw std::runtime_error(path + " has no model: line");
-  return out;
 }
 
 /// `text` (a task file beside robots/ant/ant.xml) written next to the ant's model.
@@ -88,7 +69,7 @@ void fillRecipe(const std::string& task_file, PolicyFileContents* c) {
   EnvironmentSettings settings;
   settings.task_file = task_file;
   const Environment environment(settings);
-  c->recipe.task_definition = withoutModel(task_file);
+  c->recipe.task_definition = test::withAbsentModel(readText(task_file));
   c->recipe.actuator_names = environment.task().actuators;
   c->recipe.actuator_gear = environment.actuatorGear();
   c->recipe.control_period = environment.dt();

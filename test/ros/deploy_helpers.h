@@ -12,6 +12,8 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -58,6 +60,26 @@ inline PolicyFileContents balancingCartpolePolicy() {
   c.action_high = Eigen::VectorXd::Constant(1, 1.0);
   c.policy_version = 7;
   return c;
+}
+
+/// What a deployed policy's recipe names as its model: no such file exists, so a
+/// controller that loaded the model would fail at start.
+constexpr char kAbsentModel[] = "/nonexistent/robot_computer_has_no_model.xml";
+
+/// A task definition (a task file's text) with its `model:` line naming kAbsentModel.
+inline std::string withAbsentModel(const std::string& definition) {
+  std::istringstream in(definition);
+  std::string line, out;
+  bool replaced = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("model:", 0) == 0) {
+      line = std::string("model: ") + kAbsentModel;
+      replaced = true;
+    }
+    out += line + "\n";
+  }
+  if (!replaced) throw std::runtime_error("the task definition has no model: line");
+  return out;
 }
 
 /// Spins until `done()` or `timeout` wall seconds; returns done().

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,13 +45,7 @@ PolicyFileContents armPolicy(const std::string& task_file) {
   a.output_scale = 0.9;
   a.observation_clip = 5.0;
   PolicyFileContents c = deployablePolicy(environment, StochasticPolicy(a, 5), 0);
-  std::istringstream in(c.recipe.task_definition);
-  std::string line, definition;
-  while (std::getline(in, line)) {
-    if (line.rfind("model:", 0) == 0) line = "model: /nonexistent/robot_computer_has_no_model.xml";
-    definition += line + "\n";
-  }
-  c.recipe.task_definition = definition;
+  c.recipe.task_definition = test::withAbsentModel(c.recipe.task_definition);
   return c;
 }
 

@@ -62,7 +62,8 @@ struct SimulatorSettings {
   int seed = 0;                    ///< ~seed: reset-noise seed (the first episode included)
   bool start_paused = false;       ///< ~start_paused: wait for ~pause false or ~step
   /// ~wait_for_command: lockstep with a controller. The first step waits for a first
-  /// command (the initial state is re-published every 0.1 s meanwhile), so the first
+  /// command (the initial state is offered again every 0.1 s while nobody subscribes,
+  /// then every command_timeout, so that one answer at most is on its way), so the first
   /// episode is controlled from its start; then each step waits (up to command_timeout)
   /// for a command received after the last published joint state, when the joint states
   /// have subscribers and the command topic has publishers. So an as-fast-as-possible run
