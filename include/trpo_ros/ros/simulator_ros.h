@@ -69,7 +69,10 @@ struct SimulatorSettings {
   /// have subscribers and the command topic has publishers. So an as-fast-as-possible run
   /// (realtime_factor 0) controls every step, as in training.
   bool wait_for_command = false;
-  double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
+  /// ~command_timeout (wall s): then step with the held command. Commands carry no stamp:
+  /// if the late answer still comes, it is taken for the next state's, and from there on
+  /// each step applies the command one state late (/diagnostics warns of the timeout).
+  double command_timeout = 1.0;
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
   /// ~command_units: "effort" (N, N m: gear x control) or "normalized" (the control).
   std::string command_units = "effort";
