@@ -114,6 +114,10 @@ PolicyController::PolicyController(const PolicyFileContents& contents,
     mapping_ = CommandMapping{Eigen::VectorXd::Zero(n), gear, low, high};
   }
   if (settings.control_rate > 0.0) period_ = 1.0 / settings.control_rate;
+  if (!(period_ > 0.0) || !std::isfinite(period_)) {
+    throw std::invalid_argument("policy for task '" + task.name + "': control period " +
+                                std::to_string(period_) + " s is not a positive time; set ~control_rate");
+  }
   observation_.resize(task.observationSize());
   history_ = ObservationHistory(task);
   action_.resize(policy_->actionSize());

@@ -261,6 +261,11 @@ TEST(PolicyController, WhatItCannotRunIsRefusedWithTheReason) {
   normalized.command_units = CommandUnits::kNormalized;
   EXPECT_EQ(refusal(no_gear, normalized), "(accepted)");
 
+  PolicyControllerSettings too_slow;
+  too_slow.control_rate = 1e-320;  // a period of 1e320 s: not a time
+  EXPECT_NE(refusal(good, too_slow).find("control period inf s is not a positive time"),
+            std::string::npos);
+
   // A version-1 file carries no recipe: its task resolves by name, and the model is loaded.
   PolicyFileContents version1 = good;
   version1.recipe = DeploymentRecipe();

@@ -64,7 +64,8 @@ class PolicyController {
   /// @throws std::invalid_argument naming the problem: invalid contents, a task that does
   ///         not resolve or does not fit the policy, a task observing what no standard
   ///         message carries (baseStateNeeds), a gear that is 0 or not finite (effort
-  ///         units), a model that cannot be loaded where one is needed.
+  ///         units), a model that cannot be loaded where one is needed, a control period
+  ///         that is not a positive finite time.
   PolicyController(const PolicyFileContents& contents, const PolicyControllerSettings& settings);
 
   /// Answers a joint state (names, positions, velocities, observeJointState's
