@@ -62,13 +62,17 @@ struct SimulatorSettings {
   int seed = 0;                    ///< ~seed: reset-noise seed (the first episode included)
   bool start_paused = false;       ///< ~start_paused: wait for ~pause false or ~step
   /// ~wait_for_command: lockstep with a controller. The first step waits for a first
-  /// command (the initial state is re-published every 0.1 s meanwhile), so the first
+  /// command (the initial state is offered again every 0.1 s while nobody subscribes,
+  /// then every command_timeout, so that one answer at most is on its way), so the first
   /// episode is controlled from its start; then each step waits (up to command_timeout)
   /// for a command received after the last published joint state, when the joint states
   /// have subscribers and the command topic has publishers. So an as-fast-as-possible run
   /// (realtime_factor 0) controls every step, as in training.
   bool wait_for_command = false;
-  double command_timeout = 1.0;    ///< ~command_timeout (wall s): then step with the held command
+  /// ~command_timeout (wall s): then step with the held command. Commands carry no stamp:
+  /// if the late answer still comes, it is taken for the next state's, and from there on
+  /// each step applies the command one state late (/diagnostics warns of the timeout).
+  double command_timeout = 1.0;
   bool publish_clock = false;      ///< /use_sim_time: publish /clock and stamp with it
   /// ~command_units: "effort" (N, N m: gear x control) or "normalized" (the control).
   std::string command_units = "effort";
