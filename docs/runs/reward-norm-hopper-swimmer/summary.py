@@ -7,7 +7,8 @@ given), 1M steps, 5 mean-action evaluation episodes, from the frozen build 393ed
     TASK=hopper docs/runs/walker2d-reward-norm-r11/run.sh FROZEN rn S reward_normalization/enabled=true
     TASK=hopper docs/runs/walker2d-reward-norm-r11/run.sh FROZEN base S
 
-(TASK=swimmer likewise). One worker is not `./trpo train`'s two, so these numbers compare
+(TASK=swimmer likewise), and the option with two workers (hopper-rnw2-s*: ... rnw2 S
+workers=2 reward_normalization/enabled=true) against the README's hopper row. One worker is not `./trpo train`'s two, so these numbers compare
 the option with the default on equal terms, not with the README's table.
 
     /usr/bin/python3 docs/runs/reward-norm-hopper-swimmer/summary.py
@@ -50,3 +51,17 @@ for task, threshold in (("hopper", 3300.0), ("swimmer", 350.0)):
     print(f"  reward normalisation: {stats([rn[s] for s in seeds])}, "
           f"{sum(rn[s] < threshold for s in seeds)} below {threshold:.0f}")
     print(f"  paired difference:    {statistics.fmean(diffs):+.1f} (SE {se:.1f})\n")
+
+# hopper-rnw2-s*: the option with workers=2, the training of `./trpo train`; its default is
+# the README's hopper row (./trpo train --seed S, 2026-12-18, 7f8e77d).
+DEFAULT_TRAIN = {0: 3602.7, 1: 3349.7, 2: 3665.0, 3: 3643.2, 4: 3626.0}
+rnw2 = runs("hopper", "rnw2")
+if rnw2:
+    seeds = sorted(rnw2)
+    print("## hopper, 2 workers (./trpo train's training)\n")
+    print("| seed | default (./trpo train, recorded) | reward normalisation |\n|---|---|---|")
+    for s in seeds:
+        print(f"| {s} | {DEFAULT_TRAIN[s]:.1f} | {rnw2[s]:.1f} |")
+    print(f"\n  default:              {stats([DEFAULT_TRAIN[s] for s in seeds])}")
+    print(f"  reward normalisation: {stats([rnw2[s] for s in seeds])}, "
+          f"{sum(rnw2[s] < 3300 for s in seeds)} below 3300")
