@@ -1,6 +1,6 @@
 #include "trpo_ros/core/progress_csv.h"
 
-#include <cstdio>
+#include <charconv>
 #include <sstream>
 
 namespace trpo_ros {
@@ -15,9 +15,9 @@ const std::string& progressHeader() {
 }
 
 std::string exactNumber(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  return buffer;
+  char buffer[32];  // the longest shortest form of a double is 24 characters
+  const std::to_chars_result end = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, end.ptr);
 }
 
 std::string progressRow(const IterationResult& r, double wall_seconds, double sampling_seconds) {

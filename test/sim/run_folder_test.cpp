@@ -5,7 +5,10 @@
 
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -122,6 +125,22 @@ TEST_F(RunFolderTest, ProgressIsCutBackToTheCheckpoint) {
   EXPECT_EQ(wall, 0.0);
 }
 
+// progress.csv's numbers read back as the doubles written, in their shortest form.
+TEST(ProgressCsv, NumbersAreShortestAndExact) {
+  EXPECT_EQ(exactNumber(0.1), "0.1");
+  EXPECT_EQ(exactNumber(3602.67), "3602.67");
+  EXPECT_EQ(exactNumber(2048.0), "2048");
+  for (double value : {1.0 / 3.0, -2.0 / 7.0, 1e-300, 5e-324, 1.7976931348623157e308, -0.0,
+                       123456789.123456789}) {
+    const std::string text = exactNumber(value);
+    EXPECT_EQ(std::strtod(text.c_str(), nullptr), value) << text;
+    EXPECT_EQ(std::signbit(std::strtod(text.c_str(), nullptr)), std::signbit(value)) << text;
+  }
+  EXPECT_EQ(exactNumber(std::numeric_limits<double>::infinity()), "inf");
+  EXPECT_EQ(exactNumber(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_TRUE(std::isnan(std::strtod(exactNumber(std::nan("")).c_str(), nullptr)));
+}
+
 TEST_F(RunFolderTest, IterationWritesRowPolicyAndCheckpoint) {
   RunFolder folder(folder_);
   IterationResult result;
@@ -134,8 +153,8 @@ TEST_F(RunFolderTest, IterationWritesRowPolicyAndCheckpoint) {
   folder.writeIteration(result, 1.25, 0.5, {1, 2, 3}, {4, 5});
   const std::string progress = read(folder.progressPath());
   EXPECT_EQ(progress, progressHeader() + "\n" + progressRow(result, 1.25, 0.5) + "\n");
-  EXPECT_EQ(progress.substr(progressHeader().size() + 1, 35),
-            "1,1,2048,3,1.25,0.10000000000000001");
+  // Each double in its shortest exact form.
+  EXPECT_EQ(progress.substr(progressHeader().size() + 1, 19), "1,1,2048,3,1.25,0.1");
   EXPECT_EQ(read(folder.policyPath()), std::string("\x01\x02\x03"));
   EXPECT_EQ(read(folder.checkpointPath()), std::string("\x04\x05"));
   EXPECT_TRUE(folder.hasCheckpoint());

@@ -24,7 +24,8 @@ const std::string& progressHeader();
 std::string progressRow(const IterationResult& result, double wall_seconds,
                         double sampling_seconds);
 
-/// `value` with 17 significant digits ("%.17g": reads back as the same double).
+/// The shortest text that reads back as the same double (std::to_chars): 0.1, not
+/// 0.10000000000000001; nan, inf and -inf as such.
 std::string exactNumber(double value);
 
 }  // namespace trpo_ros

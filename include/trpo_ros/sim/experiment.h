@@ -98,7 +98,7 @@ struct ExperimentRow {
 
 /// progress.csv header: the learner's columns (learner_ros.h), then eval_return.
 const std::string& experimentProgressHeader();
-/// One CSV line (with its newline) for a row, every double exact ("%.17g").
+/// One CSV line (with its newline) for a row, every double exact (exactNumber).
 std::string experimentProgressLine(const ExperimentRow& row);
 
 class Experiment {
