@@ -38,13 +38,13 @@ void checkEffortActuator(const mjModel* model, int a, const std::string& name, c
     kp << gain[0];
     if (bias[1] == -gain[0] && bias[2] == 0.0) {
       fail(key, actuator + " is a position servo (<position kp=\"" + kp.str() +
-                    "\">): its control is a joint target, not an effort. " + use_motor +
+                    "\">): its control is a joint target, not an effort; " + use_motor +
                     " and train position targets with action.mode: position and, for it, stiffness: " +
                     kp.str() + " (N m/rad or N/m) and damping (config/tasks.md)");
     }
     if (bias[1] == 0.0 && bias[2] == -gain[0]) {
       fail(key, actuator + " is a velocity servo (<velocity kv=\"" + kp.str() +
-                    "\">): its control is a joint velocity, not an effort. " + use_motor +
+                    "\">): its control is a joint velocity, not an effort; " + use_motor +
                     " (action.mode: position with stiffness 0 and damping " + kp.str() +
                     " gives its damping)");
     }
