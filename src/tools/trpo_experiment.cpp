@@ -170,7 +170,8 @@ int run(const Options& o) {
   std::ofstream csv(partial, std::ios::trunc);
   if (!csv) throw BadArguments("cannot write " + partial);
   const ExperimentSettings& s = experiment->settings();
-  std::cout << "trpo_experiment: task " << s.task << ", algorithm " << s.algorithm << ", seed "
+  std::cout << "trpo_experiment: "
+            << (s.task_file.empty() ? "task " + s.task : "task file " + s.task_file) << ", algorithm " << s.algorithm << ", seed "
             << s.seed << ", " << experiment->numParameters() << " parameters, budget "
             << (s.iterations > 0 ? std::to_string(s.iterations) + " iterations"
                                  : std::to_string(static_cast<long long>(s.total_steps)) + " steps")
