@@ -169,6 +169,20 @@ bool BatchCollector::dropsLocked(const BatchAnswer& a) const {
          answered_.count(Key(a.request_id, a.worker)) > 0;
 }
 
+void BatchCollector::countLateAnswerLocked(const BatchAnswer& a) {
+  // An answer to the collection that finished (full) before it came: its worker is alive
+  // and is counted in the next split. Else a first split over fewer workers than answer
+  // (train.launch's local workers, with more on other hosts) would repeat every
+  // iteration: each worker sampling a larger share and most of the shares dropped.
+  const bool in_progress = collecting_ && a.policy_version == version_;
+  if (!finished_any_ || in_progress || a.run_id != settings_.run_id ||
+      a.policy_version != finished_version_ || a.request_id == 0) {
+    return;
+  }
+  last_responders_.insert(a.worker);
+  last_workers_ = last_responders_.size();
+}
+
 BatchCollector::Receipt BatchCollector::receive(const BatchAnswer& answer,
                                                 const std::function<ExperienceBatch()>& convert,
                                                 std::string* why) {
@@ -178,6 +192,7 @@ BatchCollector::Receipt BatchCollector::receive(const BatchAnswer& answer,
     std::lock_guard<std::mutex> lock(mutex_);
     if (dropsLocked(answer)) {
       ++dropped_;
+      countLateAnswerLocked(answer);
       if (why) {
         *why = "not asked for (version " + std::to_string(answer.policy_version) + ", request " +
                std::to_string(answer.request_id) + ", run '" + answer.run_id + "')";
@@ -201,6 +216,7 @@ BatchCollector::Receipt BatchCollector::receive(const BatchAnswer& answer,
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!collecting_ || answer.policy_version != version_ || answered_.count(key)) {
+      countLateAnswerLocked(answer);
       if (why) *why = "its collection ended while it was screened";
       return Receipt::kDropped;
     }
@@ -287,7 +303,10 @@ std::vector<ExperienceBatch> BatchCollector::finish() {
 std::vector<ExperienceBatch> BatchCollector::finishLocked() {
   collecting_ = false;
   prefetched_ = false;
-  last_workers_ = responders_.size();
+  last_responders_ = responders_;
+  last_workers_ = last_responders_.size();
+  finished_any_ = true;
+  finished_version_ = version_;
   std::sort(batches_.begin(), batches_.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<ExperienceBatch> batches;

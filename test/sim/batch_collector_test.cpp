@@ -150,6 +150,36 @@ TEST_F(BatchCollectorTest, BatchesComeSortedByRequestAndWorker) {
   EXPECT_EQ(c->lastWorkers(), 3u);
 }
 
+// The README's multi-host set-up: train.launch's 2 local workers are the first split,
+// 4 more on another host answer too. Their answers come after the batch is full and
+// finished; the next split must count them, or every iteration asks 2 workers' shares
+// of all 6 and drops two thirds of what they sample.
+TEST_F(BatchCollectorTest, WorkersThatAnsweredAfterTheBatchFinishedShareTheNextSplit) {
+  settings_.workers = 2;
+  auto c = make(/*registered=*/6);
+  c->begin(0, policy_);
+  EXPECT_EQ(sent_.back().steps, 50u);
+  ASSERT_EQ(answer(c.get(), 1, "rollout_0", 50), BatchCollector::Receipt::kKept);
+  ASSERT_EQ(answer(c.get(), 1, "rollout_3", 50), BatchCollector::Receipt::kKept);
+  std::string error;
+  ASSERT_EQ(c->poll(&error), BatchCollector::Progress::kComplete);
+  EXPECT_EQ(c->finish().size(), 2u);
+  EXPECT_EQ(c->lastWorkers(), 2u);
+  for (const char* late : {"rollout_1", "rollout_2", "rollout_4", "rollout_5"}) {
+    EXPECT_EQ(answer(c.get(), 1, late, 50), BatchCollector::Receipt::kDropped) << late;
+  }
+  // Answers of another run or version, or an idle request's, say nothing of this run.
+  answer(c.get(), 1, "stale_a", 50, nullptr, "run-b");
+  answer(c.get(), 1, "stale_b", 50, nullptr, "run-a", /*version=*/5);
+  EXPECT_EQ(c->lastWorkers(), 6u);
+  c->begin(1, policy_);
+  EXPECT_EQ(sent_.back().steps, 17u);  // ceil(100 / 6)
+  // Late answers of version 0 during version 1's collection count for the one after.
+  ASSERT_EQ(answer(c.get(), 1, "rollout_0", 17, nullptr, "run-a", 1), BatchCollector::Receipt::kKept);
+  EXPECT_EQ(answer(c.get(), 1, "rollout_0", 50), BatchCollector::Receipt::kDropped);
+  EXPECT_EQ(c->lastWorkers(), 6u);
+}
+
 TEST_F(BatchCollectorTest, StragglersAreGivenUpAfterTwiceTheFirstAnswersTime) {
   auto c = make(2);
   c->begin(0, policy_);  // 50 steps each

@@ -6,7 +6,7 @@
 #   run.sh FROZEN LABEL SEED [KEY=VALUE ...]
 # FROZEN: a folder with trpo_experiment, its libtrpo_*.so and the task's config yaml
 # (TASK=hopper|swimmer|walker2d, default walker2d). Writes runs/<task>-r11-LABEL-sSEED/
-# and copies its progress.csv and evaluation to docs/runs/walker2d-reward-norm-r11/.
+# and copies its progress.csv and evaluation to DEST (default docs/runs/walker2d-reward-norm-r11).
 cd "$(dirname "$0")/../../.."  # the repository
 frozen=$(readlink -f "$1"); label=$2; seed=$3; shift 3
 task=${TASK:-walker2d}
@@ -16,7 +16,7 @@ out=runs/$task-r11-$label-s$seed
 ./trpo env bash -c "LD_LIBRARY_PATH=$frozen:\$LD_LIBRARY_PATH exec $frozen/trpo_experiment \
   --task $task --algorithm single_path --seed $seed --out $out --steps 1000000 \
   --eval-episodes 5 --eval-every 1000000 --save-policy $out/policy.trpo $params" > $out.log 2>&1
-dest=docs/runs/walker2d-reward-norm-r11/$task-$label-s$seed
+dest=${DEST:-docs/runs/walker2d-reward-norm-r11}/$task-$label-s$seed
 mkdir -p $dest
 cp $out/progress.csv $dest/
 tail -1 $out.log > $dest/evaluation.txt

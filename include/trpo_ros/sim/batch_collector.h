@@ -6,7 +6,7 @@
 ///
 /// A collection gathers one policy version's batch: batch_steps environment steps
 /// (single path) or q_values Q-values (vine). Its first request is split over the
-/// workers that answered the last collection (used or not), else `workers`, else the
+/// workers that answered the last collection (used or not, also after it finished), else `workers`, else the
 /// registered workers, at most the registered ones. While data is missing it asks
 /// again for the rest, split over the workers that answered, when every asked worker
 /// answered (a share is capped at max_request_steps) or when some answered and the
@@ -128,7 +128,8 @@ class BatchCollector {
 
   /// Amount of one collection: batch_steps (single path) or q_values (vine).
   std::uint64_t batchAmount() const;
-  /// Workers that answered the last finished collection (used or not).
+  /// Workers that answered the last finished collection (used or not, also after it
+  /// was full and finished: the next collection's first request is split over them).
   std::uint64_t lastWorkers() const;
   /// Workers whose batches the last finished collection returned, ", " separated.
   std::string senders() const;
@@ -142,6 +143,7 @@ class BatchCollector {
   Progress pollLocked(std::string* error);
   std::vector<ExperienceBatch> finishLocked();
   bool dropsLocked(const BatchAnswer& answer) const;
+  void countLateAnswerLocked(const BatchAnswer& answer);
 
   const BatchCollectorSettings settings_;
   const BatchCollectorHooks hooks_;
@@ -171,7 +173,10 @@ class BatchCollector {
   std::uint64_t dropped_ = 0;
   std::uint64_t rejected_ = 0;
   std::string last_rejection_;  ///< "worker: reason"
-  std::uint64_t last_workers_ = 0;
+  std::uint64_t last_workers_ = 0;     ///< size of last_responders_
+  std::set<std::string> last_responders_;  ///< workers that answered the last finished version
+  bool finished_any_ = false;
+  std::uint32_t finished_version_ = 0;  ///< version of the last finished collection
   std::string senders_;
 };
 
