@@ -3,6 +3,7 @@
 // when an Environment binds them (domain_randomization.cpp, disturbances.cpp).
 
 #include <algorithm>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -200,6 +201,14 @@ void readPerturbation(const Reader& r, const YAML::Node& list, Task* task) {
       }
     }
     std::tie(term.low, term.high) = r.closedRange(r.required(item, k, "range"), k + ".range");
+    const bool velocity = term.kind == PushKind::kVelocity;
+    const double largest = velocity ? kMaxPushSpeed : kMaxPushForce;
+    if (std::max(-term.low, term.high) > largest) {
+      std::ostringstream message;
+      message << "a push must be at most " << largest << (velocity ? " m/s" : " N")
+              << " either way, got [" << term.low << ", " << term.high << "]";
+      r.fail(k + ".range", message.str());
+    }
     std::tie(term.interval_low, term.interval_high) =
         r.closedRange(r.required(item, k, "interval"), k + ".interval");
     if (!(term.interval_low > 0.0)) {

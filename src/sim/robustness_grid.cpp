@@ -45,8 +45,9 @@ const std::vector<std::string>& sweepKeys() {
 
 double knobMaximum(const std::string& key) {
   if (key == "action_delay") return kMaxRobotDelaySeconds;
+  if (key == "push") return kMaxPushSpeed;
   WorldPerturbation().get(key);  // refuses an unknown key
-  return kMaxRobotScale;         // a scale, a noise level, a push in m/s
+  return kMaxRobotScale;         // a scale, a noise level
 }
 
 double WorldPerturbation::get(const std::string& key) const {

@@ -187,6 +187,11 @@ TEST(RobustnessFile, RefusesMistakesNamingFileKeyAndChoices) {
   expectMentions(parseError("observation_delay: [0, 2]\n"), {"observation_delay", "at most 1 s"});
   expectMentions(parseError("randomization:\n  - {type: geom_friction, geoms: all, range: [0.5, 1.0e308]}\n"),
                  {"randomization[0].range", "at most 100"});
+  expectMentions(parseError("perturbation:\n  - {type: velocity, body: torso, range: [-1.0e6, 0.5], interval: [1, 2]}\n"),
+                 {"perturbation[0].range", "at most 100 m/s", "-1e+06"});
+  expectMentions(parseError("perturbation:\n  - {type: force, body: torso, range: [0, 1.0e300], interval: [1, 2], "
+                            "duration: 0.1}\n"),
+                 {"perturbation[0].range", "at most 100000 N"});
   expectMentions(parseError("observation_delay: [0.02, 0.01]\n"), {"observation_delay", "low must be <= high"});
   expectMentions(parseError("observation_delay: 0.01\n"), {"observation_delay", "expected a list"});
   expectMentions(parseError("perturbation:\n  - {type: kick, body: torso, range: [0, 1], interval: [1, 2]}\n"),

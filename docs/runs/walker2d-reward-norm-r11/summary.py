@@ -3,11 +3,15 @@
 default config's runs on the same seeds (docs/results.md: 2026-12-18, 6aa8cad to b8272ec), and the
 statistics over the seeds that both have: mean +- std, median, runs below 3000.
 
-    /usr/bin/python3 docs/runs/walker2d-reward-norm-r11/summary.py
+    /usr/bin/python3 docs/runs/walker2d-reward-norm-r11/summary.py [FOLDER LABEL NAME]
+
+FOLDER LABEL NAME: the runs FOLDER/walker2d-LABEL-s* instead, called NAME in the table
+(e.g. docs/runs/walker2d-observation-clip clip10 "observation clip 10").
 """
 import pathlib
 import re
 import statistics
+import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 DOCS = HERE.parent
@@ -27,9 +31,9 @@ def default_returns():
     return out
 
 
-def runs(task, label):
+def runs(folder, task, label):
     out = {}
-    for d in HERE.glob(f"{task}-{label}-s*"):
+    for d in folder.glob(f"{task}-{label}-s*"):
         e = d / "evaluation.txt"
         m = re.search(r"final eval_return (\S+)", e.read_text()) if e.is_file() else None
         if m:
@@ -45,19 +49,21 @@ def stats(values, threshold=3000.0):
             f"{sum(v < threshold for v in values)} of {len(values)} below {threshold:.0f}")
 
 
-def main():
+def main(argv):
+    folder, label, name = (pathlib.Path(argv[0]), argv[1], argv[2]) if len(argv) == 3 else \
+        (HERE, "rn", "reward normalisation")
     default = default_returns()
-    rn = runs("walker2d", "rn")
-    seeds = sorted(rn)
-    print("| seed | default (config/walker2d.yaml) | reward normalisation |")
+    variant = runs(folder, "walker2d", label)
+    seeds = sorted(variant)
+    print(f"| seed | default (config/walker2d.yaml) | {name} |")
     print("|---|---|---|")
     for s in seeds:
-        print(f"| {s} | {default[s]:.1f} | {rn[s]:.1f} |")
+        print(f"| {s} | {default[s]:.1f} | {variant[s]:.1f} |")
     print()
     print(f"seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}):" if seeds else "no runs")
     print("  default:             ", stats([default[s] for s in seeds]))
-    print("  reward normalisation:", stats([rn[s] for s in seeds]))
-    diffs = [rn[s] - default[s] for s in seeds]
+    print(f"  {name}:".ljust(23), stats([variant[s] for s in seeds]))
+    diffs = [variant[s] - default[s] for s in seeds]
     if len(diffs) > 1:
         se = statistics.stdev(diffs) / len(diffs) ** 0.5
         print(f"  paired difference:    {statistics.fmean(diffs):+.1f} (standard error {se:.1f})")
@@ -65,4 +71,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

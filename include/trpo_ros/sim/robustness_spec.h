@@ -17,6 +17,10 @@ namespace trpo_ros {
 /// is a typo, not a robot, and task files and the evaluator refuse it.
 constexpr double kMaxRobotScale = 100.0;
 constexpr double kMaxRobotDelaySeconds = 1.0;
+/// The largest push: a velocity change of 100 m/s, a force of 1e5 N (a tonne accelerated
+/// at 100 m/s^2). Past them a push is a typo, and would only make the simulation diverge.
+constexpr double kMaxPushSpeed = 100.0;
+constexpr double kMaxPushForce = 1.0e5;
 
 /// What a randomisation term changes, per element, relative to the model's nominal value.
 enum class RandomizedQuantity {
