@@ -4,21 +4,21 @@
 /// without ROS: requests go out through an injected publisher, answers come in as
 /// headers with their experience, time comes from an injected clock.
 ///
-/// A collection gathers one policy version's batch: batch_steps environment steps
-/// (single path) or q_values Q-values (vine). Its first request is split over the
-/// workers that answered the last collection (used or not, also after it finished), else `workers`, else the
-/// registered workers, at most the registered ones. While data is missing it asks
-/// again for the rest, split over the workers that answered, when every asked worker
-/// answered (a share is capped at max_request_steps) or when some answered and the
-/// others are late by more than max(1 s, twice the first answer's latency) (a killed
-/// worker stays registered, so lateness says it is gone; its answer still counts if it
-/// comes). After resend_seconds without a batch the current request is published again
-/// (a request or answer lost to a connection not made yet). An answer is dropped when
-/// it is of another run, version or request, repeats a (request, worker) already kept,
-/// or comes after the batch is full; otherwise it is converted and screened
-/// (experience_screen.h) and rejected with the reason, or kept. A collection fails
-/// after `timeout` seconds without any batch. Batches are returned sorted by
-/// (request, worker), so the update does not depend on arrival order.
+/// A collection gathers one policy version's batch: batch_steps environment steps (single
+/// path) or q_values Q-values (vine). Its first request is split over the workers that
+/// answered the last collection (used or not, also after it finished), else `workers`,
+/// else the registered workers, at most the registered ones. While data is missing it
+/// asks again for the rest, split over the workers that answered, when every asked worker
+/// answered (a share is capped at max_request_steps) or when some answered and the others
+/// are late by more than max(1 s, twice the first answer's latency) (a killed worker
+/// stays registered, so lateness says it is gone; its answer still counts if it comes).
+/// After resend_seconds without a batch the current request is published again (a request
+/// or answer lost to a connection not made yet). An answer is dropped when it is of
+/// another run, version or request, repeats a (request, worker) already kept, or comes
+/// after the batch is full; otherwise it is converted and screened (experience_screen.h)
+/// and rejected with the reason, or kept. A collection fails after `timeout` seconds
+/// without any batch. Batches are returned sorted by (request, worker), so the update
+/// does not depend on arrival order.
 
 #include <condition_variable>
 #include <cstdint>
