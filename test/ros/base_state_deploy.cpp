@@ -77,31 +77,17 @@ void fillRecipe(const std::string& task_file, PolicyFileContents* c) {
 }
 
 /// A freshly initialised ant policy (27 -> 16 tanh -> 8, seed 3, output scale 1 so that
-/// actions are far from zero) with a non-trivial normaliser.
+/// actions are far from zero) with a non-trivial normaliser and the recipe the learner
+/// writes, its model line naming a model that does not exist.
 PolicyFileContents antPolicy() {
-  EnvironmentSettings settings;
-  settings.task_file = kAntTask;
-  const Environment environment(settings);
-  const Task& task = environment.task();
   PolicyArchitecture a;
-  a.distribution = "gaussian";
-  a.observation_size = task.observationSize();
-  a.action_size = task.controlSize();
   a.hidden_sizes = {16};
   a.initial_log_std = -1.0;
   a.output_scale = 1.0;
   a.observation_clip = 5.0;
-  StochasticPolicy policy(a, 3);
-  PolicyFileContents c = policyFileContents(policy);
-  c.normalizer.mean = Eigen::VectorXd::LinSpaced(a.observation_size, -0.2, 0.3);
-  c.normalizer.std = Eigen::VectorXd::LinSpaced(a.observation_size, 0.5, 2.0);
-  c.normalizer.count = 100.0;
-  c.task = task.name;
-  c.joint_names = task.observationJoints();
-  c.action_low = environment.controlLow();
-  c.action_high = environment.controlHigh();
-  c.policy_version = 1;
-  fillRecipe(kAntTask, &c);
+  PolicyFileContents c = test::freshTaskPolicy(kAntTask, a, /*seed=*/3, /*policy_version=*/1);
+  test::spreadNormalizer(-0.2, 0.3, 0.5, 2.0, &c);
+  c.recipe.task_definition = test::withAbsentModel(c.recipe.task_definition);
   return c;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// @file deploy_helpers.h
 /// Shared by the simulator / policy-node / deploy rostests: a hand-made cart-pole policy
-/// that balances, a model from MJCF text, waiting with a deadline, and a main() that can
+/// that balances, freshly initialised policies of a task file, a model from MJCF text,
+/// waiting with a deadline, and a main() that can
 /// also write the policy file (so a .test file can create it while roslaunch parses,
 /// before nodes start:
 /// <param command="rosrun trpo_ros NAME_rostest --write-policy PATH"/>).
@@ -27,7 +28,10 @@
 #include <rosgraph_msgs/Log.h>
 
 #include "trpo_ros/core/atomic_file.h"
+#include "trpo_ros/core/policy.h"
 #include "trpo_ros/core/policy_file.h"
+#include "trpo_ros/sim/deployable_policy.h"
+#include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/task.h"
 
 namespace trpo_ros {
@@ -82,6 +86,30 @@ inline std::string withAbsentModel(const std::string& definition) {
   return out;
 }
 
+/// A freshly initialised policy of the task file `task_file` with what the learner writes
+/// beside it (deployablePolicy: task, joints, control range, recipe), at `policy_version`:
+/// `architecture` as given but for its sizes, the task's, its parameters drawn from `seed`.
+inline PolicyFileContents freshTaskPolicy(const std::string& task_file, PolicyArchitecture architecture,
+                                          std::uint64_t seed, std::uint32_t policy_version) {
+  EnvironmentSettings settings;
+  settings.task_file = task_file;
+  const Environment environment(settings);
+  architecture.observation_size = environment.task().observationSize();
+  architecture.action_size = environment.task().controlSize();
+  return deployablePolicy(environment, StochasticPolicy(architecture, seed), policy_version);
+}
+
+/// Gives `contents` a non-trivial normaliser (so that a controller which skipped it would
+/// be seen): means evenly spaced over [mean_first, mean_last], standard deviations over
+/// [std_first, std_last], as if from 100 samples.
+inline void spreadNormalizer(double mean_first, double mean_last, double std_first, double std_last,
+                             PolicyFileContents* contents) {
+  const auto n = static_cast<Eigen::Index>(contents->normalizer.mean.size());
+  contents->normalizer.mean = Eigen::VectorXd::LinSpaced(n, mean_first, mean_last);
+  contents->normalizer.std = Eigen::VectorXd::LinSpaced(n, std_first, std_last);
+  contents->normalizer.count = 100.0;
+}
+
 /// Spins until `done()` or `timeout` wall seconds; returns done().
 template <typename Predicate>
 bool spinUntil(Predicate done, double timeout) {
@@ -120,7 +148,6 @@ class LogCollector {
   std::vector<rosgraph_msgs::Log> logs_;
 };
 
-/// Spins for `seconds` wall seconds.
 /// A MuJoCo model from MJCF text (written to a temporary file: MuJoCo 2.2 loads files);
 /// nullptr, with a test failure showing MuJoCo's message, if it does not load.
 inline mjModel* loadModelText(const std::string& xml) {
@@ -133,6 +160,7 @@ inline mjModel* loadModelText(const std::string& xml) {
   return model;
 }
 
+/// Spins for `seconds` wall seconds.
 inline void spinFor(double seconds) {
   spinUntil([] { return false; }, seconds);
 }

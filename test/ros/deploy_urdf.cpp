@@ -27,8 +27,6 @@
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/policy_conversions.h"
-#include "trpo_ros/sim/deployable_policy.h"
-#include "trpo_ros/sim/environment.h"
 #include "trpo_ros/sim/task_file.h"
 
 namespace trpo_ros {
@@ -41,21 +39,12 @@ const std::string kTask =
 /// actions are far from zero and some are clamped) with a non-trivial normaliser and the
 /// recipe the learner writes, its model line naming a model that does not exist.
 PolicyFileContents doublePendulumPolicy() {
-  EnvironmentSettings settings;
-  settings.task_file = kTask;
-  const Environment environment(settings);
-  const Task& task = environment.task();
   PolicyArchitecture a;
-  a.distribution = "gaussian";
-  a.observation_size = task.observationSize();
-  a.action_size = task.controlSize();
   a.hidden_sizes = {16};
   a.output_scale = 0.5;
   a.observation_clip = 5.0;
-  PolicyFileContents c = deployablePolicy(environment, StochasticPolicy(a, 3), 1);
-  c.normalizer.mean = Eigen::VectorXd::LinSpaced(a.observation_size, -0.1, 0.1);
-  c.normalizer.std = Eigen::VectorXd::LinSpaced(a.observation_size, 0.2, 1.0);
-  c.normalizer.count = 100.0;
+  PolicyFileContents c = test::freshTaskPolicy(kTask, a, /*seed=*/3, /*policy_version=*/1);
+  test::spreadNormalizer(-0.1, 0.1, 0.2, 1.0, &c);
   c.recipe.task_definition = test::withAbsentModel(c.recipe.task_definition);
   return c;
 }

@@ -12,7 +12,6 @@
 #include <std_msgs/Float64MultiArray.h>
 
 #include "deploy_helpers.h"
-#include "trpo_ros/sim/deployable_policy.h"
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
@@ -30,20 +29,13 @@ Environment makeHopper() {
 /// A random 29 -> 16 tanh -> 3 policy with a non-trivial normaliser, as the learner writes
 /// it (self-contained: task definition and recipe).
 PolicyFileContents memoryPolicy() {
-  const Environment environment = makeHopper();
   PolicyArchitecture a;
-  a.distribution = "gaussian";
-  a.observation_size = environment.observationSize();
-  a.action_size = environment.controlSize();
   a.hidden_sizes = {16};
   a.initial_log_std = -1.0;
   a.output_scale = 1.0;
   a.observation_clip = 5.0;
-  StochasticPolicy policy(a, 3);
-  PolicyFileContents c = deployablePolicy(environment, policy, 1);
-  c.normalizer.mean = Eigen::VectorXd::LinSpaced(a.observation_size, -0.2, 0.3);
-  c.normalizer.std = Eigen::VectorXd::LinSpaced(a.observation_size, 0.1, 1.0);
-  c.normalizer.count = 100.0;
+  PolicyFileContents c = test::freshTaskPolicy(kTaskFile, a, /*seed=*/3, /*policy_version=*/1);
+  test::spreadNormalizer(-0.2, 0.3, 0.1, 1.0, &c);
   return c;
 }
 

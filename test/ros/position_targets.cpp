@@ -16,7 +16,6 @@
 
 #include "deploy_helpers.h"
 #include "trpo_ros/ros/sim_state_conversions.h"
-#include "trpo_ros/sim/deployable_policy.h"
 #include "trpo_ros/sim/environment.h"
 
 namespace trpo_ros {
@@ -35,16 +34,11 @@ Environment makeArm(const std::string& task_file) {
 /// actions leave [-1, 1] and are clamped) with the recipe the learner writes; its task
 /// definition names a model that does not exist (the node must not need it).
 PolicyFileContents armPolicy(const std::string& task_file) {
-  const Environment environment = makeArm(task_file);
-  const Task& task = environment.task();
   PolicyArchitecture a;
-  a.distribution = "gaussian";
-  a.observation_size = task.observationSize();
-  a.action_size = task.controlSize();
   a.hidden_sizes = {8};
   a.output_scale = 0.9;
   a.observation_clip = 5.0;
-  PolicyFileContents c = deployablePolicy(environment, StochasticPolicy(a, 5), 0);
+  PolicyFileContents c = test::freshTaskPolicy(task_file, a, /*seed=*/5, /*policy_version=*/0);
   c.recipe.task_definition = test::withAbsentModel(c.recipe.task_definition);
   return c;
 }
