@@ -335,6 +335,24 @@ void expectSameState(const Trainer& a, const Trainer& b) {
   EXPECT_EQ(a.envSteps(), b.envSteps());
 }
 
+/// Three more updates of `a` and `b` (a resumed copy of `a`), each on the same `batches()`
+/// for both: every update, the state after it and the checkpoints written at the end (in
+/// `folder`, b.ckpt and c.ckpt) are identical to the bit.
+void expectLockstepUpdates(const std::function<std::vector<ExperienceBatch>()>& batches,
+                           const std::string& folder, Trainer* a, Trainer* b) {
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<ExperienceBatch> next = batches();
+    const IterationResult ra = a->update(next);
+    const IterationResult rb = b->update(next);
+    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
+    EXPECT_EQ(ra.value_loss, rb.value_loss);
+    expectSameState(*a, *b);
+  }
+  a->saveCheckpoint(folder + "/b.ckpt");
+  b->saveCheckpoint(folder + "/c.ckpt");
+  EXPECT_EQ(fileBytes(folder + "/b.ckpt"), fileBytes(folder + "/c.ckpt"));
+}
+
 TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
   Trainer a(balanceArchitecture(), smallSettings(), 7);
   Balance task1(8), task2(9);  // two workers
@@ -349,18 +367,11 @@ TEST_F(TrainerCheckpointTest, ResumedTrainerMakesBitIdenticalUpdates) {
   expectSameState(a, b);
 
   // Both continue on the same data: every update is identical to the bit.
-  for (int i = 0; i < 3; ++i) {
-    const std::vector<ExperienceBatch> batches = {singlePathBatch(a, &task1, 300),
-                                                  singlePathBatch(a, &task2, 200)};
-    const IterationResult ra = a.update(batches);
-    const IterationResult rb = b.update(batches);
-    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
-    EXPECT_EQ(ra.value_loss, rb.value_loss);
-    expectSameState(a, b);
-  }
-  a.saveCheckpoint(folder_ + "/b.ckpt");
-  b.saveCheckpoint(folder_ + "/c.ckpt");
-  EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
+  expectLockstepUpdates(
+      [&] {
+        return std::vector<ExperienceBatch>{singlePathBatch(a, &task1, 300), singlePathBatch(a, &task2, 200)};
+      },
+      folder_, &a, &b);
 }
 
 // With trpo/fvp_threads > 1 the values and GAE run beside the forward pass at theta_old:
@@ -702,17 +713,7 @@ TEST_F(TrainerCheckpointTest, RewardNormalizationResumesBitIdentical) {
   // middle of each 300- and 200-step batch).
   EXPECT_NE(a.rewardNormalizer().returns().at("rollout_0"), 0.0);
 
-  for (int i = 0; i < 3; ++i) {
-    const std::vector<ExperienceBatch> next = batches();
-    const IterationResult ra = a.update(next);
-    const IterationResult rb = b.update(next);
-    EXPECT_EQ(ra.trpo.surrogate_after, rb.trpo.surrogate_after);
-    EXPECT_EQ(ra.value_loss, rb.value_loss);
-    expectSameState(a, b);
-  }
-  a.saveCheckpoint(folder_ + "/b.ckpt");
-  b.saveCheckpoint(folder_ + "/c.ckpt");
-  EXPECT_EQ(fileBytes(folder_ + "/b.ckpt"), fileBytes(folder_ + "/c.ckpt"));
+  expectLockstepUpdates(batches, folder_, &a, &b);
 
   // A checkpoint with reward statistics is refused by a trainer without them, and the
   // other way round, naming the key.
