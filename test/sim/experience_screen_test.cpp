@@ -36,6 +36,18 @@ StochasticPolicy policyFor(const Environment& env, std::uint64_t seed) {
   return policy;
 }
 
+/// A single-path batch of `num_steps` steps of `policy` on `env`, sampled from `seed`.
+ExperienceBatch singlePathBatch(Environment* env, StochasticPolicy* policy, int num_steps,
+                                std::uint64_t seed = 0) {
+  SinglePathSettings s;
+  s.num_steps = num_steps;
+  s.seed = seed;
+  SinglePathSampler sampler(env, s);
+  ExperienceBatch batch;
+  sampler.sample(policy, &batch.paths);
+  return batch;
+}
+
 void expectRejected(const ExperienceBatch& batch, const StochasticPolicy& policy,
                     const ExperienceBounds& bounds, const std::string& fragment) {
   try {
@@ -69,12 +81,7 @@ TEST(ExperienceScreen, GenuineBatchesOfEveryTaskPass) {
     ASSERT_EQ(bounds.observation.size(), env.observationSize());
     EXPECT_TRUE(std::isfinite(bounds.reward) && bounds.reward > 0.0) << task;
     StochasticPolicy policy = policyFor(env, 3);
-    SinglePathSettings s;
-    s.num_steps = 600;
-    s.seed = 5;
-    SinglePathSampler sampler(&env, s);
-    ExperienceBatch batch;
-    sampler.sample(&policy, &batch.paths);
+    const ExperienceBatch batch = singlePathBatch(&env, &policy, 600, /*seed=*/5);
     EXPECT_NO_THROW(screenExperience(batch, policy, bounds)) << task;
 
     VineSettings v;
@@ -102,12 +109,7 @@ TEST(ExperienceScreen, StiffPositionGainsAreBoundedByTheActuatorRange) {
   // alive 1 + 1e-3 x (100^2 + 100^2).
   EXPECT_DOUBLE_EQ(bounds.reward, 1.0 + 1e-3 * 2e4);
   StochasticPolicy policy = policyFor(env, 3);
-  SinglePathSettings s;
-  s.num_steps = 600;
-  s.seed = 5;
-  SinglePathSampler sampler(&env, s);
-  ExperienceBatch batch;
-  sampler.sample(&policy, &batch.paths);
+  const ExperienceBatch batch = singlePathBatch(&env, &policy, 600, /*seed=*/5);
   // The batch holds rewards beyond a bound taken on the command's [-1, 1] (|u|^2 <= 2).
   EXPECT_GT(batch.paths.rewards.cwiseAbs().maxCoeff(), 1.0 + 1e-3 * 2.0);
   EXPECT_NO_THROW(screenExperience(batch, policy, bounds));
@@ -130,11 +132,7 @@ TEST(ExperienceScreen, AbsurdOrForgedValuesAreRejected) {
   Environment env(settingsFor("hopper"));
   const ExperienceBounds bounds = experienceBounds(env, 20);
   StochasticPolicy policy = policyFor(env, 3);
-  SinglePathSettings s;
-  s.num_steps = 200;
-  SinglePathSampler sampler(&env, s);
-  ExperienceBatch good;
-  sampler.sample(&policy, &good.paths);
+  const ExperienceBatch good = singlePathBatch(&env, &policy, 200);
   ExperienceBatch b = good;
   b.paths.observations(5, 7) = 11.0;  // a clipped velocity beyond its clip
   expectRejected(b, policy, bounds, "paths.observations[5, 7] = 11 is beyond what the task can produce");
@@ -168,11 +166,7 @@ TEST(ExperienceScreen, CategoricalActionsMustBeIndices) {
   Environment env(settingsFor("cartpole_discrete"));
   const ExperienceBounds bounds = experienceBounds(env, 20);
   StochasticPolicy policy = policyFor(env, 3);
-  SinglePathSettings s;
-  s.num_steps = 100;
-  SinglePathSampler sampler(&env, s);
-  ExperienceBatch good;
-  sampler.sample(&policy, &good.paths);
+  const ExperienceBatch good = singlePathBatch(&env, &policy, 100);
   ExperienceBatch b = good;
   b.paths.actions(0, 3) = 0.5;
   expectRejected(b, policy, bounds, "an action index in [0, 2)");
