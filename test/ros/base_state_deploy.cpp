@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -171,14 +172,8 @@ TEST(FloatingBaseDeploy, CommandIsThePolicyAtTheSimulatorsObservation) {
       "/imu", 100, [&](const sensor_msgs::Imu::ConstPtr& msg) { imu.push_back(*msg); });
   ASSERT_TRUE(ros::service::waitForService("/simulator/step", ros::Duration(30.0)));
   ros::ServiceClient step = node.serviceClient<Step>("/simulator/step");
-  ASSERT_TRUE(test::spinUntil(
-      [&] {
-        return command_subscriber.getNumPublishers() >= 1 &&
-               imu_command_subscriber.getNumPublishers() >= 1 &&
-               odometry_subscriber.getNumPublishers() >= 1 &&
-               imu_subscriber.getNumPublishers() >= 1;
-      },
-      30.0));
+  ASSERT_TRUE(test::spinUntilConnected(
+      {}, {command_subscriber, imu_command_subscriber, odometry_subscriber, imu_subscriber}, 30.0));
   // The controller's own connections to /joint_states and /odom.
   test::spinFor(1.0);
 
@@ -274,6 +269,40 @@ void antMessages(const Environment& environment, const ros::Time& stamp, nav_msg
   joints->velocity.assign(v.data(), v.data() + v.size());
 }
 
+/// Publishes the ant's Odometry and JointState at the environment's state, stamped now.
+void publishAntState(const Environment& environment, const ros::Publisher& odometry_publisher,
+                     const ros::Publisher& joint_publisher) {
+  nav_msgs::Odometry odometry;
+  sensor_msgs::JointState joints;
+  antMessages(environment, ros::Time::now(), &odometry, &joints);
+  odometry_publisher.publish(odometry);
+  joint_publisher.publish(joints);
+}
+
+/// publishAntState every 0.1 s, while spinning, until `answered()` or `timeout` wall
+/// seconds; returns answered().
+bool publishAntStateUntil(const std::function<bool()>& answered, double timeout, const Environment& environment,
+                          const ros::Publisher& odometry_publisher, const ros::Publisher& joint_publisher) {
+  return test::spinUntil(
+      [&] {
+        if (!answered()) publishAntState(environment, odometry_publisher, joint_publisher);
+        test::spinFor(0.1);
+        return answered();
+      },
+      timeout);
+}
+
+/// True if one of `commands` is `expected` (each entry to 1e-9 relative).
+bool anyNear(const std::vector<std::vector<double>>& commands, const std::vector<double>& expected) {
+  return std::any_of(commands.begin(), commands.end(), [&](const std::vector<double>& c) {
+    if (c.size() != expected.size()) return false;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (std::abs(c[i] - expected[i]) > 1e-9 * (1.0 + std::abs(expected[i]))) return false;
+    }
+    return true;
+  });
+}
+
 TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
   ros::NodeHandle node;
   test::LogCollector logs(node);
@@ -301,41 +330,18 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
       [&](const std_msgs::Float64MultiArray::ConstPtr& msg) { commands.push_back(msg->data); });
   ros::Publisher odometry_publisher = node.advertise<nav_msgs::Odometry>("/guarded/odom", 10);
   ros::Publisher joint_publisher = node.advertise<sensor_msgs::JointState>("/guarded/joint_states", 10);
-  ASSERT_TRUE(test::spinUntil(
-      [&] {
-        return odometry_publisher.getNumSubscribers() > 0 && joint_publisher.getNumSubscribers() > 0 &&
-               command_subscriber.getNumPublishers() > 0 && logs.subscriber().getNumPublishers() > 0;
-      },
-      30.0));
+  ASSERT_TRUE(test::spinUntilConnected({odometry_publisher, joint_publisher},
+                                       {command_subscriber, logs.subscriber()}, 30.0));
   const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
-  const auto answered = [&] {
-    return std::find_if(commands.begin(), commands.end(), [&](const std::vector<double>& c) {
-             if (c.size() != expected.size()) return false;
-             for (std::size_t i = 0; i < c.size(); ++i) {
-               if (std::abs(c[i] - expected[i]) > 1e-9 * (1.0 + std::abs(expected[i]))) return false;
-             }
-             return true;
-           }) != commands.end();
-  };
-  nav_msgs::Odometry odometry;
-  sensor_msgs::JointState joints;
-  const auto sendGood = [&] {
-    antMessages(environment, ros::Time::now(), &odometry, &joints);
-    odometry_publisher.publish(odometry);
-    joint_publisher.publish(joints);
-  };
+  const auto answered = [&] { return anyNear(commands, expected); };
 
   // 1. A good pair is answered with the policy's command at the Environment's observation.
-  ASSERT_TRUE(test::spinUntil(
-      [&] {
-        if (!answered()) sendGood();
-        test::spinFor(0.1);
-        return answered();
-      },
-      20.0))
+  ASSERT_TRUE(publishAntStateUntil(answered, 20.0, environment, odometry_publisher, joint_publisher))
       << "the guarded controller never answered a good joint state + odometry";
 
   // 2. A NaN in the odometry: rejected, naming the field.
+  nav_msgs::Odometry odometry;
+  sensor_msgs::JointState joints;
   antMessages(environment, ros::Time::now(), &odometry, &joints);
   odometry.twist.twist.linear.y = std::nan("");
   odometry_publisher.publish(odometry);
@@ -368,17 +374,11 @@ TEST(FloatingBaseDeploy, BadOrStaleOdometryIsRefusedAndTheNodeRecovers) {
 
   // 4. The node kept running: good odometry again, commands again.
   commands.clear();
-  EXPECT_TRUE(test::spinUntil(
-      [&] {
-        if (!answered()) sendGood();
-        test::spinFor(0.1);
-        return answered();
-      },
-      20.0))
+  EXPECT_TRUE(publishAntStateUntil(answered, 20.0, environment, odometry_publisher, joint_publisher))
       << "the guarded controller did not recover";
   EXPECT_TRUE(test::spinUntil(
       [&] {
-        sendGood();  // fresh base state while /diagnostics reports
+        publishAntState(environment, odometry_publisher, joint_publisher);  // fresh while /diagnostics reports
         test::spinFor(0.1);
         return base_diagnostic == "ok";
       },
@@ -404,33 +404,11 @@ TEST(FloatingBaseDeploy, PolicyMessageAloneDeploysWithoutAModel) {
   ros::Publisher odometry_publisher = node.advertise<nav_msgs::Odometry>("/message/odom", 10);
   ros::Publisher joint_publisher = node.advertise<sensor_msgs::JointState>("/message/joint_states", 10);
   policy_publisher.publish(toMsg(contents));
-  ASSERT_TRUE(test::spinUntil(
-      [&] {
-        return policy_publisher.getNumSubscribers() > 0 && odometry_publisher.getNumSubscribers() > 0 &&
-               joint_publisher.getNumSubscribers() > 0 && command_subscriber.getNumPublishers() > 0;
-      },
-      30.0));
+  ASSERT_TRUE(test::spinUntilConnected({policy_publisher, odometry_publisher, joint_publisher},
+                                       {command_subscriber}, 30.0));
   const std::vector<double> expected = expectedCommand(policy, contents, environment.observation());
-  const auto answered = [&] {
-    for (const std::vector<double>& c : commands) {
-      if (c.size() != expected.size()) continue;
-      bool same = true;
-      for (std::size_t i = 0; i < c.size(); ++i) same &= std::abs(c[i] - expected[i]) <= 1e-9 * (1.0 + std::abs(expected[i]));
-      if (same) return true;
-    }
-    return false;
-  };
-  nav_msgs::Odometry odometry;
-  sensor_msgs::JointState joints;
-  EXPECT_TRUE(test::spinUntil(
-      [&] {
-        antMessages(environment, ros::Time::now(), &odometry, &joints);
-        odometry_publisher.publish(odometry);
-        joint_publisher.publish(joints);
-        test::spinFor(0.1);
-        return answered();
-      },
-      30.0))
+  EXPECT_TRUE(publishAntStateUntil([&] { return anyNear(commands, expected); }, 30.0, environment,
+                                   odometry_publisher, joint_publisher))
       << "the controller following /policy never answered with the policy's command ("
       << commands.size() << " commands)";
 }

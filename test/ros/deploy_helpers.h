@@ -7,6 +7,7 @@
 /// before nodes start:
 /// <param command="rosrun trpo_ros NAME_rostest --write-policy PATH"/>).
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -119,6 +120,20 @@ bool spinUntil(Predicate done, double timeout) {
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   return done();
+}
+
+/// Spins until each of `publishers` has a subscriber and each of `subscribers` a
+/// publisher, or `timeout` wall seconds; returns whether all are connected.
+inline bool spinUntilConnected(const std::vector<ros::Publisher>& publishers,
+                               const std::vector<ros::Subscriber>& subscribers, double timeout) {
+  return spinUntil(
+      [&] {
+        return std::all_of(publishers.begin(), publishers.end(),
+                           [](const ros::Publisher& p) { return p.getNumSubscribers() > 0; }) &&
+               std::all_of(subscribers.begin(), subscribers.end(),
+                           [](const ros::Subscriber& s) { return s.getNumPublishers() > 0; });
+      },
+      timeout);
 }
 
 /// Collects the log messages of every node from /rosout.

@@ -65,8 +65,7 @@ TEST(MemoryDeploy, CommandsAreThePolicyAtTheSimulatorsObservationBitForBit) {
       "/command", 100, [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
         if (msg->data != std::vector<double>(msg->data.size(), 0.0)) commands.push_back(msg->data);
       });
-  ASSERT_TRUE(test::spinUntil(
-      [&] { return states.getNumSubscribers() > 0 && command_subscriber.getNumPublishers() > 0; }, 30.0));
+  ASSERT_TRUE(test::spinUntilConnected({states}, {command_subscriber}, 30.0));
   test::spinFor(0.5);
 
   const ros::Time start = ros::Time::now();

@@ -68,7 +68,7 @@ TEST(PositionTargets, CommandIsTheTargetAndTheSimulatorsPdTracksIt) {
       });
   ASSERT_TRUE(ros::service::waitForService("/simulator/step", ros::Duration(30.0)));
   ros::ServiceClient step = node.serviceClient<Step>("/simulator/step");
-  ASSERT_TRUE(test::spinUntil([&] { return subscriber.getNumPublishers() > 0; }, 30.0));
+  ASSERT_TRUE(test::spinUntilConnected({}, {subscriber}, 30.0));
   test::spinFor(1.0);  // the controller's connection to /joint_states
 
   std::vector<SimSnapshot> states;
