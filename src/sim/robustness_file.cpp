@@ -3,6 +3,7 @@
 // when an Environment binds them (domain_randomization.cpp, disturbances.cpp).
 
 #include <algorithm>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,13 @@ namespace trpo_ros {
 namespace task_file {
 
 namespace {
+
+/// A limit as the messages show it: 100, 1 (std::to_string would give 100.000000).
+std::string limitText(double limit) {
+  std::ostringstream text;
+  text << limit;
+  return text.str();
+}
 
 struct RandomizationType {
   const char* name;
@@ -69,8 +77,8 @@ void readRandomization(const Reader& r, const YAML::Node& list, Task* task) {
       r.fail(k + ".range", "a scale must be > 0, got low " + std::to_string(term.low));
     }
     if (term.isScale() && term.high > kMaxRobotScale) {
-      r.fail(k + ".range", "a scale must be at most 100 (no robot is its model scaled further), got high " +
-                               std::to_string(term.high));
+      r.fail(k + ".range", "a scale must be at most " + limitText(kMaxRobotScale) +
+                               " (no robot is its model scaled further), got high " + std::to_string(term.high));
     }
     if (item["distribution"]) {
       const std::string distribution =
@@ -214,7 +222,8 @@ void readDelay(const Reader& r, const YAML::Node& node, const std::string& key, 
   std::tie(delay->low, delay->high) = r.closedRange(node, key);
   if (delay->low < 0.0) r.fail(key, "a delay must be >= 0 s, got low " + std::to_string(delay->low));
   if (delay->high > kMaxRobotDelaySeconds) {
-    r.fail(key, "a delay must be at most 1 s (a robot's latency), got high " + std::to_string(delay->high));
+    r.fail(key, "a delay must be at most " + limitText(kMaxRobotDelaySeconds) + " s (a robot's latency), got high " +
+                    std::to_string(delay->high));
   }
   delay->enabled = true;
 }
