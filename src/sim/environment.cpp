@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <iterator>
 
 #include "model_loading.h"
 #include "trpo_ros/sim/base_orientation.h"
@@ -12,6 +13,14 @@
 // the PD law), environment_snapshot.cpp (snapshot and restore); model_loading.cpp.
 
 namespace trpo_ros {
+
+namespace {
+
+/// The warnings mj_step counts when a bad number makes it reset mjData (the simulation
+/// diverged).
+constexpr mjtWarning kInstabilityWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC};
+
+}  // namespace
 
 Environment::Environment(const EnvironmentSettings& settings)
     : task_(settings.task_definition ? *settings.task_definition
@@ -125,11 +134,10 @@ StepResult Environment::stepControl(const Eigen::Ref<const Eigen::VectorXd>& con
     if (robust_) disturb(first_substep + k);
     if (position) applyPd();
     if (varying) control_cost += this->control().squaredNorm();
-    // mj_step resets mjData on a bad number and counts it in these warnings.
-    for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC}) data_->warning[w].number = 0;
+    for (mjtWarning w : kInstabilityWarnings) data_->warning[w].number = 0;
     mj_step(model_, data_);
-    diverged = data_->warning[mjWARN_BADQPOS].number + data_->warning[mjWARN_BADQVEL].number +
-                   data_->warning[mjWARN_BADQACC].number > 0;
+    diverged = std::any_of(std::begin(kInstabilityWarnings), std::end(kInstabilityWarnings),
+                           [this](mjtWarning w) { return data_->warning[w].number > 0; });
     if (watches_impacts_) impact += impactNow();
   }
   // The body positions of this state, not of the last substep's start, so that the
