@@ -92,6 +92,9 @@ def iterations_for(args, params):
         launch_process.fail("the config gives no steps per iteration (batch_steps, or vine sizes); "
                     "give --iterations")
     steps = args.steps if args.steps else float(params.get("total_steps", 1e6))
+    # Rounded, where the learner alone (and trpo_experiment --steps) rounds up: 1M steps of
+    # 2048 are 488 iterations here and 489 there. The recorded ./trpo train results (hopper
+    # seed 0: 3602.67) are 488 iterations.
     return max(1, int(round(steps / batch)))
 
 
