@@ -51,7 +51,7 @@ std::uint64_t BatchCollector::batchAmount() const {
 
 std::uint64_t BatchCollector::lastWorkers() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return last_workers_;
+  return last_responders_.size();
 }
 
 std::string BatchCollector::senders() const {
@@ -86,8 +86,8 @@ void BatchCollector::beginLocked(std::uint32_t version, const StochasticPolicy& 
   // overcount; the workers that answered last time are the better estimate.
   const std::uint64_t registered = std::max<std::uint64_t>(1, hooks_.registered_workers());
   std::uint64_t workers = registered;
-  if (last_workers_ > 0) {
-    workers = std::min(last_workers_, registered);
+  if (!last_responders_.empty()) {
+    workers = std::min<std::uint64_t>(last_responders_.size(), registered);
   } else if (settings_.workers > 0) {
     workers = static_cast<std::uint64_t>(settings_.workers);
   }
@@ -180,7 +180,6 @@ void BatchCollector::countLateAnswerLocked(const BatchAnswer& a) {
     return;
   }
   last_responders_.insert(a.worker);
-  last_workers_ = last_responders_.size();
 }
 
 BatchCollector::Receipt BatchCollector::receive(const BatchAnswer& answer,
@@ -304,7 +303,6 @@ std::vector<ExperienceBatch> BatchCollector::finishLocked() {
   collecting_ = false;
   prefetched_ = false;
   last_responders_ = responders_;
-  last_workers_ = last_responders_.size();
   finished_any_ = true;
   finished_version_ = version_;
   std::sort(batches_.begin(), batches_.end(),

@@ -173,7 +173,6 @@ class BatchCollector {
   std::uint64_t dropped_ = 0;
   std::uint64_t rejected_ = 0;
   std::string last_rejection_;  ///< "worker: reason"
-  std::uint64_t last_workers_ = 0;     ///< size of last_responders_
   std::set<std::string> last_responders_;  ///< workers that answered the last finished version
   bool finished_any_ = false;
   std::uint32_t finished_version_ = 0;  ///< version of the last finished collection
