@@ -21,6 +21,7 @@ policy:
   initial_log_std: 0.0     # Gaussian log-std at initialisation (0: std 1, control units)
   output_scale: 0.01       # row norm of the initial output layer (near-zero initial mean)
   observation_clip: 5.0    # normalised observations are clipped to +-this
+orthogonal_init: false     # initial weights of both networks: false normc rows (norm 1; output_scale on the output layer), true orthogonal with gain sqrt(2) in hidden layers (sb3's ortho_init)
 
 # --- Single path (paper section 5.1) ---------------------------------------------------
 batch_steps: 50000         # environment steps per iteration, all workers together

@@ -6,6 +6,8 @@
 #include <string>
 #include <type_traits>
 
+#include <Eigen/QR>
+
 #include "trpo_ros/core/normal_source.h"
 
 namespace trpo_ros {
@@ -67,7 +69,8 @@ void Mlp::checkCached(const BasicMlpWorkspace<Scalar>& workspace, Eigen::Index c
   }
 }
 
-void Mlp::initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta) const {
+void Mlp::initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta,
+                     WeightInit init) const {
   theta->setZero(num_parameters_);
   NormalSource normal(seed);
   for (int l = 0; l < numLayers(); ++l) {
@@ -77,8 +80,27 @@ void Mlp::initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* t
     for (int j = 0; j < cols; ++j) {
       for (int i = 0; i < rows; ++i) w(i, j) = normal.next();
     }
-    const double scale = (l + 1 == numLayers()) ? output_scale : 1.0;
-    for (int i = 0; i < rows; ++i) w.row(i) *= scale / w.row(i).norm();
+    const bool output_layer = l + 1 == numLayers();
+    if (init == WeightInit::kNormc) {
+      const double scale = output_layer ? output_scale : 1.0;
+      for (int i = 0; i < rows; ++i) w.row(i) *= scale / w.row(i).norm();
+      continue;
+    }
+    // torch.nn.init.orthogonal_: Q of the QR of the tall one of W and W^T, each column's
+    // sign that of R's diagonal (so Q is unique and uniformly distributed).
+    const bool wide = rows < cols;
+    const Eigen::MatrixXd tall = wide ? Eigen::MatrixXd(w.transpose()) : Eigen::MatrixXd(w);
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(tall);
+    Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(tall.rows(), tall.cols());
+    for (Eigen::Index j = 0; j < q.cols(); ++j) {
+      if (qr.matrixQR()(j, j) < 0.0) q.col(j) = -q.col(j);
+    }
+    const double gain = output_layer ? output_scale : std::sqrt(2.0);
+    if (wide) {
+      w = gain * q.transpose();
+    } else {
+      w = gain * q;
+    }
   }
 }
 

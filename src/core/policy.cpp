@@ -23,7 +23,8 @@ MlpLayout networkLayout(const PolicyArchitecture& architecture) {
 
 }  // namespace
 
-StochasticPolicy::StochasticPolicy(const PolicyArchitecture& architecture, std::uint64_t seed)
+StochasticPolicy::StochasticPolicy(const PolicyArchitecture& architecture, std::uint64_t seed,
+                                   WeightInit init)
     : architecture_(architecture),
       network_(networkLayout(architecture)),
       distribution_(makeDistribution(architecture.distribution, architecture.action_size)),
@@ -32,7 +33,7 @@ StochasticPolicy::StochasticPolicy(const PolicyArchitecture& architecture, std::
   num_parameters_ = network_.numParameters() + (gaussian ? architecture.action_size : 0);
   theta_.resize(num_parameters_);
   Eigen::VectorXd network_theta;
-  network_.initialize(seed, architecture.output_scale, &network_theta);
+  network_.initialize(seed, architecture.output_scale, &network_theta, init);
   theta_.head(network_.numParameters()) = network_theta;
   if (gaussian) theta_.tail(architecture.action_size).setConstant(architecture.initial_log_std);
 

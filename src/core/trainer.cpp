@@ -125,6 +125,16 @@ const TrainerSettings& checked(const TrainerSettings& settings) {
   return settings;
 }
 
+WeightInit weightInit(const TrainerSettings& settings) {
+  return settings.orthogonal_init ? WeightInit::kOrthogonal : WeightInit::kNormc;
+}
+
+ValueFunctionSettings valueFunctionSettings(const TrainerSettings& settings) {
+  ValueFunctionSettings value_function = settings.value_function;
+  value_function.weight_init = weightInit(settings);
+  return value_function;
+}
+
 }  // namespace
 
 Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& settings,
@@ -132,8 +142,8 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
     : architecture_(architecture),
       settings_(checked(settings)),
       seed_(seed),
-      policy_(architecture, seed),
-      value_function_(architecture.observation_size, settings.value_function,
+      policy_(architecture, seed, weightInit(settings)),
+      value_function_(architecture.observation_size, valueFunctionSettings(settings),
                       deriveSeed(seed, kValueFunctionStream, 0)),
       reward_normalizer_(settings.reward_normalization),
       spare_value_function_(value_function_) {}

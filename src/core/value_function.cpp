@@ -63,7 +63,7 @@ ValueFunction::ValueFunction(int observation_size, const ValueFunctionSettings& 
     : settings_(settings), network_(valueLayout(observation_size, settings)) {
   checkSettings(settings);
   state_.seed = seed;
-  network_.initialize(seed, settings.output_scale, &state_.theta);
+  network_.initialize(seed, settings.output_scale, &state_.theta, settings.weight_init);
   state_.adam_m.setZero(network_.numParameters());
   state_.adam_v.setZero(network_.numParameters());
   gradient_.setZero(network_.numParameters());

@@ -1,5 +1,6 @@
 #include "trpo_ros/core/mlp.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -80,6 +81,32 @@ TEST(Mlp, InitializeIsDeterministicWithNormcRowsAndZeroBiases) {
   }
 }
 
+
+// sb3's ortho_init on a walker-shaped policy: 17 inputs to 64 (more outputs than inputs:
+// orthonormal columns), 64 to 64, 64 to 6 (orthonormal rows), each times its gain.
+TEST(Mlp, OrthogonalInitializeHasOrthonormalRowsOrColumnsTimesTheGain) {
+  const Mlp mlp(MlpLayout{17, {64, 64}, 6});
+  Eigen::VectorXd a, b, c, normc;
+  mlp.initialize(7, 0.01, &a, WeightInit::kOrthogonal);
+  mlp.initialize(7, 0.01, &b, WeightInit::kOrthogonal);
+  mlp.initialize(8, 0.01, &c, WeightInit::kOrthogonal);
+  mlp.initialize(7, 0.01, &normc);
+  EXPECT_EQ(a, b);
+  EXPECT_GT((a - c).norm(), 0.1);
+  EXPECT_GT((a - normc).norm(), 0.1);
+  for (int l = 0; l < mlp.numLayers(); ++l) {
+    const int rows = mlp.layerOutputSize(l);
+    const int cols = mlp.layerInputSize(l);
+    const Eigen::Map<const Eigen::MatrixXd> w(a.data() + mlp.weightOffset(l), rows, cols);
+    const double gain = (l + 1 == mlp.numLayers()) ? 0.01 : std::sqrt(2.0);
+    const Eigen::MatrixXd gram =
+        rows <= cols ? Eigen::MatrixXd(w * w.transpose()) : Eigen::MatrixXd(w.transpose() * w);
+    const Eigen::MatrixXd expected =
+        gain * gain * Eigen::MatrixXd::Identity(gram.rows(), gram.cols());
+    EXPECT_LT((gram - expected).cwiseAbs().maxCoeff(), 1e-12 * gain * gain) << "layer " << l;
+    EXPECT_EQ(a.segment(mlp.weightOffset(l) + rows * cols, rows).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
 class MlpProducts : public ::testing::TestWithParam<MlpLayout> {};
 
 TEST_P(MlpProducts, VjpMatchesFiniteDifferences) {

@@ -140,6 +140,39 @@ TEST(Trainer, SinglePathImprovesTheMeanReturn) {
   EXPECT_EQ(trainer.envSteps(), 15u * 1000u);
 }
 
+// orthogonal_init reaches both networks: each starts from Mlp's orthogonal draw, and the
+// policy still learns the task from it.
+TEST(Trainer, OrthogonalInitStartsBothNetworksOrthogonalAndLearns) {
+  TrainerSettings settings = smallSettings();
+  settings.orthogonal_init = true;
+  Trainer trainer(balanceArchitecture(), settings, 1);
+  const Trainer normc(balanceArchitecture(), smallSettings(), 1);
+
+  const StochasticPolicy& policy = trainer.policy();
+  Eigen::VectorXd expected_policy;
+  policy.network().initialize(1, balanceArchitecture().output_scale, &expected_policy,
+                              WeightInit::kOrthogonal);
+  EXPECT_EQ(policy.theta().head(policy.numNetworkParameters()), expected_policy);
+  EXPECT_NE(policy.theta(), normc.policy().theta());
+  EXPECT_EQ(policy.theta().tail(1), normc.policy().theta().tail(1));  // log std
+
+  const ValueFunctionState& value = trainer.valueFunction().state();
+  Eigen::VectorXd expected_value;
+  const Mlp value_network(MlpLayout{2, {16}, 1});
+  value_network.initialize(value.seed, ValueFunctionSettings().output_scale, &expected_value,
+                           WeightInit::kOrthogonal);
+  EXPECT_EQ(value.theta, expected_value);
+  EXPECT_EQ(value.seed, normc.valueFunction().state().seed);
+  EXPECT_NE(value.theta, normc.valueFunction().state().theta);
+
+  Balance task(2);
+  std::vector<double> returns;
+  for (int i = 0; i < 15; ++i) {
+    returns.push_back(trainer.update({singlePathBatch(trainer, &task, 1000)}).mean_return);
+  }
+  EXPECT_GT((returns[12] + returns[13] + returns[14]) / 3.0, 25.0);
+}
+
 TEST(Trainer, NormaliserIsUpdatedBeforeTheStep) {
   Trainer trainer(balanceArchitecture(), smallSettings(), 1);
   Balance task(5);

@@ -18,6 +18,17 @@ struct MlpLayout {
   int output_size = 0;            ///< floats per output column
 };
 
+/// How Mlp::initialize draws the weights.
+enum class WeightInit {
+  /// Every row of W_l from N(0, I), scaled to norm 1 (hidden layers) or output_scale
+  /// (output layer): "normc", as modular_rl and Spinning Up.
+  kNormc,
+  /// Orthogonal W_l (orthonormal rows, or columns when a layer has more outputs than
+  /// inputs) times a gain: sqrt(2) in hidden layers, output_scale in the output layer;
+  /// sb3's ortho_init (torch.nn.init.orthogonal_ with the policies' gains).
+  kOrthogonal,
+};
+
 /// Buffers of one batch: the forward pass's activations, kept so that vjp and jvp reuse
 /// them, and the scratch those products need. Sized by Mlp::forward (activations) and
 /// the first vjp / jvp (their scratch) for a batch of N columns; later calls with the
@@ -52,11 +63,11 @@ class Mlp {
   /// Number of affine maps (hidden layers + 1).
   int numLayers() const { return static_cast<int>(offsets_.size()); }
 
-  /// Writes initial parameters: every row of W_l drawn from N(0, I) and scaled to
-  /// Euclidean norm 1 for hidden layers and `output_scale` for the output layer
-  /// ("normc", as modular_rl and Spinning Up do; 0.01 keeps the initial output near 0);
-  /// biases 0. Deterministic given the seed.
-  void initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta) const;
+  /// Writes initial parameters: the weights as `init` says, biases 0. An output layer
+  /// with no more rows than columns has rows of norm `output_scale` either way (0.01
+  /// keeps the initial output near 0). Deterministic given the seed.
+  void initialize(std::uint64_t seed, double output_scale, Eigen::VectorXd* theta,
+                  WeightInit init = WeightInit::kNormc) const;
 
   /// Batch forward pass. inputs: inputSize() x N; outputs: resized to outputSize() x N.
   /// Fills `workspace` so that vjp/jvp at the same theta can follow.

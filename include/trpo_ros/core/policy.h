@@ -48,9 +48,11 @@ using PolicyWorkspaceF = BasicPolicyWorkspace<float>;  ///< single precision (fi
 /// one policy object per thread.
 class StochasticPolicy {
  public:
-  /// Builds the network and draws the initial theta (Mlp::initialize with `seed`,
+  /// Builds the network and draws the initial theta (Mlp::initialize with `seed` and
+  /// `init`,
   /// log-std = initial_log_std). @throws std::invalid_argument on a bad architecture.
-  explicit StochasticPolicy(const PolicyArchitecture& architecture, std::uint64_t seed = 0);
+  explicit StochasticPolicy(const PolicyArchitecture& architecture, std::uint64_t seed = 0,
+                            WeightInit init = WeightInit::kNormc);
 
   const PolicyArchitecture& architecture() const { return architecture_; }
   const Mlp& network() const { return network_; }

@@ -61,6 +61,10 @@ struct TrainerSettings {
   /// before GAE and the value targets (sb3's VecNormalize; reward_normalizer.h). Reported
   /// episode returns stay in task units. Off by default.
   RewardNormalizerSettings reward_normalization;
+  /// Both networks' initial weights orthogonal (WeightInit::kOrthogonal: gain sqrt(2) in
+  /// hidden layers), as sb3's ortho_init; false: normc rows. Only the initial theta
+  /// depends on it (a checkpoint carries its own).
+  bool orthogonal_init = false;
 };
 
 /// The first setting out of its range, named by its config key with its value

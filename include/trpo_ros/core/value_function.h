@@ -43,6 +43,7 @@ struct ValueFunctionSettings {
   double beta2 = 0.999;         ///< Adam second-moment decay
   double adam_epsilon = 1e-8;   ///< Adam denominator guard
   double output_scale = 1.0;    ///< row norm of the initial output layer (Mlp::initialize)
+  WeightInit weight_init = WeightInit::kNormc;  ///< how the initial weights are drawn
   /// Minibatch gradients in float (false: double, the fits before commit 6e371d2).
   /// Measured on a fixed problem: the same loss after a fit (value_function_test.cpp);
   /// `./trpo bench update` prints both fits' times.

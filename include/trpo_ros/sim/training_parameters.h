@@ -53,6 +53,7 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
   visit("policy/initial_log_std", &p->policy.initial_log_std);
   visit("policy/output_scale", &p->policy.output_scale);
   visit("policy/observation_clip", &p->policy.observation_clip);
+  visit("orthogonal_init", &p->trainer.orthogonal_init);
 
   visit("batch_steps", &p->batch_steps);
 
