@@ -29,6 +29,14 @@ def graph_runs(folder):
     return out
 
 
+def evaluation_files(pattern):
+    """The first number of each <folder>/evaluation.txt, per seed (./trpo train's runs)."""
+    out = {}
+    for e in DOCS.glob(pattern + "/evaluation.txt"):
+        out[int(e.parent.name.rsplit("-s", 1)[1])] = float(e.read_text().split()[0])
+    return out
+
+
 def stats(values, threshold):
     sd = statistics.stdev(values) if len(values) > 1 else 0.0
     return (f"{statistics.fmean(values):.1f} ± {sd:.1f}, median {statistics.median(values):.1f}, "
@@ -67,4 +75,8 @@ compare("swimmer", 350, [
     ("default", runs(HERE, "swimmer", "default")),
     ("orthogonal_init", runs(HERE, "swimmer", "ortho")),
     ("observation_clip 10", runs(HERE, "swimmer", "clip10")),
+])
+compare("swimmer through ./trpo train (swimmer-graph-clip10/, queue_graph.sh)", 350, [
+    ("default (docs/runs/swimmer-final-s*, 2026-12-18)", evaluation_files("swimmer-final-s*")),
+    ("observation_clip 10", graph_runs(HERE / "swimmer-graph-clip10")),
 ])

@@ -49,8 +49,8 @@ using PolicyWorkspaceF = BasicPolicyWorkspace<float>;  ///< single precision (fi
 class StochasticPolicy {
  public:
   /// Builds the network and draws the initial theta (Mlp::initialize with `seed` and
-  /// `init`,
-  /// log-std = initial_log_std). @throws std::invalid_argument on a bad architecture.
+  /// `init`, log-std = initial_log_std). @throws std::invalid_argument on a bad
+  /// architecture.
   explicit StochasticPolicy(const PolicyArchitecture& architecture, std::uint64_t seed = 0,
                             WeightInit init = WeightInit::kNormc);
 
