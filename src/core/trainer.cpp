@@ -129,12 +129,6 @@ WeightInit weightInit(const TrainerSettings& settings) {
   return settings.orthogonal_init ? WeightInit::kOrthogonal : WeightInit::kNormc;
 }
 
-ValueFunctionSettings valueFunctionSettings(const TrainerSettings& settings) {
-  ValueFunctionSettings value_function = settings.value_function;
-  value_function.weight_init = weightInit(settings);
-  return value_function;
-}
-
 }  // namespace
 
 Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& settings,
@@ -143,8 +137,8 @@ Trainer::Trainer(const PolicyArchitecture& architecture, const TrainerSettings& 
       settings_(checked(settings)),
       seed_(seed),
       policy_(architecture, seed, weightInit(settings)),
-      value_function_(architecture.observation_size, valueFunctionSettings(settings),
-                      deriveSeed(seed, kValueFunctionStream, 0)),
+      value_function_(architecture.observation_size, settings.value_function,
+                      deriveSeed(seed, kValueFunctionStream, 0), weightInit(settings)),
       reward_normalizer_(settings.reward_normalization),
       spare_value_function_(value_function_) {}
 

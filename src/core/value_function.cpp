@@ -59,11 +59,11 @@ std::string valueFunctionSettingsProblem(const ValueFunctionSettings& s) {
 }
 
 ValueFunction::ValueFunction(int observation_size, const ValueFunctionSettings& settings,
-                             std::uint64_t seed)
+                             std::uint64_t seed, WeightInit init)
     : settings_(settings), network_(valueLayout(observation_size, settings)) {
   checkSettings(settings);
   state_.seed = seed;
-  network_.initialize(seed, settings.output_scale, &state_.theta, settings.weight_init);
+  network_.initialize(seed, settings.output_scale, &state_.theta, init);
   state_.adam_m.setZero(network_.numParameters());
   state_.adam_v.setZero(network_.numParameters());
   gradient_.setZero(network_.numParameters());

@@ -211,8 +211,9 @@ void readPerturbation(const Reader& r, const YAML::Node& list, Task* task) {
     const bool velocity = term.kind == PushKind::kVelocity;
     const double largest = velocity ? kMaxPushSpeed : kMaxPushForce;
     if (std::max(-term.low, term.high) > largest) {
-      r.fail(k + ".range", "a push must be at most " + limitText(largest) + (velocity ? " m/s" : " N") +
-                               " either way, got [" + limitText(term.low) + ", " + limitText(term.high) + "]");
+      r.fail(k + ".range", "a push must be at most " + limitText(largest) +
+                               (velocity ? " m/s" : " N") + " either way, got [" +
+                               limitText(term.low) + ", " + limitText(term.high) + "]");
     }
     std::tie(term.interval_low, term.interval_high) =
         r.closedRange(r.required(item, k, "interval"), k + ".interval");

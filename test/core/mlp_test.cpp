@@ -81,7 +81,6 @@ TEST(Mlp, InitializeIsDeterministicWithNormcRowsAndZeroBiases) {
   }
 }
 
-
 // sb3's ortho_init on a walker-shaped policy: 17 inputs to 64 (more outputs than inputs:
 // orthonormal columns), 64 to 64, 64 to 6 (orthonormal rows), each times its gain.
 TEST(Mlp, OrthogonalInitializeHasOrthonormalRowsOrColumnsTimesTheGain) {
@@ -107,6 +106,7 @@ TEST(Mlp, OrthogonalInitializeHasOrthonormalRowsOrColumnsTimesTheGain) {
     EXPECT_EQ(a.segment(mlp.weightOffset(l) + rows * cols, rows).cwiseAbs().maxCoeff(), 0.0);
   }
 }
+
 class MlpProducts : public ::testing::TestWithParam<MlpLayout> {};
 
 TEST_P(MlpProducts, VjpMatchesFiniteDifferences) {

@@ -43,7 +43,6 @@ struct ValueFunctionSettings {
   double beta2 = 0.999;         ///< Adam second-moment decay
   double adam_epsilon = 1e-8;   ///< Adam denominator guard
   double output_scale = 1.0;    ///< row norm of the initial output layer (Mlp::initialize)
-  WeightInit weight_init = WeightInit::kNormc;  ///< how the initial weights are drawn
   /// Minibatch gradients in float (false: double, the fits before commit 6e371d2).
   /// Measured on a fixed problem: the same loss after a fit (value_function_test.cpp);
   /// `./trpo bench update` prints both fits' times.
@@ -82,9 +81,10 @@ struct ValueFitStats {
 class ValueFunction {
  public:
   /// @param observation_size floats per (normalised) observation.
+  /// @param init how Mlp::initialize draws the initial weights (with `seed`).
   /// @throws std::invalid_argument on a bad setting or size.
   ValueFunction(int observation_size, const ValueFunctionSettings& settings,
-                std::uint64_t seed);
+                std::uint64_t seed, WeightInit init = WeightInit::kNormc);
 
   int observationSize() const { return network_.inputSize(); }
   int numParameters() const { return network_.numParameters(); }
