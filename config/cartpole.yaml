@@ -34,6 +34,7 @@ gamma: 0.99                # discount (paper: 0.99); also the vine branch discou
 gae_lambda: 0.97           # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
 standardize_advantages: true  # advantages -> mean 0, std 1 before the step
 normalize_observations: true  # running mean/std normaliser, saved with the policy
+normalize_as_sampled: false  # true: the step and the value fit see observations as the behaviour policy normalised them (sb3); the batch joins the statistics after
 reward_normalization:      # sb3 VecNormalize's reward scaling (RL-Zoo's normalize: true); single path only
   enabled: false           # rewards / sqrt(var + 1e-8) of a running discounted return, per worker, learner-side
   gamma: 0.99              # discount of that running return (RL-Zoo passes the task's gamma; VecNormalize's default 0.99)

@@ -40,6 +40,7 @@ gamma: 0.99                # discount (paper: 0.99); also the vine branch discou
 gae_lambda: 1.0            # GAE lambda for single-path advantages (1: Monte Carlo returns - V)
 standardize_advantages: true  # advantages -> mean 0, std 1 before the step
 normalize_observations: true  # running mean/std normaliser, saved with the policy
+normalize_as_sampled: false  # true: the step and the value fit see observations as the behaviour policy normalised them (sb3); the batch joins the statistics after
 
 # --- TRPO step (paper section 6, appendix C) ------------------------------------------
 trpo:

@@ -336,7 +336,11 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   result.mean_return = result.episodes > 0 ? result.mean_return / result.episodes
                                            : std::numeric_limits<double>::quiet_NaN();
 
-  if (settings_.normalize_observations) {
+  // The batch enters the statistics before the normalised copies are made, or, with
+  // normalize_as_sampled, just after them (the step and the fit then see the behaviour
+  // policy's normalisation).
+  const bool merge_first = settings_.normalize_observations && !settings_.normalize_as_sampled;
+  if (merge_first) {
     mergeObservationStatistics(batches);
     checkStateFinite();  // names the normaliser, before anything else goes non-finite
   }
@@ -393,6 +397,10 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     batch.actions.middleCols(sample_offset, n) = p.actions;
     state_offset += n;
     sample_offset += n;
+  }
+  if (settings_.normalize_observations && !merge_first) {
+    mergeObservationStatistics(batches);
+    checkStateFinite();
   }
   const auto valuesAndAdvantages = [&] {
     Eigen::VectorXd values, final_values, advantages, targets;

@@ -203,7 +203,10 @@ void LearnerRos::logSettings() const {
                               << t.trpo.backtrack_ratio << ", max_backtracks "
                               << t.trpo.max_backtracks << ", standardize_advantages "
                               << t.standardize_advantages << ", normalize_observations "
-                              << t.normalize_observations << ", value_function hidden_sizes "
+                              << t.normalize_observations << ", normalize_as_sampled "
+                              << t.normalize_as_sampled << ", reward_normalization "
+                              << t.reward_normalization.enabled << ", orthogonal_init "
+                              << t.orthogonal_init << ", value_function hidden_sizes "
                               << join(t.value_function.hidden_sizes) << ", epochs "
                               << t.value_function.epochs);
 

@@ -193,6 +193,37 @@ TEST(Trainer, NormaliserIsUpdatedBeforeTheStep) {
   EXPECT_LT(r2.behaviour_kl, 1e-20);  // old policy recomputed = behaviour policy
 }
 
+// normalize_as_sampled: the step starts from the behaviour policy itself, and the batch
+// still reaches the statistics, once, after the step.
+TEST(Trainer, NormalizeAsSampledStepsFromTheBehaviourPolicy) {
+  TrainerSettings settings = smallSettings();
+  settings.normalize_as_sampled = true;
+  Trainer as_sampled(balanceArchitecture(), settings, 1);
+  Trainer merged_first(balanceArchitecture(), smallSettings(), 1);
+  Balance task(5);
+  const ExperienceBatch batch = singlePathBatch(as_sampled, &task, 400);
+  const IterationResult r = as_sampled.update({batch});
+  const IterationResult r_first = merged_first.update({batch});
+  EXPECT_LT(r.behaviour_kl, 1e-12);  // rounding only: act() and the batch forward pass
+  EXPECT_GT(r_first.behaviour_kl, 1e-6);
+  const ObservationNormalizer& n = as_sampled.policy().normalizer();
+  EXPECT_EQ(n.count(), 400.0);
+  EXPECT_EQ(n.mean(), merged_first.policy().normalizer().mean());
+  EXPECT_EQ(n.m2(), merged_first.policy().normalizer().m2());
+  // A different step from the same data: the surrogate saw other inputs.
+  EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
+  EXPECT_NE(as_sampled.policy().theta(), merged_first.policy().theta());
+
+  for (int i = 0; i < 14; ++i) {
+    const IterationResult ri = as_sampled.update({singlePathBatch(as_sampled, &task, 1000)});
+    EXPECT_LT(ri.behaviour_kl, 1e-12);
+    if (i >= 11) {
+      EXPECT_GT(ri.mean_return, 25.0);  // it still learns to balance
+    }
+  }
+  EXPECT_EQ(as_sampled.policy().normalizer().count(), 400.0 + 14 * 1000.0);
+}
+
 /// A contextual bandit for the vine: state s ~ N(0, I_2), 3 actions, reward 1 for the
 /// argmax of (s_0, s_1, -s_0 - s_1), else 0. Episodes are one step, so Q(s, a) = r(s, a).
 double banditReward(const Eigen::Vector2d& s, int action) {

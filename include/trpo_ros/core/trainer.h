@@ -12,6 +12,10 @@
 ///     holds between it and (theta_old, normaliser_new). The behaviour policy was
 ///     (theta_old, normaliser_old); IterationResult::behaviour_kl reports how far the
 ///     normaliser change alone moved it (baselines' trpo_mpi makes the same choice).
+///     With normalize_as_sampled the merge comes after the normalised copies instead:
+///     pi_old is then the behaviour policy (behaviour_kl 0) and the KL bound holds under
+///     normaliser_old, as in sb3, whose buffers keep the observations as normalised when
+///     sampled.
 ///     With reward_normalization enabled (single path), the batches' rewards are then
 ///     scaled by the running return statistics, updated with these rewards first
 ///     (RewardNormalizer::normalize); steps 2 and 4 see only the scaled rewards.
@@ -20,7 +24,7 @@
 ///     targets are the TD(lambda) returns A + V. Vine: the branch returns Q of each
 ///     state, estimator eq. 15 (categorical policy with one branch per action) or eq. 16.
 ///  3. trpoUpdate (trpo.h) from theta_old; pi_old is recomputed at theta_old under the
-///     new normaliser so the step starts at KL = 0.
+///     normaliser of step 1 so the step starts at KL = 0.
 ///  4. Single path: the value function is fitted AFTER the advantages were computed, on
 ///     this batch (modular_rl's order: advantages never use a V fitted to their own data).
 ///
@@ -57,6 +61,11 @@ struct TrainerSettings {
   /// Merge each batch into the observation statistics. When false the normaliser keeps
   /// its initial state: the identity, still clipped at architecture.observation_clip.
   bool normalize_observations = true;
+  /// The step and the value fit see the observations normalised as the behaviour policy
+  /// saw them (normaliser_old; sb3's order), and the batch enters the statistics after
+  /// them; false: under normaliser_new (step 1 of the file comment). The published policy is
+  /// (theta_new, normaliser_new) either way.
+  bool normalize_as_sampled = false;
   /// Single path: rewards divided by the running std of a discounted return and clipped
   /// before GAE and the value targets (sb3's VecNormalize; reward_normalizer.h). Reported
   /// episode returns stay in task units. Off by default.

@@ -36,7 +36,7 @@ struct TrainingParameters {
   /// sets them from gamma and its own seed and worker.
   VineSettings vine;
   /// gamma, gae_lambda, standardize_advantages, normalize_observations,
-  /// reward_normalization/..., trpo/..., value_function/... (defaults of trainer.h,
+  /// normalize_as_sampled, reward_normalization/..., trpo/..., value_function/... (defaults of trainer.h,
   /// reward_normalizer.h and trpo.h).
   TrainerSettings trainer;
 };
@@ -68,6 +68,7 @@ void forEachTrainingParameter(TrainingParameters* p, Visitor&& visit) {
   visit("gae_lambda", &t.gae_lambda);
   visit("standardize_advantages", &t.standardize_advantages);
   visit("normalize_observations", &t.normalize_observations);
+  visit("normalize_as_sampled", &t.normalize_as_sampled);
   visit("reward_normalization/enabled", &t.reward_normalization.enabled);
   visit("reward_normalization/gamma", &t.reward_normalization.gamma);
   visit("reward_normalization/clip", &t.reward_normalization.clip);
