@@ -1,12 +1,12 @@
 # Training parameters of task walker2d_robust (config/tasks/walker2d_robust.yaml, picked by
-# ./trpo train --task-file config/tasks/walker2d_robust.yaml): config/walker2d.yaml's, but 3M steps,
-# 8192-step batches and the observation clip of 5 its runs were measured with. A randomised task draws a new model, delay and push schedule per
-# episode, so a 2048-step batch (about 2 hopper episodes) averages its gradient over two
-# worlds. Hopper, 5 seeds each, against 1M steps in 2048-step batches: every delay cell
-# of the held-out grid kept 99-105 % of the nominal-model return (1M: 51 % at 20 ms), the
-# worst cell (friction x1.4, still failing) 21-32 % instead of 7-28 % (docs/results.md,
-# "Robustness to the real robot"). What follows is
-# config/walker2d.yaml's own header.
+# ./trpo train --task-file config/tasks/walker2d_robust.yaml): config/walker2d.yaml's, but 3M
+# steps, 8192-step batches and the observation clip of 5 its runs were measured with. A randomised
+# task draws a new model, delay and push schedule per episode, so a 2048-step batch (about 2
+# hopper episodes) averages its gradient over two worlds. Hopper, 5 seeds each, against 1M steps
+# in 2048-step batches: every delay cell of the held-out grid kept 99-105 % of the nominal-model
+# return (1M: 51 % at 20 ms), the worst cell (friction x1.4, still failing) 21-32 % instead of
+# 7-28 % (docs/results.md, "Robustness to the real robot"). What follows is config/walker2d.yaml's
+# own header.
 #
 # Default training parameters of task walker2d.
 # The task follows Gymnasium's Walker2d-v4 (config/tasks.md), so results compare with
