@@ -63,20 +63,21 @@ def compare(task, threshold, columns):
         print(f"{name} - {ref_name}: paired mean {statistics.fmean(d):+.1f}, standard error {se:.1f}")
 
 
-compare("walker2d", 3000, [
-    ("normc (default)", runs(DOCS / "walker2d-observation-clip", "walker2d", "clip10")),
-    ("orthogonal_init", runs(HERE, "walker2d", "ortho")),
-])
-compare("walker2d through ./trpo train (graph/, queue_graph.sh)", 3000, [
-    ("normc (default)", graph_runs(DOCS / "walker2d-observation-clip" / "graph")),
-    ("orthogonal_init", graph_runs(HERE / "graph")),
-])
-compare("swimmer", 350, [
-    ("default", runs(HERE, "swimmer", "default")),
-    ("orthogonal_init", runs(HERE, "swimmer", "ortho")),
-    ("observation_clip 10", runs(HERE, "swimmer", "clip10")),
-])
-compare("swimmer through ./trpo train (swimmer-graph-clip10/, queue_graph.sh)", 350, [
-    ("default (docs/runs/swimmer-final-s*, 2026-12-18)", evaluation_files("swimmer-final-s*")),
-    ("observation_clip 10", graph_runs(HERE / "swimmer-graph-clip10")),
-])
+if __name__ == "__main__":
+    compare("walker2d", 3000, [
+        ("normc (default)", runs(DOCS / "walker2d-observation-clip", "walker2d", "clip10")),
+        ("orthogonal_init", runs(HERE, "walker2d", "ortho")),
+    ])
+    compare("walker2d through ./trpo train (graph/, queue_graph.sh)", 3000, [
+        ("normc (default)", graph_runs(DOCS / "walker2d-observation-clip" / "graph")),
+        ("orthogonal_init", graph_runs(HERE / "graph")),
+    ])
+    compare("swimmer", 350, [
+        ("default", runs(HERE, "swimmer", "default")),
+        ("orthogonal_init", runs(HERE, "swimmer", "ortho")),
+        ("observation_clip 10", runs(HERE, "swimmer", "clip10")),
+    ])
+    compare("swimmer through ./trpo train (swimmer-graph-clip10/, queue_graph.sh)", 350, [
+        ("default (docs/runs/swimmer-final-s*, 2026-12-18)", evaluation_files("swimmer-final-s*")),
+        ("observation_clip 10", graph_runs(HERE / "swimmer-graph-clip10")),
+    ])

@@ -63,8 +63,8 @@ struct TrainerSettings {
   bool normalize_observations = true;
   /// The step and the value fit see the observations normalised as the behaviour policy
   /// saw them (normaliser_old; sb3's order), and the batch enters the statistics after
-  /// them; false: under normaliser_new (step 1 of the file comment). The published policy is
-  /// (theta_new, normaliser_new) either way.
+  /// them; false: under normaliser_new (step 1 of the file comment). The published
+  /// policy is (theta_new, normaliser_new) either way.
   bool normalize_as_sampled = false;
   /// Single path: rewards divided by the running std of a discounted return and clipped
   /// before GAE and the value targets (sb3's VecNormalize; reward_normalizer.h). Reported

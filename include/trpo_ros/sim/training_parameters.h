@@ -36,8 +36,8 @@ struct TrainingParameters {
   /// sets them from gamma and its own seed and worker.
   VineSettings vine;
   /// gamma, gae_lambda, standardize_advantages, normalize_observations,
-  /// normalize_as_sampled, reward_normalization/..., trpo/..., value_function/... (defaults of trainer.h,
-  /// reward_normalizer.h and trpo.h).
+  /// normalize_as_sampled, reward_normalization/..., trpo/..., value_function/...
+  /// (defaults of trainer.h, reward_normalizer.h and trpo.h).
   TrainerSettings trainer;
 };
 
