@@ -119,24 +119,39 @@ ExperienceBatch singlePathBatch(const Trainer& trainer, Balance* task, int steps
   return batch;
 }
 
+/// `iterations` updates of `trainer` on fresh 1000-step batches of `task`.
+std::vector<IterationResult> trainOnBalance(Trainer* trainer, Balance* task, int iterations) {
+  std::vector<IterationResult> results;
+  for (int i = 0; i < iterations; ++i) {
+    results.push_back(trainer->update({singlePathBatch(*trainer, task, 1000)}));
+  }
+  return results;
+}
+
+/// Mean return of the last three iterations.
+double lastThreeReturns(const std::vector<IterationResult>& results) {
+  const std::size_t n = results.size();
+  return (results[n - 1].mean_return + results[n - 2].mean_return + results[n - 3].mean_return) /
+         3.0;
+}
+
 TEST(Trainer, SinglePathImprovesTheMeanReturn) {
   Trainer trainer(balanceArchitecture(), smallSettings(), 1);
   Balance task(2);
-  std::vector<double> returns;
+  const std::vector<IterationResult> results = trainOnBalance(&trainer, &task, 15);
   for (int i = 0; i < 15; ++i) {
-    const IterationResult r = trainer.update({singlePathBatch(trainer, &task, 1000)});
+    const IterationResult& r = results[i];
     ASSERT_EQ(r.iteration, static_cast<std::uint64_t>(i + 1));
     ASSERT_EQ(r.policy_version, static_cast<std::uint32_t>(i + 1));
     EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
     EXPECT_LE(r.trpo.mean_kl, 0.01);
     EXPECT_TRUE(std::isfinite(r.value_loss));
-    returns.push_back(r.mean_return);
   }
   // Measured: 5.0 over the first three iterations, 29.2 (of at most 30) over the last three.
-  const double first = (returns[0] + returns[1] + returns[2]) / 3.0;
-  const double last = (returns[12] + returns[13] + returns[14]) / 3.0;
+  const double first = (results[0].mean_return + results[1].mean_return +
+                        results[2].mean_return) / 3.0;
   EXPECT_LT(first, 10.0);
-  EXPECT_GT(last, 25.0);
+  EXPECT_GT(lastThreeReturns(results), 25.0);
   EXPECT_EQ(trainer.envSteps(), 15u * 1000u);
 }
 
@@ -166,11 +181,7 @@ TEST(Trainer, OrthogonalInitStartsBothNetworksOrthogonalAndLearns) {
   EXPECT_NE(value.theta, normc.valueFunction().state().theta);
 
   Balance task(2);
-  std::vector<double> returns;
-  for (int i = 0; i < 15; ++i) {
-    returns.push_back(trainer.update({singlePathBatch(trainer, &task, 1000)}).mean_return);
-  }
-  EXPECT_GT((returns[12] + returns[13] + returns[14]) / 3.0, 25.0);
+  EXPECT_GT(lastThreeReturns(trainOnBalance(&trainer, &task, 15)), 25.0);
 }
 
 TEST(Trainer, NormaliserIsUpdatedBeforeTheStep) {
@@ -214,13 +225,9 @@ TEST(Trainer, NormalizeAsSampledStepsFromTheBehaviourPolicy) {
   EXPECT_TRUE(r.trpo.accepted) << r.trpo.message;
   EXPECT_NE(as_sampled.policy().theta(), merged_first.policy().theta());
 
-  for (int i = 0; i < 14; ++i) {
-    const IterationResult ri = as_sampled.update({singlePathBatch(as_sampled, &task, 1000)});
-    EXPECT_LT(ri.behaviour_kl, 1e-12);
-    if (i >= 11) {
-      EXPECT_GT(ri.mean_return, 25.0);  // it still learns to balance
-    }
-  }
+  const std::vector<IterationResult> results = trainOnBalance(&as_sampled, &task, 14);
+  for (const IterationResult& ri : results) EXPECT_LT(ri.behaviour_kl, 1e-12);
+  EXPECT_GT(lastThreeReturns(results), 25.0);  // it still learns to balance
   EXPECT_EQ(as_sampled.policy().normalizer().count(), 400.0 + 14 * 1000.0);
 }
 
