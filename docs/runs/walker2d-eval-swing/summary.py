@@ -1,0 +1,61 @@
+#!/usr/bin/python3
+"""How far the walker's mean-action evaluation moves between nearby iterations (run.sh),
+and whether averaging theta steadies it (ema_probe.txt); draws
+docs/walker2d_eval_swing.png.
+
+    /usr/bin/python3 docs/runs/walker2d-eval-swing/summary.py
+"""
+import csv
+import math
+import pathlib
+import statistics
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+HERE = pathlib.Path(__file__).resolve().parent
+SEEDS = sorted(int(d.name[1:]) for d in HERE.glob("s*") if d.is_dir())
+
+
+def curves(seed):
+    rows = list(csv.DictReader(open(HERE / f"s{seed}" / "progress.csv")))
+    train = [(int(r["iteration"]), float(r["mean_return"])) for r in rows
+             if not math.isnan(float(r["mean_return"]))]
+    evals = [(int(r["iteration"]), float(r["eval_return"])) for r in rows
+             if not math.isnan(float(r["eval_return"]))]
+    return train, evals
+
+
+def probe(seed):
+    """{iteration: {"current": x, "ema5": ..., "ema10": ..., "ema20": ...}}"""
+    out = {}
+    for line in open(HERE / f"s{seed}" / "ema_probe.txt"):
+        f = line.split()
+        out[int(f[1])] = {f[i]: float(f[i + 1]) for i in range(2, len(f), 2)}
+    return out
+
+
+fig, axes = plt.subplots(1, len(SEEDS), figsize=(6 * len(SEEDS), 4), squeeze=False)
+for ax, seed in zip(axes[0], SEEDS):
+    train, evals = curves(seed)
+    late = [e for i, e in evals if i > 389]  # the last 100 iterations
+    print(f"seed {seed}: last 100 iterations, {len(late)} evaluations: min {min(late):.0f}, "
+          f"max {max(late):.0f}, {sum(e < 3000 for e in late)} below 3000; "
+          f"final {evals[-1][1]:.1f}")
+    p = probe(seed)
+    for key in ("current", "ema5", "ema10", "ema20"):
+        values = [p[i][key] for i in p if i > 389]
+        print(f"  {key:7s} last 100 iterations: mean {statistics.fmean(values):.0f}, "
+              f"{sum(v < 3000 for v in values)} of {len(values)} below 3000, "
+              f"final {p[max(p)][key]:.1f}")
+    ax.plot(*zip(*train), lw=0.8, color="0.6", label="training return (stochastic policy)")
+    ax.plot(*zip(*evals), marker=".", color="C0", label="mean-action evaluation (5 episodes)")
+    ax.axhline(3000, color="C3", lw=0.8, ls="--", label="3000")
+    ax.set_title(f"walker2d, config/walker2d.yaml, seed {seed}")
+    ax.set_xlabel("iteration (2048 steps each)")
+    ax.set_ylabel("return")
+    ax.legend(loc="upper left", fontsize=8)
+fig.tight_layout()
+fig.savefig(HERE.parent.parent / "walker2d_eval_swing.png", dpi=80)
