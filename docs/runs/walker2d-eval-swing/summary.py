@@ -37,15 +37,19 @@ def probe(seed):
     return out
 
 
-fig, axes = plt.subplots(1, len(SEEDS), figsize=(6 * len(SEEDS), 4), squeeze=False)
-for ax, seed in zip(axes[0], SEEDS):
+rows = (len(SEEDS) + 1) // 2
+fig, axes = plt.subplots(rows, 2, figsize=(12, 4 * rows), squeeze=False)
+for ax, seed in zip(axes.flat, SEEDS):
     train, evals = curves(seed)
     late = [e for i, e in evals if i > 389]  # the last 100 iterations
     print(f"seed {seed}: last 100 iterations, {len(late)} evaluations: min {min(late):.0f}, "
           f"max {max(late):.0f}, {sum(e < 3000 for e in late)} below 3000; "
           f"final {evals[-1][1]:.1f}")
-    p = probe(seed)
-    for key in ("current", "ema5", "ema10", "ema20"):
+    if not (HERE / f"s{seed}" / "ema_probe.txt").exists():
+        p = {}
+    else:
+        p = probe(seed)
+    for key in ("current", "ema5", "ema10", "ema20") if p else ():
         values = [p[i][key] for i in p if i > 389]
         print(f"  {key:7s} last 100 iterations: mean {statistics.fmean(values):.0f}, "
               f"{sum(v < 3000 for v in values)} of {len(values)} below 3000, "
