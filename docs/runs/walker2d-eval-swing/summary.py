@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
-SEEDS = sorted(int(d.name[1:]) for d in HERE.glob("s*") if d.is_dir())
+SEEDS = sorted(int(d.name[1:]) for d in HERE.glob("s[0-9]*") if d.is_dir())
 
 
 def curves(seed):
@@ -63,3 +63,31 @@ for ax, seed in zip(axes.flat, SEEDS):
     ax.legend(loc="upper left", fontsize=8)
 fig.tight_layout()
 fig.savefig(HERE.parent.parent / "walker2d_eval_swing.png", dpi=80)
+
+# The selection probe (selection_probe.patch, select_queue.sh): per seed, the last policy
+# and the best-evaluated one of the budget's second half, each on 5 fresh start states.
+selection = {}
+for f in sorted((HERE / "selection").glob("s*.txt")):
+    fields = open(f).read().split()
+    probe_at = fields.index("probe")
+    values = dict(zip(fields[probe_at + 1::2][:4], fields[probe_at + 2::2][:4]))
+    selection[int(f.stem[1:])] = {k: float(v) for k, v in values.items()}
+if selection:
+    def describe(name, values):
+        sd = statistics.stdev(values) if len(values) > 1 else 0.0
+        print(f"  {name}: {statistics.fmean(values):.1f} ± {sd:.1f}, median "
+              f"{statistics.median(values):.1f}, lowest {min(values):.1f}, "
+              f"{sum(v < 3000 for v in values)} of {len(values)} below 3000")
+    seeds = sorted(selection)
+    print(f"\nselection probe, seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})")
+    print("| seed | last, fresh episodes | best-evaluated, its selection episodes | "
+          "best-evaluated, fresh episodes | its iteration |")
+    print("|---|---|---|---|---|")
+    for s in seeds:
+        v = selection[s]
+        print(f"| {s} | {v['last_fresh']:.1f} | {v['best_selection']:.1f} | "
+              f"{v['best_fresh']:.1f} | {v['best_iteration']:.0f} |")
+    describe("last policy, fresh episodes", [selection[s]["last_fresh"] for s in seeds])
+    describe("best-evaluated, fresh episodes", [selection[s]["best_fresh"] for s in seeds])
+    describe("best-evaluated, its selection episodes (biased)",
+             [selection[s]["best_selection"] for s in seeds])
