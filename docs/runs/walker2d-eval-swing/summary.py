@@ -91,3 +91,19 @@ if selection:
     describe("best-evaluated, fresh episodes", [selection[s]["best_fresh"] for s in seeds])
     describe("best-evaluated, its selection episodes (biased)",
              [selection[s]["best_selection"] for s in seeds])
+
+# evaluate50.sh: each policy's 50-episode mean-action return on its nominal model.
+fifty = {}
+if (HERE / "evaluate50.csv").exists():
+    for line in open(HERE / "evaluate50.csv"):
+        label, seed, mean, std, low, falls = line.strip().split(",")
+        fifty.setdefault(label, {})[int(seed)] = (float(mean), int(falls))
+for label, by_seed in fifty.items():
+    means = [m for m, _ in by_seed.values()]
+    falls = [f for _, f in by_seed.values()]
+    print(f"\n{label}, 50 episodes per policy, {len(means)} policies: mean "
+          f"{statistics.fmean(means):.1f} ± {statistics.stdev(means):.1f}, median "
+          f"{statistics.median(means):.1f}, {sum(m < 3000 for m in means)} below 3000; "
+          f"policies that fell at least once: {sum(f > 0 for f in falls)}, falls "
+          f"{sum(falls)} of {50 * len(falls)} episodes")
+    print("  " + ", ".join(f"s{s} {by_seed[s][0]:.0f} ({by_seed[s][1]})" for s in sorted(by_seed)))
