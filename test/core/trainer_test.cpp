@@ -119,6 +119,22 @@ ExperienceBatch singlePathBatch(const Trainer& trainer, Balance* task, int steps
   return batch;
 }
 
+void expectUpdateThrows(Trainer* trainer, const std::vector<ExperienceBatch>& batches,
+                        const std::string& fragment) {
+  const Eigen::VectorXd theta = trainer->policy().theta();
+  const double count = trainer->policy().normalizer().count();
+  const std::uint32_t version = trainer->policyVersion();
+  try {
+    trainer->update(batches);
+    ADD_FAILURE() << "accepted batches that should fail with '" << fragment << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(bitEqual(trainer->policy().theta(), theta));
+  EXPECT_EQ(trainer->policy().normalizer().count(), count);
+  EXPECT_EQ(trainer->policyVersion(), version);
+}
+
 /// `iterations` updates of `trainer` on fresh 1000-step batches of `task`.
 std::vector<IterationResult> trainOnBalance(Trainer* trainer, Balance* task, int iterations) {
   std::vector<IterationResult> results;
@@ -229,6 +245,13 @@ TEST(Trainer, NormalizeAsSampledStepsFromTheBehaviourPolicy) {
   for (const IterationResult& ri : results) EXPECT_LT(ri.behaviour_kl, 1e-12);
   EXPECT_GT(lastThreeReturns(results), 25.0);  // it still learns to balance
   EXPECT_EQ(as_sampled.policy().normalizer().count(), 400.0 + 14 * 1000.0);
+
+  // The merge after the step's copies is still all or nothing.
+  const std::vector<std::uint8_t> before = as_sampled.checkpointBytes();
+  ExperienceBatch absurd = singlePathBatch(as_sampled, &task, 200);
+  absurd.paths.observations.setConstant(1e300);
+  expectUpdateThrows(&as_sampled, {absurd}, "non-finite");
+  EXPECT_EQ(as_sampled.checkpointBytes(), before);
 }
 
 /// A contextual bandit for the vine: state s ~ N(0, I_2), 3 actions, reward 1 for the
@@ -567,22 +590,6 @@ TEST_F(TrainerCheckpointTest, RejectsForeignOrDamagedCheckpoints) {
   }
   EXPECT_TRUE(bitEqual(e.policy().theta(), theta));
   EXPECT_EQ(e.iteration(), 0u);
-}
-
-void expectUpdateThrows(Trainer* trainer, const std::vector<ExperienceBatch>& batches,
-                        const std::string& fragment) {
-  const Eigen::VectorXd theta = trainer->policy().theta();
-  const double count = trainer->policy().normalizer().count();
-  const std::uint32_t version = trainer->policyVersion();
-  try {
-    trainer->update(batches);
-    ADD_FAILURE() << "accepted batches that should fail with '" << fragment << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-  EXPECT_TRUE(bitEqual(trainer->policy().theta(), theta));
-  EXPECT_EQ(trainer->policy().normalizer().count(), count);
-  EXPECT_EQ(trainer->policyVersion(), version);
 }
 
 TEST(Trainer, RejectsBadBatchesAndStaysUnchanged) {
