@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """How far the walker's mean-action evaluation moves between nearby iterations (run.sh),
-and whether averaging theta steadies it (ema_probe.txt); draws
-docs/walker2d_eval_swing.png.
+whether averaging theta steadies it (s*/ema_probe.txt), what keeping the best-evaluated
+policy gives on fresh start states (selection/, select_queue.sh), and each final policy
+on 50 start states (evaluate50.csv, evaluate50.sh); draws docs/walker2d_eval_swing.png.
 
     /usr/bin/python3 docs/runs/walker2d-eval-swing/summary.py
 """
