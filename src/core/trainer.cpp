@@ -249,6 +249,7 @@ void Trainer::mergeObservationStatistics(const std::vector<ExperienceBatch>& bat
   for (const ExperienceBatch& b : batches) {
     if (b.paths.numSteps() > 0) policy_.normalizer().update(b.paths.observations);
   }
+  checkStateFinite();
 }
 
 IterationResult Trainer::update(const std::vector<ExperienceBatch>& batches) {
@@ -339,10 +340,10 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
   // The batch enters the statistics before the normalised copies are made, or, with
   // normalize_as_sampled, just after them (the step and the fit then see the behaviour
   // policy's normalisation).
-  const bool merge_first = settings_.normalize_observations && !settings_.normalize_as_sampled;
-  if (merge_first) {
+  const bool merge_after_copies =
+      settings_.normalize_observations && settings_.normalize_as_sampled;
+  if (settings_.normalize_observations && !merge_after_copies) {
     mergeObservationStatistics(batches);
-    checkStateFinite();  // names the normaliser, before anything else goes non-finite
   }
   const ObservationNormalizer& normalizer = policy_.normalizer();
   const bool scale_rewards = !vine && settings_.reward_normalization.enabled;
@@ -398,10 +399,7 @@ IterationResult Trainer::step(const std::vector<ExperienceBatch>& batches, bool 
     state_offset += n;
     sample_offset += n;
   }
-  if (settings_.normalize_observations && !merge_first) {
-    mergeObservationStatistics(batches);
-    checkStateFinite();
-  }
+  if (merge_after_copies) mergeObservationStatistics(batches);
   const auto valuesAndAdvantages = [&] {
     Eigen::VectorXd values, final_values, advantages, targets;
     PathBatch scaled;  // a batch with its rewards normalised, when they are

@@ -181,10 +181,11 @@ class Trainer {
   /// loadCheckpointBytes; errors are BinaryFormatError.
   void restoreCheckpoint(const std::vector<std::uint8_t>& bytes, const std::string& context);
   void checkBatches(const std::vector<ExperienceBatch>& batches, bool* vine) const;
-  /// update() after the checks.
   /// updatePolicy() after the checks; leaves the value fit pending.
   IterationResult step(const std::vector<ExperienceBatch>& batches, bool vine,
                        std::chrono::steady_clock::time_point start);
+  /// Merges the batches' path observations into the normaliser, then checkStateFinite()
+  /// (a normaliser the batches made non-finite is named before anything uses it).
   void mergeObservationStatistics(const std::vector<ExperienceBatch>& batches);
   /// Throws std::invalid_argument naming the first non-finite part of the state.
   void checkStateFinite() const;
