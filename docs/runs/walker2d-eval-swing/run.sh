@@ -6,7 +6,8 @@
 #   run.sh FROZEN SEED
 # Writes runs/walker2d-evalcurve-sSEED/ and copies its progress.csv to sSEED/ here.
 # ema_probe.txt (sSEED/) came from the same command on a build with ema_probe.patch,
-# which also evaluates exponential averages of theta on the same episodes.
+# which also evaluates exponential averages of theta on the same episodes. Seeds 8 and
+# 12 ran through this script; seeds 16 and 6 through the same command typed inline.
 cd "$(dirname "$0")/../../.."  # the repository
 frozen=$(readlink -f "$1"); seed=$2
 params=$(/usr/bin/python3 scripts/experiment_params.py "$frozen/walker2d.yaml" workers=2) || exit 1
