@@ -5,7 +5,7 @@
 # start states; the patch keeps the best-evaluated theta of the second half of the budget
 # and at the end evaluates it and the last theta on 5 fresh start states. Training is
 # unchanged bit for bit. Writes its probe line and final line to selection/sSEED.txt.
-# (The runs of 2026-12-24 came from this loop typed inline, in a clone at b6bfe6a with
+# (The runs of 2026-12-24 came from this loop typed inline, in a clone at 49ae6f7 with
 # the patch; their lines were copied into selection/ the same way afterwards.)
 #   select_queue.sh CLONE
 here=$(dirname "$(readlink -f "$0")")
